@@ -1,0 +1,111 @@
+// The Bandai-Namco mocap dataset (or any folder laid out like it), labels,
+// the train/test split, training windows and feature encoding.
+#pragma once
+
+#include <functional>
+#include <optional>
+#include <string>
+#include <vector>
+
+#include "motion/clip.h"
+
+namespace ainb::motion {
+
+// The four in-betweening (transition) actions.
+enum class Gait : int { kWalk = 0, kJog = 1, kRun = 2, kStep = 3 };
+constexpr int kGaitCount = 4;
+// "Walk", "Jog", "Run", "Step".
+const std::vector<std::string>& GaitNames();
+// Parses a gait name (case-insensitive); nullopt when unknown.
+std::optional<Gait> ParseGait(const std::string& name);
+// The data README's mapping: walk, walk-turn-left/right -> Walk; run -> Jog;
+// dash -> Run; walk-left/right/back -> Step; others -> nullopt.
+std::optional<Gait> GaitForContent(const std::string& content);
+// Every content the Bandai-Namco data knows, as future actions (dance-long
+// included although its file is absent from the shared copy).
+const std::vector<std::string>& KnownContents();
+
+enum class Split : int { kTrain = 0, kTest = 1 };
+// "train" / "test".
+const char* SplitName(Split s);
+// The deterministic split by style: whole styles are held out, so no
+// performer-style appears in both. dataset-1 tests on styles "masculinity",
+// "proud" and "tired" (3 of 15); dataset-2 on "masculine" (1 of 5).
+// Folders not named dataset-1/dataset-2 use the dataset-1 rule for those
+// style names, else every fifth style in sorted order.
+Split SplitForStyle(const std::string& dataset, const std::string& style);
+
+struct DatasetClip {
+  std::string path;        // the BVH file
+  std::string dataset;     // "dataset-1", ...
+  std::string content;     // "walk", "kick", ...
+  std::string style;       // "happy", ...
+  std::optional<Gait> gait;
+  Split split = Split::kTrain;
+  Clip clip;               // canonical skeleton, 30 fps
+};
+
+struct DatasetOptions {
+  // Folder holding dataset-*/ (with data/ and cfg/) as in ../shared/data/bandai-namco.
+  std::string root;
+  // Cache folder; "" = $AINB_CACHE_DIR, else $XDG_CACHE_HOME/ainb, else ~/.cache/ainb.
+  std::string cache_dir;
+  bool use_cache = true;
+  float fps = 30.0f;
+  // Called with (clips done, clips total) while loading; may be empty.
+  std::function<void(int, int)> progress;
+};
+
+struct Dataset {
+  std::string root;
+  std::vector<DatasetClip> clips;  // sorted by path
+  int parsed_from_source = 0;      // clips read from BVH this load (0 = all from cache)
+
+  // Contents present, sorted: the future-action vocabulary of this data.
+  std::vector<std::string> Contents() const;
+};
+
+// Loads every clip (retargeted, resampled). Throws Error naming the folder or
+// file when the layout or a file is bad.
+Dataset LoadDataset(const DatasetOptions& options);
+// The default data folder: $AINB_DATA_DIR, else ../shared/data/bandai-namco
+// relative to the working directory or to the executable's repo.
+std::string DefaultDataRoot();
+// The cache folder the options resolve to.
+std::string ResolveCacheDir(const std::string& cache_dir);
+
+// A window of frames [first, first + length) of clip `clip_index`.
+struct ClipWindow {
+  int clip_index = 0;
+  int first = 0;
+  int length = 0;
+};
+// In-betweening windows T_s + T_b + T_e long from gait clips of a split.
+std::vector<ClipWindow> InbetweenWindows(const Dataset& d, Split split, int t_s, int t_b, int t_e, int stride);
+// Target windows for the diffusion model from all clips of a split.
+std::vector<ClipWindow> TargetWindows(const Dataset& d, Split split, int length, int stride);
+
+// Feature layout per frame: 24 joint rotations as 6D (144), then the root
+// translation (3), in the window's canonical frame.
+constexpr int kFeatureDim = kCanonicalJointCount * 6 + 3;
+
+// Encodes frames [first, first + length) of a canonical clip, canonicalised
+// so that window frame `reference` has its root at the origin (XZ) facing
+// +Z. Output: length * kFeatureDim floats.
+std::vector<float> EncodeWindow(const Clip& clip, int first, int length, int reference = 0);
+// Inverse of EncodeWindow (in the canonical frame), on `skeleton`'s offsets.
+Clip DecodeFeatures(const float* features, int frames, const Skeleton& skeleton, float fps);
+
+// Per-dimension mean/std of features (the "per-joint" statistics: each of a
+// joint's 6 numbers and each root coordinate has its own).
+struct FeatureStats {
+  std::vector<float> mean, std;  // kFeatureDim each
+  // Computes from windows of a split; std floored at 1e-3.
+  static FeatureStats Compute(const Dataset& d, const std::vector<ClipWindow>& windows, int reference = 0);
+  void Normalize(float* features, int frames) const;
+  void Denormalize(float* features, int frames) const;
+  std::string ToJson() const;
+  static FeatureStats FromJson(const std::string& json, const std::string& what);
+};
+
+}  // namespace ainb::motion

@@ -1,0 +1,34 @@
+#include "motion/import.h"
+
+#include "motion/bvh.h"
+#include "motion/error.h"
+#include "motion/file_util.h"
+#include "motion/kinematics.h"
+#include "motion/npz.h"
+#include "motion/retarget.h"
+
+namespace ainb::motion {
+
+ImportedClip ImportClip(const std::string& path, const ImportOptions& options) {
+  const std::string ext = FileExtension(path);
+  if (ext == ".bvh") {
+    BvhImportOptions bo;
+    bo.unit_scale_m = options.unit_scale_m;
+    const RawClip raw = ReadBvhFile(path, bo);
+    JointMap user;
+    if (!options.joint_map_path.empty()) user = ReadJointMapFile(options.joint_map_path);
+    const JointMap map = ResolveJointMap(raw, options.joint_map_path.empty() ? nullptr : &user);
+    RetargetResult r = Retarget(raw, map);
+    Clip c = options.target_fps > 0.0f ? Resample(r.clip, options.target_fps) : r.clip;
+    return ImportedClip{std::move(c), "bvh", map.name, raw.fps, r.mean_position_error_m};
+  }
+  if (ext == ".npz") {
+    Clip c = ReadAmassNpz(path);
+    const float fps = c.Fps();
+    if (options.target_fps > 0.0f) c = Resample(c, options.target_fps);
+    return ImportedClip{std::move(c), "amass-npz", "smpl", fps, 0.0f};
+  }
+  throw FileError(path, "unsupported file type '" + ext + "' (supported: .bvh, .npz)");
+}
+
+}  // namespace ainb::motion

@@ -1,0 +1,31 @@
+#!/usr/bin/env bash
+# Installs the Debian packages AinB Studio needs (idempotent: quiet and fast
+# when everything is already there). Run as root (or with sudo available).
+set -euo pipefail
+
+PACKAGES=(
+  build-essential cmake pkg-config git
+  libtorch-dev libopenblas0-openmp
+  libglfw3-dev libglm-dev libimgui-dev libosmesa6-dev python3-glad
+  libtinygltf-dev libstb-dev
+  libgtest-dev libgmock-dev libbenchmark-dev
+  libzip-dev zipcmp zipmerge ziptool
+  nlohmann-json3-dev libcli11-dev libcairo2-dev
+  xvfb xauth
+)
+
+missing=()
+for p in "${PACKAGES[@]}"; do
+  if ! dpkg-query -W -f='${Status}' "$p" 2>/dev/null | grep -q "install ok installed"; then
+    missing+=("$p")
+  fi
+done
+
+if ((${#missing[@]})); then
+  echo "setup: installing ${#missing[@]} Debian package(s): ${missing[*]}"
+  SUDO=""
+  if [[ $(id -u) -ne 0 ]]; then SUDO="sudo"; fi
+  export DEBIAN_FRONTEND=noninteractive
+  $SUDO apt-get update -qq
+  $SUDO apt-get install -y -qq --no-install-recommends "${missing[@]}" >/dev/null
+fi
