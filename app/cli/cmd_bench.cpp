@@ -1,0 +1,108 @@
+// `ainb bench`: the speed figures every capability promises, measured on
+// this machine from repeated runs.
+#include <algorithm>
+#include <chrono>
+#include <cstdio>
+#include <functional>
+#include <set>
+#include <sstream>
+
+#include <CLI/CLI.hpp>
+#include <nlohmann/json.hpp>
+
+#include "app/cli/commands.h"
+#include "ml/runtime.h"
+#include "motion/builtin_clip.h"
+#include "motion/bvh.h"
+#include "motion/dataset.h"
+
+namespace ainb::cli {
+namespace {
+
+struct BenchArgs {
+  bool json = false;
+  std::string only;
+  std::string data;
+  int repeats = 5;
+  int threads = 0;
+};
+
+struct Figure {
+  double median = 0, min = 0, max = 0;
+};
+
+Figure Summarise(std::vector<double> v) {
+  std::sort(v.begin(), v.end());
+  return Figure{v[v.size() / 2], v.front(), v.back()};
+}
+
+double Seconds(const std::function<void()>& f) {
+  const auto t0 = std::chrono::steady_clock::now();
+  f();
+  return std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+}
+
+// A ~1 MB BVH: the built-in walk on the canonical skeleton, long enough.
+std::string MakeBenchBvh() {
+  motion::BuiltinWalkParams p;
+  p.duration_s = 40.0f;
+  std::string text = motion::WriteBvh(motion::MakeBuiltinWalk(p));
+  return text;
+}
+
+void RunBench(const BenchArgs& a) {
+  std::set<std::string> only;
+  {
+    std::stringstream ss(a.only);
+    std::string k;
+    while (std::getline(ss, k, ',')) if (!k.empty()) only.insert(k);
+  }
+  auto wanted = [&](const std::string& k) { return only.empty() || only.count(k); };
+  nlohmann::ordered_json out;
+  auto report = [&](const std::string& key, const Figure& f, const char* unit) {
+    out[key] = {{"median", f.median}, {"min", f.min}, {"max", f.max}};
+    if (!a.json) std::printf("%-26s median %10.3f  min %10.3f  max %10.3f  %s\n", key.c_str(), f.median, f.min, f.max, unit);
+  };
+  const int threads = ml::SetThreads(a.threads);
+  if (wanted("threads")) {
+    out["threads"] = threads;
+    if (!a.json) std::printf("%-26s %d\n", "threads", threads);
+  }
+  if (wanted("bvh_parse_mb_s")) {
+    const std::string text = MakeBenchBvh();
+    std::vector<double> rates;
+    for (int r = 0; r < a.repeats; ++r) {
+      const double s = Seconds([&] { motion::ParseBvh(text, "bench.bvh"); });
+      rates.push_back(text.size() / 1e6 / s);
+    }
+    report("bvh_parse_mb_s", Summarise(rates), "MB/s (1 MB BVH)");
+  }
+  if (wanted("dataset_load_cached_s")) {
+    motion::DatasetOptions o;
+    o.root = a.data;
+    try {
+      motion::LoadDataset(o);  // builds the cache when absent
+      std::vector<double> secs;
+      for (int r = 0; r < std::min(a.repeats, 3); ++r) secs.push_back(Seconds([&] { motion::LoadDataset(o); }));
+      report("dataset_load_cached_s", Summarise(secs), "s (all clips, from cache)");
+    } catch (const std::exception& e) {
+      std::fprintf(stderr, "ainb bench: skipping dataset_load_cached_s: %s\n", e.what());
+    }
+  }
+  if (a.json) std::printf("%s\n", out.dump(2).c_str());
+}
+
+}  // namespace
+
+void AddBenchCommand(CLI::App& app) {
+  auto args = std::make_shared<BenchArgs>();
+  CLI::App* cmd = app.add_subcommand("bench", "Measure the speed figures (median/min/max of repeated runs)");
+  cmd->add_flag("--json", args->json, "Print one JSON object {key: {median, min, max}}");
+  cmd->add_option("--only", args->only, "Comma-separated keys to run (bvh_parse_mb_s, dataset_load_cached_s, threads)");
+  cmd->add_option("--data", args->data, "Data folder for dataset figures (default: ../shared/data/bandai-namco)");
+  cmd->add_option("--repeats", args->repeats, "Runs per figure")->check(CLI::Range(1, 100));
+  cmd->add_option("--threads", args->threads, "LibTorch threads (0 = all cores)");
+  cmd->callback([args] { RunBench(*args); });
+}
+
+}  // namespace ainb::cli

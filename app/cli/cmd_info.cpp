@@ -1,0 +1,67 @@
+// `ainb info CLIP`: what a clip holds and how its feet behave.
+#include <cmath>
+#include <cstdio>
+
+#include <CLI/CLI.hpp>
+#include <nlohmann/json.hpp>
+
+#include "app/cli/commands.h"
+#include "motion/contacts.h"
+#include "motion/kinematics.h"
+
+namespace ainb::cli {
+namespace {
+
+struct InfoArgs {
+  std::string clip;
+  std::string joint_map;
+  bool json = false;
+};
+
+void RunInfo(const InfoArgs& a) {
+  const motion::ImportedClip in = LoadClipArg(a.clip, a.joint_map, false);
+  const motion::Clip& c = in.clip;
+  const motion::ContactAnalysis ca = motion::AnalyzeContacts(c);
+  const float turn_deg = motion::TotalHeadingChangeRad(c) * 57.2957795f;
+  nlohmann::ordered_json j;
+  j["file"] = a.clip;
+  j["format"] = in.format;
+  j["frames"] = c.FrameCount();
+  j["fps"] = c.Fps();
+  j["duration_s"] = c.DurationS();
+  j["joint_mapping"] = in.mapping;
+  j["retarget_mean_error_cm"] = in.retarget_mean_error_m * 100.0f;
+  j["heading_change_deg"] = turn_deg;
+  j["mean_root_speed_m_s"] = motion::MeanRootSpeedMS(c);
+  j["contact_frames"] = {{"left", ca.stats.contact_frames_left}, {"right", ca.stats.contact_frames_right}};
+  j["mean_sliding_cm_s"] = ca.stats.mean_sliding_cm_s;
+  j["skating_ratio"] = ca.stats.skating_ratio;
+  if (a.json) {
+    std::printf("%s\n", j.dump(2).c_str());
+    return;
+  }
+  std::printf("file                %s\n", a.clip.c_str());
+  std::printf("format              %s (joint map: %s)\n", in.format.c_str(), in.mapping.c_str());
+  std::printf("frames              %d at %.3g fps (%.2f s)\n", c.FrameCount(), c.Fps(), c.DurationS());
+  if (in.format == "bvh") std::printf("retarget error      %.3f cm mean over mapped joints\n", in.retarget_mean_error_m * 100.0f);
+  std::printf("heading change      %.1f deg (+ = left)\n", turn_deg);
+  std::printf("mean root speed     %.2f m/s (horizontal)\n", motion::MeanRootSpeedMS(c));
+  std::printf("foot contact        left %d frames, right %d frames\n", ca.stats.contact_frames_left,
+              ca.stats.contact_frames_right);
+  std::printf("sliding in contact  %.2f cm/s mean\n", ca.stats.mean_sliding_cm_s);
+  std::printf("skating ratio       %.3f (GMD: toe < 5 cm in both frames, > 0.5 m/s)\n", ca.stats.skating_ratio);
+}
+
+}  // namespace
+
+void AddInfoCommand(CLI::App& app) {
+  auto args = std::make_shared<InfoArgs>();
+  CLI::App* cmd = app.add_subcommand("info", "Print frames, fps, duration, joint mapping, heading change, root speed, "
+                                             "foot contacts and sliding of a clip");
+  cmd->add_option("CLIP", args->clip, "BVH or AMASS .npz file, or 'builtin'")->required();
+  cmd->add_option("--joint-map", args->joint_map, "JSON map from canonical joint names to the file's (unknown skeletons)");
+  cmd->add_flag("--json", args->json, "Print one JSON object instead of text");
+  cmd->callback([args] { RunInfo(*args); });
+}
+
+}  // namespace ainb::cli

@@ -1,0 +1,24 @@
+// Subcommands of the `ainb` CLI. Each registers itself on the CLI11 app and
+// runs through a plain function that returns the process exit code.
+#pragma once
+
+#include <string>
+
+#include "motion/clip.h"
+#include "motion/import.h"
+
+namespace CLI {
+class App;
+}
+
+namespace ainb::cli {
+
+// "builtin" (or "builtin:walk") names the built-in history clip; anything
+// else is a file read by motion::ImportClip, resampled to 30 fps.
+motion::ImportedClip LoadClipArg(const std::string& arg, const std::string& joint_map, bool resample_to_30);
+
+void AddInfoCommand(CLI::App& app);
+void AddConvertCommand(CLI::App& app);
+void AddBenchCommand(CLI::App& app);
+
+}  // namespace ainb::cli

@@ -1,0 +1,44 @@
+// `ainb`: the command-line face of AinB Studio.
+#include <cstdio>
+#include <exception>
+
+#include <CLI/CLI.hpp>
+
+#include "app/cli/commands.h"
+#include "motion/builtin_clip.h"
+
+namespace ainb::cli {
+
+motion::ImportedClip LoadClipArg(const std::string& arg, const std::string& joint_map, bool resample_to_30) {
+  if (arg == "builtin" || arg == "builtin:walk") {
+    motion::Clip c = motion::MakeBuiltinWalk();
+    const float fps = c.Fps();
+    return motion::ImportedClip{std::move(c), "builtin", "canonical", fps, 0.0f};
+  }
+  motion::ImportOptions o;
+  o.joint_map_path = joint_map;
+  o.target_fps = resample_to_30 ? 30.0f : 0.0f;
+  return motion::ImportClip(arg, o);
+}
+
+}  // namespace ainb::cli
+
+int main(int argc, char** argv) {
+  CLI::App app{"AinB Studio CLI: action-driven human motion prediction tools.\n"
+               "Clips are BVH (any skeleton the joint maps know, or --joint-map) or AMASS .npz;\n"
+               "'builtin' names the built-in walk-with-a-turn history clip."};
+  app.require_subcommand(1);
+  app.set_version_flag("--version", "ainb 0.1.0");
+  ainb::cli::AddInfoCommand(app);
+  ainb::cli::AddConvertCommand(app);
+  ainb::cli::AddBenchCommand(app);
+  try {
+    app.parse(argc, argv);
+  } catch (const CLI::ParseError& e) {
+    return app.exit(e);
+  } catch (const std::exception& e) {
+    std::fprintf(stderr, "ainb: error: %s\n", e.what());
+    return 1;
+  }
+  return 0;
+}

@@ -1,0 +1,8 @@
+# ml/: LibTorch models, training, sampling, metrics. Only ml/ sources include
+# <torch/torch.h>; its public headers expose no torch types.
+find_package(Torch REQUIRED)
+add_library(ainb_ml STATIC runtime.cpp)
+target_include_directories(ainb_ml PUBLIC ${PROJECT_SOURCE_DIR})
+target_include_directories(ainb_ml SYSTEM PRIVATE ${TORCH_INCLUDE_DIRS})
+target_link_libraries(ainb_ml PUBLIC ainb_motion PRIVATE ${TORCH_LIBRARIES})
+target_compile_options(ainb_ml PRIVATE ${AINB_WARNINGS})

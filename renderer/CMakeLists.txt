@@ -1,0 +1,31 @@
+# renderer/: OpenGL through glad 2 (generated at build time from the spec
+# python3-glad ships), on a GLFW window or an OSMesa offscreen context.
+find_package(glfw3 REQUIRED)
+find_package(PkgConfig REQUIRED)
+pkg_check_modules(OSMESA REQUIRED IMPORTED_TARGET osmesa)
+# Debian's libstb is compiled: link it, never define STB_*_IMPLEMENTATION.
+pkg_check_modules(STB REQUIRED IMPORTED_TARGET stb)
+
+set(GLAD_DIR ${PROJECT_BINARY_DIR}/glad)
+add_custom_command(
+  OUTPUT ${GLAD_DIR}/src/gl.c ${GLAD_DIR}/include/glad/gl.h
+  COMMAND glad --api gl:core=3.3 --out-path ${GLAD_DIR} --reproducible --quiet c
+  COMMENT "Generating the glad 2 OpenGL 3.3 core loader")
+add_library(ainb_glad STATIC ${GLAD_DIR}/src/gl.c)
+target_include_directories(ainb_glad SYSTEM PUBLIC ${GLAD_DIR}/include)
+set_target_properties(ainb_glad PROPERTIES POSITION_INDEPENDENT_CODE ON)
+
+# Dear ImGui: the package's library plus its OpenGL3 backend compiled here
+# with glad as the loader (the prebuilt backend cannot load GL under OSMesa).
+set(IMGUI_BACKEND_SRC /usr/share/doc/libimgui-dev/examples/backends/imgui_impl_opengl3.cpp)
+add_library(ainb_imgui STATIC ${IMGUI_BACKEND_SRC})
+target_include_directories(ainb_imgui SYSTEM PUBLIC /usr/include/imgui /usr/include/imgui/backends)
+target_compile_definitions(ainb_imgui PUBLIC IMGUI_IMPL_OPENGL_LOADER_CUSTOM)
+target_compile_options(ainb_imgui PRIVATE -include ${GLAD_DIR}/include/glad/gl.h)
+target_link_libraries(ainb_imgui PUBLIC ainb_glad /usr/lib/x86_64-linux-gnu/libimgui.a glfw PkgConfig::STB)
+
+add_library(ainb_renderer STATIC surface.cpp surface_osmesa.cpp surface_glfw.cpp)
+target_include_directories(ainb_renderer PUBLIC ${PROJECT_SOURCE_DIR})
+# OSMesa first: it must win over any libGL for the offscreen context.
+target_link_libraries(ainb_renderer PUBLIC PkgConfig::OSMESA ainb_glad ainb_imgui glfw ainb_motion)
+target_compile_options(ainb_renderer PRIVATE ${AINB_WARNINGS})
