@@ -350,7 +350,9 @@ std::string WriteBvh(const Clip& clip) {
   std::string out = "HIERARCHY\n";
   char buf[256];
   constexpr float kCm = 100.0f;
+  std::vector<int> file_order;  // joints in the order the hierarchy lists them
   std::function<void(int, int)> write_joint = [&](int j, int depth) {
+    file_order.push_back(j);
     const std::string ind(depth * 2, ' ');
     out += ind + (j == 0 ? "ROOT " : "JOINT ") + s.names[j] + "\n" + ind + "{\n";
     const glm::vec3 o = j == 0 ? glm::vec3(0.0f) : s.rest_offsets_m[j] * kCm;
@@ -377,7 +379,7 @@ std::string WriteBvh(const Clip& clip) {
     const glm::vec3 t = clip.RootTranslation(f) * kCm;
     std::snprintf(buf, sizeof buf, "%.9g %.9g %.9g", t.x, t.y, t.z);
     out += buf;
-    for (int j = 0; j < n; ++j) {
+    for (int j : file_order) {
       const glm::vec3 e = EulerDegFromQuat(clip.Rotation(f, j), order);
       std::snprintf(buf, sizeof buf, " %.9g %.9g %.9g", e[0], e[1], e[2]);
       out += buf;

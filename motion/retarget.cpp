@@ -109,8 +109,9 @@ bool GuessMap(const RawClip& raw, JointMap& out) {
       if (is({"hips", "pelvis", "hip"})) joint = kPelvis;
       else if (is({"neck"})) joint = kNeck;
       else if (is({"head"})) joint = kHead;
-      else if (is({"chest", "spine2", "upperchest"})) joint = kSpine3;
-      else if (is({"spine", "spine1"})) joint = kSpine1;
+      else if (is({"chest", "spine2", "upperchest", "spine03"})) joint = kSpine3;
+      else if (is({"spine02"})) joint = kSpine2;
+      else if (is({"spine", "spine1", "spine01"})) joint = kSpine1;
     } else {
       const bool left = side < 0;
       if (is({"upleg", "upperleg", "thigh", "hip"})) joint = left ? kLeftHip : kRightHip;
@@ -244,6 +245,12 @@ bool IsRequiredCanonicalJoint(int joint) {
 
 const std::vector<JointMap>& BuiltinJointMaps() {
   static const std::vector<JointMap> maps = {
+      [] {  // our own exports (and any SMPL-named skeleton)
+        JointMap m;
+        m.name = "smpl";
+        for (int j = 0; j < kCanonicalJointCount; ++j) m.source[j] = CanonicalJointNames()[j];
+        return m;
+      }(),
       MakeMap("bandai-namco",
               {{kPelvis, "Hips"},           {kLeftHip, "UpperLeg_L"},    {kRightHip, "UpperLeg_R"},
                {kSpine1, "Spine"},          {kLeftKnee, "LowerLeg_L"},   {kRightKnee, "LowerLeg_R"},
@@ -291,8 +298,12 @@ JointMap ResolveJointMap(const RawClip& raw, const JointMap* user_map) {
     }
     return *user_map;
   }
-  for (const JointMap& m : BuiltinJointMaps())
+  for (JointMap m : BuiltinJointMaps()) {
+    // Optional joints the file lacks are placed by rule instead.
+    for (int j = 0; j < kCanonicalJointCount; ++j)
+      if (!IsRequiredCanonicalJoint(j) && !m.source[j].empty() && raw.Find(m.source[j]) < 0) m.source[j].clear();
     if (MissingJoints(raw, m).empty()) return m;
+  }
   JointMap guessed;
   if (GuessMap(raw, guessed)) return guessed;
   throw Error(raw.source + ": unknown skeleton (no built-in joint map fits and the names are ambiguous). Joints found: " +

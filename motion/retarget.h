@@ -15,7 +15,7 @@ namespace ainb::motion {
 // has no such joint (then it is placed by a rule: spine joints interpolated
 // along the spine, hands continued from the wrist).
 struct JointMap {
-  std::string name;  // "bandai-namco", "cmu", "mixamo", "lafan1", "guessed", or a file path
+  std::string name;  // "smpl", "bandai-namco", "cmu", "mixamo", "lafan1", "guessed", or a file path
   std::array<std::string, kCanonicalJointCount> source{};
 };
 

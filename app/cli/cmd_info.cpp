@@ -13,18 +13,19 @@ namespace ainb::cli {
 namespace {
 
 struct InfoArgs {
-  std::string clip;
+  std::vector<std::string> clips;
   std::string joint_map;
   bool json = false;
 };
 
-void RunInfo(const InfoArgs& a) {
-  const motion::ImportedClip in = LoadClipArg(a.clip, a.joint_map, false);
+// Describes one clip: JSON object, or text on stdout when !json.
+nlohmann::ordered_json Describe(const std::string& path, const InfoArgs& a) {
+  const motion::ImportedClip in = LoadClipArg(path, a.joint_map, false);
   const motion::Clip& c = in.clip;
   const motion::ContactAnalysis ca = motion::AnalyzeContacts(c);
   const float turn_deg = motion::TotalHeadingChangeRad(c) * 57.2957795f;
   nlohmann::ordered_json j;
-  j["file"] = a.clip;
+  j["file"] = path;
   j["format"] = in.format;
   j["frames"] = c.FrameCount();
   j["fps"] = c.Fps();
@@ -36,11 +37,8 @@ void RunInfo(const InfoArgs& a) {
   j["contact_frames"] = {{"left", ca.stats.contact_frames_left}, {"right", ca.stats.contact_frames_right}};
   j["mean_sliding_cm_s"] = ca.stats.mean_sliding_cm_s;
   j["skating_ratio"] = ca.stats.skating_ratio;
-  if (a.json) {
-    std::printf("%s\n", j.dump(2).c_str());
-    return;
-  }
-  std::printf("file                %s\n", a.clip.c_str());
+  if (a.json) return j;
+  std::printf("file                %s\n", path.c_str());
   std::printf("format              %s (joint map: %s)\n", in.format.c_str(), in.mapping.c_str());
   std::printf("frames              %d at %.3g fps (%.2f s)\n", c.FrameCount(), c.Fps(), c.DurationS());
   if (in.format == "bvh") std::printf("retarget error      %.3f cm mean over mapped joints\n", in.retarget_mean_error_m * 100.0f);
@@ -50,6 +48,16 @@ void RunInfo(const InfoArgs& a) {
               ca.stats.contact_frames_right);
   std::printf("sliding in contact  %.2f cm/s mean\n", ca.stats.mean_sliding_cm_s);
   std::printf("skating ratio       %.3f (GMD: toe < 5 cm in both frames, > 0.5 m/s)\n", ca.stats.skating_ratio);
+  return j;
+}
+
+void RunInfo(const InfoArgs& a) {
+  nlohmann::ordered_json all = nlohmann::ordered_json::array();
+  for (size_t i = 0; i < a.clips.size(); ++i) {
+    if (!a.json && i) std::printf("\n");
+    all.push_back(Describe(a.clips[i], a));
+  }
+  if (a.json) std::printf("%s\n", (a.clips.size() == 1 ? all[0] : all).dump(2).c_str());
 }
 
 }  // namespace
@@ -58,7 +66,7 @@ void AddInfoCommand(CLI::App& app) {
   auto args = std::make_shared<InfoArgs>();
   CLI::App* cmd = app.add_subcommand("info", "Print frames, fps, duration, joint mapping, heading change, root speed, "
                                              "foot contacts and sliding of a clip");
-  cmd->add_option("CLIP", args->clip, "BVH or AMASS .npz file, or 'builtin'")->required();
+  cmd->add_option("CLIP", args->clips, "BVH or AMASS .npz file(s), or 'builtin'; several give a JSON array")->required();
   cmd->add_option("--joint-map", args->joint_map, "JSON map from canonical joint names to the file's (unknown skeletons)");
   cmd->add_flag("--json", args->json, "Print one JSON object instead of text");
   cmd->callback([args] { RunInfo(*args); });

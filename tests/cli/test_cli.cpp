@@ -1,0 +1,151 @@
+// CLI tests: run the real `ainb` binary on real files.
+#include <array>
+#include <cstdio>
+#include <filesystem>
+#include <memory>
+
+#include <gtest/gtest.h>
+#include <nlohmann/json.hpp>
+
+#include "motion/file_util.h"
+#include "test_support.h"
+
+namespace fs = std::filesystem;
+
+namespace {
+struct CliRun {
+  int code;
+  std::string out;  // stdout + stderr
+};
+
+CliRun Ainb(const std::string& args) {
+  const std::string cmd = std::string(AINB_BIN_DIR) + "/ainb " + args + " 2>&1";
+  std::unique_ptr<FILE, decltype(&pclose)> pipe(popen(cmd.c_str(), "r"), &pclose);
+  std::string out;
+  std::array<char, 4096> buf;
+  size_t n;
+  while ((n = fread(buf.data(), 1, buf.size(), pipe.get())) > 0) out.append(buf.data(), n);
+  const int status = pclose(pipe.release());
+  return CliRun{WIFEXITED(status) ? WEXITSTATUS(status) : -1, out};
+}
+
+// One line on stderr naming the file, non-zero exit.
+void ExpectCleanFailure(const CliRun& r, const std::string& must_contain) {
+  EXPECT_NE(r.code, 0) << r.out;
+  EXPECT_NE(r.out.find(must_contain), std::string::npos) << r.out;
+  EXPECT_EQ(std::count(r.out.begin(), r.out.end(), '\n'), 1) << "one line: " << r.out;
+}
+
+bool ValidatorAvailable() {
+  return fs::exists(fs::path(AINB_SOURCE_DIR) / "tools/gltf-validator/node_modules/gltf-validator");
+}
+
+void ExpectValidGlb(const std::string& path) {
+  if (!ValidatorAvailable()) {
+    if (std::getenv("CI")) FAIL() << "gltf-validator is not installed (scripts/setup.sh installs it)";
+    GTEST_SKIP() << "gltf-validator absent";
+  }
+  const std::string cmd = "node " + std::string(AINB_SOURCE_DIR) + "/tools/gltf-validator/validate.js " + path + " 2>&1";
+  std::unique_ptr<FILE, decltype(&pclose)> pipe(popen(cmd.c_str(), "r"), &pclose);
+  std::string out;
+  char buf[4096];
+  size_t n;
+  while ((n = fread(buf, 1, sizeof buf, pipe.get())) > 0) out.append(buf, n);
+  const int status = pclose(pipe.release());
+  EXPECT_EQ(WEXITSTATUS(status), 0) << out;
+  EXPECT_NE(out.find("\"errors\":0"), std::string::npos) << out;
+}
+}  // namespace
+
+TEST(Cli, HelpIsCompleteForEverySubcommand) {
+  const CliRun top = Ainb("--help");
+  EXPECT_EQ(top.code, 0);
+  for (const char* sub : {"info", "convert", "bench"}) {
+    EXPECT_NE(top.out.find(sub), std::string::npos) << sub;
+    const CliRun r = Ainb(std::string(sub) + " --help");
+    EXPECT_EQ(r.code, 0) << sub;
+    EXPECT_NE(r.out.find("Usage"), std::string::npos) << r.out;
+  }
+  EXPECT_NE(Ainb("info --help").out.find("--json"), std::string::npos);
+  EXPECT_NE(Ainb("bench --help").out.find("--only"), std::string::npos);
+  EXPECT_NE(Ainb("nonsense").code, 0);
+}
+
+TEST(Cli, InfoOnBuiltinClipAsJson) {
+  const CliRun r = Ainb("info builtin --json");
+  ASSERT_EQ(r.code, 0) << r.out;
+  const auto j = nlohmann::json::parse(r.out);
+  EXPECT_EQ(j["frames"], 181);
+  EXPECT_NEAR(j["heading_change_deg"].get<double>(), 90.0, 5.0);
+  EXPECT_GT(j["contact_frames"]["left"].get<int>(), 0);
+  EXPECT_TRUE(j.contains("mean_sliding_cm_s"));
+  EXPECT_TRUE(j.contains("skating_ratio"));
+  EXPECT_TRUE(j.contains("mean_root_speed_m_s"));
+  const CliRun text = Ainb("info builtin");
+  EXPECT_NE(text.out.find("heading change"), std::string::npos);
+}
+
+TEST(Cli, InfoOnEverySharedClip) {
+  AINB_REQUIRE_SHARED_DATA(root);
+  std::string args = "info --json";
+  int n = 0;
+  for (const auto& ds : fs::directory_iterator(root))
+    if (fs::is_directory(ds.path() / "data"))
+      for (const auto& f : fs::directory_iterator(ds.path() / "data"))
+        if (f.path().extension() == ".bvh") args += " " + f.path().string(), ++n;
+  const CliRun r = Ainb(args);
+  ASSERT_EQ(r.code, 0) << r.out.substr(0, 500);
+  const auto j = nlohmann::json::parse(r.out);
+  ASSERT_EQ(static_cast<int>(j.size()), n);
+  for (const auto& c : j) {
+    EXPECT_EQ(c["joint_mapping"], "bandai-namco");
+    EXPECT_LT(c["retarget_mean_error_cm"].get<double>(), 3.0);
+    EXPECT_EQ(c["fps"], 30.0);
+  }
+}
+
+TEST(Cli, ConvertBetweenFormats) {
+  const std::string dir = ainb::test::ScratchDir("cli_convert");
+  ASSERT_EQ(Ainb("convert builtin " + dir + "/walk.bvh").code, 0);
+  ASSERT_EQ(Ainb("convert " + dir + "/walk.bvh " + dir + "/walk.npz").code, 0);
+  ASSERT_EQ(Ainb("convert " + dir + "/walk.npz " + dir + "/walk2.bvh --fps 60").code, 0);
+  const auto a = nlohmann::json::parse(Ainb("info " + dir + "/walk.bvh --json").out);
+  const auto b = nlohmann::json::parse(Ainb("info " + dir + "/walk2.bvh --json").out);
+  EXPECT_EQ(a["joint_mapping"], "smpl");
+  EXPECT_EQ(b["fps"], 60.0);
+  EXPECT_NEAR(a["heading_change_deg"].get<double>(), b["heading_change_deg"].get<double>(), 1.0);
+  const CliRun g = Ainb("convert " + dir + "/walk.bvh " + dir + "/walk.glb");
+  ASSERT_EQ(g.code, 0) << g.out;
+  ExpectValidGlb(dir + "/walk.glb");
+}
+
+TEST(Cli, ConvertRealClipToValidGlb) {
+  AINB_REQUIRE_SHARED_DATA(root);
+  const std::string dir = ainb::test::ScratchDir("cli_glb");
+  const CliRun r = Ainb("convert " + root + "/dataset-1/data/dataset-1_kick_normal_001.bvh " + dir + "/kick.glb");
+  ASSERT_EQ(r.code, 0) << r.out;
+  ExpectValidGlb(dir + "/kick.glb");
+}
+
+TEST(Cli, ErrorsAreOneLineAndLeaveNoFile) {
+  const std::string dir = ainb::test::ScratchDir("cli_errors");
+  ExpectCleanFailure(Ainb("info " + dir + "/missing.bvh"), "missing.bvh");
+  ainb::motion::WriteFileAtomic(dir + "/broken.bvh", "HIERARCHY\nROOT Hips\n{\n OFFSET 0 0");
+  ExpectCleanFailure(Ainb("info " + dir + "/broken.bvh"), "broken.bvh");
+  ainb::motion::WriteFileAtomic(dir + "/empty.bvh", "");
+  ExpectCleanFailure(Ainb("info " + dir + "/empty.bvh"), "empty");
+  ExpectCleanFailure(Ainb("convert builtin " + dir + "/no/such/dir/out.bvh"), "does not exist");
+  ExpectCleanFailure(Ainb("convert builtin " + dir + "/out.xyz"), "unsupported output");
+  ExpectCleanFailure(Ainb("info " + dir + "/clip.fbx"), "unsupported file type");
+  for (const auto& e : fs::directory_iterator(dir)) EXPECT_EQ(e.path().filename().string().find(".tmp-"), std::string::npos);
+  EXPECT_FALSE(fs::exists(dir + "/out.xyz"));
+}
+
+TEST(Cli, BenchReportsItsKeys) {
+  const CliRun r = Ainb("bench --json --only bvh_parse_mb_s,threads --repeats 2");
+  ASSERT_EQ(r.code, 0) << r.out;
+  const auto j = nlohmann::json::parse(r.out);
+  EXPECT_GT(j["threads"].get<int>(), 0);
+  EXPECT_GT(j["bvh_parse_mb_s"]["median"].get<double>(), 0.0);
+  EXPECT_LE(j["bvh_parse_mb_s"]["min"].get<double>(), j["bvh_parse_mb_s"]["max"].get<double>());
+}

@@ -1,0 +1,126 @@
+#include <gtest/gtest.h>
+
+#include "motion/builtin_clip.h"
+#include "motion/error.h"
+#include "motion/kinematics.h"
+#include "motion/rotation.h"
+
+using namespace ainb::motion;
+
+namespace {
+ClipData StillClip(int frames) {
+  ClipData d;
+  d.fps = 30.0f;
+  d.skeleton = CanonicalSkeleton();
+  d.root_translation_m.assign(frames, glm::vec3(0, 0.93f, 0));
+  d.local_rotations.assign(static_cast<size_t>(frames) * kCanonicalJointCount, glm::quat(1, 0, 0, 0));
+  return d;
+}
+}  // namespace
+
+TEST(Skeleton, CanonicalIsSmplTopology) {
+  const Skeleton& s = CanonicalSkeleton();
+  ASSERT_EQ(s.JointCount(), 24);
+  EXPECT_EQ(s.Validate(), "");
+  EXPECT_EQ(s.names[kLeftHip], "left_hip");
+  EXPECT_EQ(s.names[kRightHand], "right_hand");
+  EXPECT_EQ(s.parents[kHead], kNeck);
+  EXPECT_EQ(s.parents[kLeftShoulder], kLeftCollar);
+  EXPECT_GT(s.rest_offsets_m[kLeftHip].x, 0.0f) << "left is +X when facing +Z";
+  EXPECT_GT(s.rest_offsets_m[kLeftFoot].z, 0.0f) << "toes point forward (+Z)";
+}
+
+TEST(Clip, ValidationNamesTheProblem) {
+  ClipData d = StillClip(3);
+  EXPECT_EQ(Clip::Validate(d), "");
+  d.local_rotations[5] = glm::quat(2, 0, 0, 0);
+  EXPECT_NE(Clip::Validate(d).find("not a unit quaternion"), std::string::npos);
+  d = StillClip(3);
+  d.root_translation_m[1].x = std::nanf("");
+  EXPECT_NE(Clip::Validate(d).find("frame 1"), std::string::npos);
+  d = StillClip(3);
+  d.local_rotations.pop_back();
+  EXPECT_NE(Clip::Validate(d).find("does not match"), std::string::npos);
+  d = StillClip(3);
+  d.fps = 0.0f;
+  EXPECT_NE(Clip::Validate(d).find("fps"), std::string::npos);
+  d = StillClip(0);
+  EXPECT_NE(Clip::Validate(d).find("no frames"), std::string::npos);
+  d = StillClip(2);
+  d.local_rotations[0] = glm::quat(std::nanf(""), 0, 0, 0);
+  EXPECT_THROW(Clip::Create(d, "x.bvh"), Error);
+  try {
+    Clip::Create(d, "x.bvh");
+  } catch (const Error& e) {
+    EXPECT_EQ(std::string(e.what()).rfind("x.bvh: ", 0), 0u);
+  }
+}
+
+TEST(Kinematics, ForwardKinematicsHandComputed) {
+  ClipData d = StillClip(1);
+  // Rotate the left hip 90 deg about X: the leg points forward (+Z)... with
+  // -90 (negative X rotation swings the leg forward).
+  d.local_rotations[kLeftHip] = glm::angleAxis(-1.5707963f, glm::vec3(1, 0, 0));
+  const Clip c = Clip::Create(d);
+  const auto pos = GlobalPositions(c);
+  const Skeleton& s = CanonicalSkeleton();
+  const glm::vec3 hip = glm::vec3(0, 0.93f, 0) + s.rest_offsets_m[kLeftHip];
+  EXPECT_LT(glm::length(pos[kLeftHip] - hip), 1e-6f);
+  const glm::vec3 knee = hip + glm::vec3(0, 0, 0.39f);
+  EXPECT_LT(glm::length(pos[kLeftKnee] - knee), 1e-5f);
+  // The FK job refuses inconsistent sizes and writes nothing.
+  std::vector<glm::vec3> out(3, glm::vec3(7.0f));
+  ForwardKinematicsJob job;
+  job.skeleton = &s;
+  job.local_rotations = c.FrameRotations(0);
+  job.global_positions_m = out;
+  EXPECT_FALSE(job.Validate());
+  EXPECT_FALSE(job.Run());
+  EXPECT_EQ(out[0], glm::vec3(7.0f));
+}
+
+TEST(Kinematics, HeadingSpeedAndCanonicalize) {
+  const Clip walk = MakeBuiltinWalk();
+  EXPECT_NEAR(TotalHeadingChangeRad(walk) * 57.29578f, 90.0f, 5.0f);
+  const float speed = MeanRootSpeedMS(walk);
+  EXPECT_GT(speed, 0.8f);
+  EXPECT_LT(speed, 2.0f);
+  const Clip c = Canonicalize(walk, 100);
+  EXPECT_NEAR(RootHeadingRad(c, 100), 0.0f, 1e-5f);
+  EXPECT_NEAR(c.RootTranslation(100).x, 0.0f, 1e-5f);
+  EXPECT_NEAR(c.RootTranslation(100).z, 0.0f, 1e-5f);
+  EXPECT_NEAR(c.RootTranslation(100).y, walk.RootTranslation(100).y, 1e-6f);
+  // Rigid: distances between frames are kept.
+  EXPECT_NEAR(glm::length(c.RootTranslation(0) - c.RootTranslation(180)),
+              glm::length(walk.RootTranslation(0) - walk.RootTranslation(180)), 1e-4f);
+  EXPECT_THROW(Canonicalize(walk, 1000), Error);
+}
+
+TEST(Kinematics, ResampleKeepsDurationAndInterpolates) {
+  ClipData d = StillClip(31);
+  for (int f = 0; f < 31; ++f) {
+    d.root_translation_m[f].x = f * 0.1f;
+    d.local_rotations[static_cast<size_t>(f) * kCanonicalJointCount] = QuatFromYaw(f * 0.02f);
+  }
+  const Clip c = Clip::Create(d);
+  const Clip r = Resample(c, 60.0f);
+  EXPECT_EQ(r.FrameCount(), 61);
+  EXPECT_NEAR(r.DurationS(), c.DurationS(), 1e-5f);
+  EXPECT_NEAR(r.RootTranslation(1).x, 0.05f, 1e-5f);
+  EXPECT_NEAR(RootHeadingRad(r, 3), 0.03f, 1e-5f);
+  const Clip down = Resample(c, 15.0f);
+  EXPECT_EQ(down.FrameCount(), 16);
+  EXPECT_NEAR(down.RootTranslation(15).x, 3.0f, 1e-5f);
+}
+
+TEST(BuiltinClip, DeterministicWalkWithPlantedFeet) {
+  const Clip a = MakeBuiltinWalk(), b = MakeBuiltinWalk();
+  ASSERT_EQ(a.FrameCount(), 181);
+  for (int f = 0; f < a.FrameCount(); f += 17) EXPECT_EQ(a.RootTranslation(f), b.RootTranslation(f));
+  const auto pos = GlobalPositions(a);
+  float lowest = 1e9f;
+  for (int f = 0; f < a.FrameCount(); ++f)
+    for (int j : {kLeftFoot, kRightFoot}) lowest = std::min(lowest, pos[f * 24 + j].y);
+  EXPECT_GT(lowest, 0.0f);
+  EXPECT_LT(lowest, 0.06f);
+}

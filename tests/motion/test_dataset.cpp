@@ -1,0 +1,169 @@
+#include <chrono>
+#include <filesystem>
+#include <set>
+
+#include <gtest/gtest.h>
+
+#include "motion/builtin_clip.h"
+#include "motion/bvh.h"
+#include "motion/dataset.h"
+#include "motion/error.h"
+#include "motion/file_util.h"
+#include "motion/kinematics.h"
+#include "test_support.h"
+
+using namespace ainb::motion;
+namespace fs = std::filesystem;
+
+namespace {
+// A tiny folder laid out like the Bandai-Namco data, written by the test.
+std::string MakeMiniDataset(const std::string& dir) {
+  fs::create_directories(dir + "/dataset-1/data");
+  fs::create_directories(dir + "/dataset-1/cfg");
+  WriteFileAtomic(dir + "/dataset-1/cfg/content_label.txt", "dataset-1_walk\ndataset-1_kick\n");
+  WriteFileAtomic(dir + "/dataset-1/cfg/style_label.txt", "dataset-1_normal\ndataset-1_proud\n");
+  BuiltinWalkParams p;
+  p.duration_s = 3.0f;
+  const std::string bvh = WriteBvh(MakeBuiltinWalk(p));
+  const char* names[] = {"walk_normal_001", "walk_proud_001", "kick_normal_001"};
+  const char* labels[] = {"{\"content\": 0, \"style\": 0}", "{\"content\": 0, \"style\": 1}", "{\"content\": 1, \"style\": 0}"};
+  for (int i = 0; i < 3; ++i) {
+    WriteFileAtomic(dir + "/dataset-1/data/dataset-1_" + names[i] + ".bvh", bvh);
+    WriteFileAtomic(dir + "/dataset-1/data/dataset-1_" + names[i] + ".json", labels[i]);
+  }
+  return dir;
+}
+}  // namespace
+
+TEST(Labels, GaitMappingAndVocabulary) {
+  EXPECT_EQ(GaitForContent("walk-turn-left"), Gait::kWalk);
+  EXPECT_EQ(GaitForContent("run"), Gait::kJog);
+  EXPECT_EQ(GaitForContent("dash"), Gait::kRun);
+  EXPECT_EQ(GaitForContent("walk-back"), Gait::kStep);
+  EXPECT_EQ(GaitForContent("kick"), std::nullopt);
+  EXPECT_EQ(ParseGait("jog"), Gait::kJog);
+  EXPECT_EQ(ParseGait("sprint"), std::nullopt);
+  EXPECT_EQ(GaitNames().size(), 4u);
+  EXPECT_EQ(KnownContents().size(), 19u);
+}
+
+TEST(Labels, SplitIsByStyleAndDeterministic) {
+  EXPECT_EQ(SplitForStyle("dataset-1", "proud"), Split::kTest);
+  EXPECT_EQ(SplitForStyle("dataset-1", "happy"), Split::kTrain);
+  EXPECT_EQ(SplitForStyle("dataset-2", "masculine"), Split::kTest);
+  EXPECT_EQ(SplitForStyle("dataset-2", "feminine"), Split::kTrain);
+  EXPECT_EQ(SplitForStyle("mine", "x"), SplitForStyle("mine", "x"));
+}
+
+TEST(Dataset, MiniFolderLoadsCachesAndInvalidates) {
+  const std::string dir = ainb::test::ScratchDir("mini_dataset");
+  MakeMiniDataset(dir + "/data");
+  DatasetOptions o;
+  o.root = dir + "/data";
+  o.cache_dir = dir + "/cache";
+  const Dataset a = LoadDataset(o);
+  ASSERT_EQ(a.clips.size(), 3u);
+  EXPECT_EQ(a.parsed_from_source, 3);
+  EXPECT_EQ(a.Contents(), (std::vector<std::string>{"kick", "walk"}));
+  EXPECT_EQ(a.clips[0].content, "kick");
+  EXPECT_EQ(a.clips[1].style, "normal");
+  EXPECT_EQ(a.clips[2].split, Split::kTest);  // proud is held out
+  EXPECT_EQ(a.clips[1].gait, Gait::kWalk);
+  const Dataset b = LoadDataset(o);
+  EXPECT_EQ(b.parsed_from_source, 0) << "second load must come from the cache";
+  EXPECT_EQ(b.clips[1].clip.RootTranslation(40), a.clips[1].clip.RootTranslation(40));
+  // Touching one source file re-reads only that one.
+  const fs::path touched = dir + "/data/dataset-1/data/dataset-1_kick_normal_001.json";
+  fs::last_write_time(touched, fs::last_write_time(touched) + std::chrono::seconds(5));
+  EXPECT_EQ(LoadDataset(o).parsed_from_source, 1);
+  // A damaged cache is ignored and rebuilt.
+  for (const auto& e : fs::directory_iterator(dir + "/cache")) WriteFileAtomic(e.path().string(), "garbage");
+  EXPECT_EQ(LoadDataset(o).parsed_from_source, 3);
+}
+
+TEST(Dataset, BadLayoutsNameTheProblem) {
+  const std::string dir = ainb::test::ScratchDir("bad_dataset");
+  DatasetOptions o;
+  o.cache_dir = dir + "/cache";
+  o.root = dir + "/nothing";
+  EXPECT_THROW(LoadDataset(o), Error);
+  fs::create_directories(dir + "/empty");
+  o.root = dir + "/empty";
+  EXPECT_THROW(LoadDataset(o), Error);
+  MakeMiniDataset(dir + "/labels");
+  WriteFileAtomic(dir + "/labels/dataset-1/data/dataset-1_kick_normal_001.json", "{\"content\": 9, \"style\": 0}");
+  o.root = dir + "/labels";
+  try {
+    LoadDataset(o);
+    FAIL();
+  } catch (const Error& e) {
+    EXPECT_NE(std::string(e.what()).find("kick_normal_001.json"), std::string::npos);
+  }
+}
+
+TEST(Features, EncodeDecodeRoundTripAndCanonicalFrame) {
+  const Clip walk = MakeBuiltinWalk();
+  const std::vector<float> f = EncodeWindow(walk, 100, 50, 0);
+  ASSERT_EQ(f.size(), 50u * kFeatureDim);
+  EXPECT_NEAR(f[kFeatureDim - 3], 0.0f, 1e-5f);
+  EXPECT_NEAR(f[kFeatureDim - 1], 0.0f, 1e-5f);
+  const Clip decoded = DecodeFeatures(f.data(), 50, walk.GetSkeleton(), 30.0f);
+  EXPECT_NEAR(RootHeadingRad(decoded, 0), 0.0f, 1e-5f);
+  const Clip expected = Canonicalize(walk.Slice(100, 50), 0);
+  const auto pa = GlobalPositions(decoded), pb = GlobalPositions(expected);
+  float worst = 0.0f;
+  for (size_t i = 0; i < pa.size(); ++i) worst = std::max(worst, glm::length(pa[i] - pb[i]));
+  EXPECT_LT(worst, 1e-4f);
+  EXPECT_THROW(EncodeWindow(walk, 170, 50, 0), Error);
+}
+
+TEST(Features, StatsNormaliseAndSerialise) {
+  const std::string dir = ainb::test::ScratchDir("stats_dataset");
+  DatasetOptions o;
+  o.root = MakeMiniDataset(dir + "/data");
+  o.cache_dir = dir + "/cache";
+  const Dataset d = LoadDataset(o);
+  const auto windows = InbetweenWindows(d, Split::kTrain, 5, 40, 5, 10);
+  // Only the train walk clip (91 frames): windows at 0, 10, 20, 30, 40.
+  ASSERT_EQ(windows.size(), 5u);
+  EXPECT_EQ(TargetWindows(d, Split::kTrain, 60, 10).size(), 8u);
+  const FeatureStats s = FeatureStats::Compute(d, windows);
+  ASSERT_EQ(s.mean.size(), static_cast<size_t>(kFeatureDim));
+  std::vector<float> f = EncodeWindow(d.clips[windows[0].clip_index].clip, 0, 50);
+  const std::vector<float> orig = f;
+  s.Normalize(f.data(), 50);
+  s.Denormalize(f.data(), 50);
+  for (size_t i = 0; i < f.size(); ++i) ASSERT_NEAR(f[i], orig[i], 1e-4f);
+  const FeatureStats back = FeatureStats::FromJson(s.ToJson(), "stats.json");
+  EXPECT_EQ(back.mean, s.mean);
+  EXPECT_THROW(FeatureStats::FromJson("{\"mean\": [1]}", "stats.json"), Error);
+}
+
+TEST(Dataset, SharedDataLoadsLabelsSplitAndCache) {
+  AINB_REQUIRE_SHARED_DATA(root);
+  const std::string dir = ainb::test::ScratchDir("shared_cache");
+  DatasetOptions o;
+  o.root = root;
+  o.cache_dir = dir;
+  const Dataset d = LoadDataset(o);
+  EXPECT_GT(d.clips.size(), 800u);
+  const auto contents = d.Contents();
+  for (const char* c : {"walk", "run", "dash", "kick", "bow", "walk-turn-left", "dance-short"})
+    EXPECT_TRUE(std::count(contents.begin(), contents.end(), c)) << c;
+  std::set<std::string> train_styles, test_styles;
+  int gait_clips = 0;
+  for (const DatasetClip& c : d.clips) {
+    (c.split == Split::kTest ? test_styles : train_styles).insert(c.dataset + "/" + c.style);
+    EXPECT_FLOAT_EQ(c.clip.Fps(), 30.0f);
+    gait_clips += c.gait ? 1 : 0;
+  }
+  for (const std::string& s : test_styles) EXPECT_EQ(train_styles.count(s), 0u) << s << " in both splits";
+  EXPECT_FALSE(test_styles.empty());
+  EXPECT_GT(gait_clips, 700);
+  const auto t0 = std::chrono::steady_clock::now();
+  const Dataset again = LoadDataset(o);
+  const double s = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+  EXPECT_EQ(again.parsed_from_source, 0);
+  std::printf("cached load of %zu clips: %.2f s\n", again.clips.size(), s);
+  EXPECT_FALSE(InbetweenWindows(d, Split::kTest, 5, 40, 5, 20).empty());
+}

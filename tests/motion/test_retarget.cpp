@@ -1,0 +1,145 @@
+#include <filesystem>
+#include <map>
+#include <regex>
+
+#include <gtest/gtest.h>
+
+#include "motion/builtin_clip.h"
+#include "motion/bvh.h"
+#include "motion/error.h"
+#include "motion/file_util.h"
+#include "motion/kinematics.h"
+#include "motion/retarget.h"
+#include "test_support.h"
+
+using namespace ainb::motion;
+
+namespace {
+// The built-in walk as BVH with its joints renamed.
+std::string RenamedWalkBvh(const std::map<std::string, std::string>& names) {
+  std::string text = WriteBvh(MakeBuiltinWalk());
+  for (const auto& [from, to] : names)
+    text = std::regex_replace(text, std::regex("(JOINT|ROOT) " + from + "\n"), "$1 " + to + "\n");
+  return text;
+}
+
+std::map<std::string, std::string> BipedRename(const std::string& prefix, const std::string& toe, bool cmu) {
+  std::map<std::string, std::string> m = {
+      {"pelvis", "Hips"}, {"left_hip", "LeftUpLeg"}, {"right_hip", "RightUpLeg"}, {"left_knee", "LeftLeg"},
+      {"right_knee", "RightLeg"}, {"left_ankle", "LeftFoot"}, {"right_ankle", "RightFoot"},
+      {"left_foot", "Left" + toe}, {"right_foot", "Right" + toe}, {"neck", "Neck"}, {"head", "Head"},
+      {"left_collar", "LeftShoulder"}, {"right_collar", "RightShoulder"}, {"left_shoulder", "LeftArm"},
+      {"right_shoulder", "RightArm"}, {"left_elbow", "LeftForeArm"}, {"right_elbow", "RightForeArm"},
+      {"left_wrist", "LeftHand"}, {"right_wrist", "RightHand"}, {"left_hand", "LeftHandEnd"},
+      {"right_hand", "RightHandEnd"}};
+  m["spine1"] = cmu ? "LowerBack" : "Spine";
+  m["spine2"] = cmu ? "Spine" : "Spine1";
+  m["spine3"] = cmu ? "Spine1" : "Spine2";
+  for (auto& [k, v] : m) v = prefix + v;
+  return m;
+}
+
+void ExpectRetargetsExactly(const std::string& text, const std::string& expected_map) {
+  const RawClip raw = ParseBvh(text, "renamed.bvh");
+  const JointMap map = ResolveJointMap(raw);
+  EXPECT_EQ(map.name, expected_map);
+  const RetargetResult r = Retarget(raw, map);
+  EXPECT_LT(r.mean_position_error_m, 1e-4f);
+  EXPECT_TRUE(IsCanonicalTopology(r.clip.GetSkeleton()));
+}
+}  // namespace
+
+TEST(Retarget, BuiltinTablesResolveByName) {
+  ExpectRetargetsExactly(WriteBvh(MakeBuiltinWalk()), "smpl");
+  ExpectRetargetsExactly(RenamedWalkBvh(BipedRename("mixamorig:", "ToeBase", false)), "mixamo");
+  ExpectRetargetsExactly(RenamedWalkBvh(BipedRename("", "Toe", false)), "lafan1");
+  ExpectRetargetsExactly(RenamedWalkBvh(BipedRename("", "ToeBase", true)), "cmu");
+}
+
+TEST(Retarget, NameGuessingForOtherConventions) {
+  std::map<std::string, std::string> m = {
+      {"pelvis", "pelvis"}, {"left_hip", "thigh_l"}, {"right_hip", "thigh_r"}, {"left_knee", "calf_l"},
+      {"right_knee", "calf_r"}, {"left_ankle", "foot_l"}, {"right_ankle", "foot_r"}, {"left_foot", "ball_l"},
+      {"right_foot", "ball_r"}, {"spine1", "spine_01"}, {"spine2", "spine_02x"}, {"spine3", "chest"},
+      {"neck", "neck"}, {"head", "head"}, {"left_collar", "clavicle_l"}, {"right_collar", "clavicle_r"},
+      {"left_shoulder", "upperarm_l"}, {"right_shoulder", "upperarm_r"}, {"left_elbow", "lowerarm_l"},
+      {"right_elbow", "lowerarm_r"}, {"left_wrist", "hand_l"}, {"right_wrist", "hand_r"},
+      {"left_hand", "finger_l"}, {"right_hand", "finger_r"}};
+  const RawClip raw = ParseBvh(RenamedWalkBvh(m), "unreal.bvh");
+  const JointMap map = ResolveJointMap(raw);
+  EXPECT_EQ(map.name, "guessed");
+  EXPECT_EQ(map.source[kLeftHip], "thigh_l");
+  EXPECT_EQ(map.source[kSpine3], "chest");
+  const RetargetResult r = Retarget(raw, map);
+  EXPECT_LT(r.mean_position_error_m, 0.01f);
+}
+
+TEST(Retarget, UnknownSkeletonErrorListsJointsAndHowToMap) {
+  std::map<std::string, std::string> m;
+  for (const std::string& n : CanonicalJointNames()) m[n] = "bone" + std::to_string(m.size());
+  const RawClip raw = ParseBvh(RenamedWalkBvh(m), "weird.bvh");
+  try {
+    ResolveJointMap(raw);
+    FAIL();
+  } catch (const Error& e) {
+    const std::string msg = e.what();
+    EXPECT_EQ(msg.rfind("weird.bvh: ", 0), 0u);
+    EXPECT_NE(msg.find("bone0"), std::string::npos);
+    EXPECT_NE(msg.find("--joint-map"), std::string::npos);
+  }
+  // A user map fixes it.
+  const std::string dir = ainb::test::ScratchDir("jointmap");
+  std::string json = "{";
+  for (const auto& [canon, bone] : m) json += (json.size() > 1 ? "," : "") + std::string("\"") + canon + "\":\"" + bone + "\"";
+  json += "}";
+  WriteFileAtomic(dir + "/map.json", json);
+  const JointMap user = ReadJointMapFile(dir + "/map.json");
+  const RetargetResult r = Retarget(raw, ResolveJointMap(raw, &user));
+  EXPECT_LT(r.mean_position_error_m, 1e-4f);
+  // A user map that names missing joints is refused with the reason.
+  WriteFileAtomic(dir + "/bad.json", "{\"pelvis\": \"nope\"}");
+  const JointMap bad = ReadJointMapFile(dir + "/bad.json");
+  EXPECT_THROW(ResolveJointMap(raw, &bad), Error);
+  WriteFileAtomic(dir + "/typo.json", "{\"pelviss\": \"bone0\"}");
+  EXPECT_THROW(ReadJointMapFile(dir + "/typo.json"), Error);
+  WriteFileAtomic(dir + "/broken.json", "{");
+  EXPECT_THROW(ReadJointMapFile(dir + "/broken.json"), Error);
+}
+
+// The foundation's retargeting check on every clip of the shared data:
+// mapped joints within 3 cm mean (no scaling needed: bone lengths are the
+// source's), and no foot more than 3 cm under the floor.
+TEST(Retarget, EverySharedClipMatchesTheSource) {
+  AINB_REQUIRE_SHARED_DATA(root);
+  int clips = 0;
+  float worst_mean = 0.0f, lowest_foot = 1e9f;
+  for (const auto& ds : std::filesystem::directory_iterator(root)) {
+    if (!std::filesystem::is_directory(ds.path() / "data")) continue;
+    for (const auto& f : std::filesystem::directory_iterator(ds.path() / "data")) {
+      if (f.path().extension() != ".bvh") continue;
+      const RawClip raw = ReadBvhFile(f.path().string());
+      const JointMap map = ResolveJointMap(raw);
+      ASSERT_EQ(map.name, "bandai-namco") << f.path();
+      const RetargetResult r = Retarget(raw, map);
+      EXPECT_LT(r.mean_position_error_m, 0.03f) << f.path();
+      EXPECT_GT(r.min_foot_height_m, -0.03f) << f.path();
+      worst_mean = std::max(worst_mean, r.mean_position_error_m);
+      lowest_foot = std::min(lowest_foot, r.min_foot_height_m);
+      ++clips;
+    }
+  }
+  EXPECT_GT(clips, 800);
+  std::printf("retargeted %d clips: worst mean error %.4f cm, lowest foot %.2f cm\n", clips, worst_mean * 100.0f,
+              lowest_foot * 100.0f);
+}
+
+TEST(Retarget, RealClipFacesWhereItWalks) {
+  AINB_REQUIRE_SHARED_DATA(root);
+  const RawClip raw = ReadBvhFile(root + "/dataset-2/data/dataset-2_walk_active_001.bvh");
+  const Clip c = Retarget(raw, ResolveJointMap(raw)).clip;
+  const int mid = c.FrameCount() / 2;
+  const glm::vec3 v = c.RootTranslation(mid + 15) - c.RootTranslation(mid - 15);
+  const float travel = std::atan2(v.x, v.z);
+  EXPECT_LT(std::fabs(std::remainder(travel - RootHeadingRad(c, mid), 6.2831853f)), 0.5f)
+      << "a forward walk must face its direction of travel (left/right not mirrored)";
+}

@@ -1,0 +1,38 @@
+// Helpers shared by the test suite.
+#pragma once
+
+#include <cstdlib>
+#include <filesystem>
+#include <string>
+
+#include <gtest/gtest.h>
+
+namespace ainb::test {
+
+// The shared Bandai-Namco data folder ($AINB_DATA_DIR or the repo's
+// ../shared/data/bandai-namco), or "" when absent.
+inline std::string SharedDataRoot() {
+  if (const char* e = std::getenv("AINB_DATA_DIR"); e && *e) return e;
+  const std::filesystem::path p = std::filesystem::path(AINB_SOURCE_DIR) / "../shared/data/bandai-namco";
+  std::error_code ec;
+  return std::filesystem::is_directory(p, ec) ? std::filesystem::weakly_canonical(p, ec).string() : "";
+}
+
+// A fresh, empty scratch folder for one test.
+inline std::string ScratchDir(const std::string& name) {
+  const std::filesystem::path p = std::filesystem::path(AINB_BINARY_DIR) / "test-scratch" / name;
+  std::filesystem::remove_all(p);
+  std::filesystem::create_directories(p);
+  return p.string();
+}
+
+}  // namespace ainb::test
+
+// Skips a test that needs the shared data when it is absent, and fails it
+// instead when CI is set (CI must always have the data).
+#define AINB_REQUIRE_SHARED_DATA(root_var)                                                         \
+  const std::string root_var = ::ainb::test::SharedDataRoot();                                     \
+  if (root_var.empty()) {                                                                          \
+    if (std::getenv("CI")) FAIL() << "shared data missing: expected ../shared/data/bandai-namco"; \
+    GTEST_SKIP() << "shared data absent (../shared/data/bandai-namco): skipping";                 \
+  }
