@@ -14,7 +14,7 @@ option(AINB_FUZZ "Build libFuzzer harnesses for the readers (needs clang)" OFF)
 option(AINB_BUILD_TESTS "Build the GoogleTest suite" ON)
 
 # Warnings on for our code; third-party headers come in as SYSTEM.
-set(AINB_WARNINGS -Wall -Wextra -Wpedantic -Wshadow=local -Wno-missing-field-initializers)
+set(AINB_WARNINGS -Wall -Wextra -Wpedantic -Wno-missing-field-initializers $<$<CXX_COMPILER_ID:GNU>:-Wshadow=local>)
 
 find_package(nlohmann_json REQUIRED)
 find_package(libzip REQUIRED)

@@ -224,6 +224,9 @@ std::string DefaultDataRoot() {
     for (fs::path p = exe.parent_path(); !p.empty() && p != p.root_path(); p = p.parent_path())
       candidates.push_back(p / "../shared/data/bandai-namco");
   }
+#ifdef AINB_DEFAULT_SOURCE_DIR
+  candidates.push_back(fs::path(AINB_DEFAULT_SOURCE_DIR) / "../shared/data/bandai-namco");
+#endif
   for (const fs::path& c : candidates)
     if (fs::is_directory(c, ec)) return fs::weakly_canonical(c, ec).string();
   return (fs::current_path() / "../shared/data/bandai-namco").lexically_normal().string();

@@ -12,6 +12,8 @@ PACKAGES=(
   libzip-dev zipcmp zipmerge ziptool
   nlohmann-json3-dev libcli11-dev libcairo2-dev
   xvfb xauth
+  clang libclang-rt-14-dev
+  nodejs npm
 )
 
 missing=()
@@ -28,4 +30,11 @@ if ((${#missing[@]})); then
   export DEBIAN_FRONTEND=noninteractive
   $SUDO apt-get update -qq
   $SUDO apt-get install -y -qq --no-install-recommends "${missing[@]}" >/dev/null
+fi
+
+# The Khronos glTF validator (npm), used by the tests on every exported file.
+ROOT="$(cd "$(dirname "${BASH_SOURCE[0]}")/.." && pwd)"
+if [[ ! -d "$ROOT/tools/gltf-validator/node_modules/gltf-validator" ]]; then
+  echo "setup: installing the glTF validator (npm)"
+  (cd "$ROOT/tools/gltf-validator" && npm ci --no-audit --no-fund --silent >/dev/null)
 fi

@@ -3,7 +3,8 @@ include(GoogleTest)
 
 add_executable(motion_tests
   motion/test_rotation.cpp motion/test_clip_kinematics.cpp motion/test_contacts.cpp
-  motion/test_bvh.cpp motion/test_retarget.cpp motion/test_npz.cpp motion/test_dataset.cpp)
+  motion/test_bvh.cpp motion/test_retarget.cpp motion/test_npz.cpp motion/test_dataset.cpp
+  motion/test_fuzz_regressions.cpp)
 target_link_libraries(motion_tests PRIVATE ainb_motion GTest::gtest_main)
 
 add_executable(cli_tests cli/test_cli.cpp)

@@ -1,0 +1,16 @@
+#!/usr/bin/env bash
+# Builds the libFuzzer harnesses with clang (ASan + UBSan) and runs each for
+# SECONDS (default 300). Crashes land in build-fuzz/crash-*; copy any into
+# tests/fuzz/regressions/ once fixed so the unit tests replay them.
+set -euo pipefail
+cd "$(dirname "$0")/.."
+SECONDS_EACH=${1:-300}
+cmake -S . -B build-fuzz -DCMAKE_BUILD_TYPE=RelWithDebInfo -DCMAKE_C_COMPILER=clang -DCMAKE_CXX_COMPILER=clang++ \
+  -DAINB_FUZZ=ON -DAINB_WITH_TORCH=OFF -DAINB_WITH_GL=OFF -DAINB_BUILD_TESTS=OFF \
+  -DCMAKE_CXX_FLAGS="-fsanitize=fuzzer-no-link,address,undefined -fno-sanitize-recover=undefined" >/dev/null
+cmake --build build-fuzz -j2 --target fuzz_bvh fuzz_npz
+for h in bvh npz; do
+  mkdir -p build-fuzz/corpus-$h
+  (cd build-fuzz && ./tests/fuzz/fuzz_$h -max_total_time="$SECONDS_EACH" -max_len=65536 -rss_limit_mb=2048 \
+     corpus-$h ../tests/fuzz/corpus/$h ../tests/fuzz/regressions 2>&1 | tail -5)
+done
