@@ -133,11 +133,12 @@ void ParseJointBody(Reader& r, RawClip& clip, int index, int depth) {
   r.Expect("{");
   clip.joints[index].offset = ReadOffset(r);
   r.Expect("CHANNELS");
-  float count_f = r.ExpectNumber("CHANNELS count");
-  const int count = static_cast<int>(count_f);
-  if (count != count_f || (count != 3 && count != 6))
-    r.Fail("joint '" + clip.joints[index].name + "' has " + std::to_string(count_f).substr(0, 8) +
+  const float count_f = r.ExpectNumber("CHANNELS count");
+  // Compare as float first: casting an out-of-range float to int is UB.
+  if (count_f != 3.0f && count_f != 6.0f)
+    r.Fail("joint '" + clip.joints[index].name + "' declares " + std::to_string(count_f).substr(0, 12) +
            " channels; BVH joints must have 3 or 6");
+  const int count = static_cast<int>(count_f);
   for (int i = 0; i < count; ++i) {
     std::string_view t = r.Token();
     Channel c;

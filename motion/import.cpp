@@ -3,6 +3,7 @@
 #include "motion/bvh.h"
 #include "motion/error.h"
 #include "motion/file_util.h"
+#include "motion/gltf_import.h"
 #include "motion/kinematics.h"
 #include "motion/npz.h"
 #include "motion/retarget.h"
@@ -28,7 +29,14 @@ ImportedClip ImportClip(const std::string& path, const ImportOptions& options) {
     if (options.target_fps > 0.0f) c = Resample(c, options.target_fps);
     return ImportedClip{std::move(c), "amass-npz", "smpl", fps, 0.0f};
   }
-  throw FileError(path, "unsupported file type '" + ext + "' (supported: .bvh, .npz)");
+  if (ext == ".glb" || ext == ".gltf") {
+    auto anims = ReadGltfAnimations(path);
+    Clip c = std::move(anims.front().clip);
+    const float fps = c.Fps();
+    if (options.target_fps > 0.0f) c = Resample(c, options.target_fps);
+    return ImportedClip{std::move(c), "gltf", "smpl", fps, 0.0f};
+  }
+  throw FileError(path, "unsupported file type '" + ext + "' (supported: .bvh, .npz, .glb, .gltf)");
 }
 
 }  // namespace ainb::motion

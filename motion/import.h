@@ -1,5 +1,6 @@
 // One entry point for reading any supported clip file onto the canonical
-// skeleton: BVH (retargeted), AMASS .npz.
+// skeleton: BVH (retargeted), AMASS .npz, and the tool's own glTF exports
+// (first animation).
 #pragma once
 
 #include <string>

@@ -24,7 +24,18 @@ target_compile_definitions(ainb_imgui PUBLIC IMGUI_IMPL_OPENGL_LOADER_CUSTOM)
 target_compile_options(ainb_imgui PRIVATE -include ${GLAD_DIR}/include/glad/gl.h)
 target_link_libraries(ainb_imgui PUBLIC ainb_glad /usr/lib/x86_64-linux-gnu/libimgui.a glfw PkgConfig::STB)
 
-add_library(ainb_renderer STATIC surface.cpp surface_osmesa.cpp surface_glfw.cpp)
+# Shaders from shaders/ embedded as strings (one source for both surfaces).
+file(GLOB AINB_SHADER_FILES ${PROJECT_SOURCE_DIR}/shaders/*.vert ${PROJECT_SOURCE_DIR}/shaders/*.frag)
+set(AINB_EMBEDDED_SHADERS ${PROJECT_BINARY_DIR}/generated/embedded_shaders.cpp)
+add_custom_command(
+  OUTPUT ${AINB_EMBEDDED_SHADERS}
+  COMMAND ${CMAKE_COMMAND} -DSHADER_DIR=${PROJECT_SOURCE_DIR}/shaders -DOUT=${AINB_EMBEDDED_SHADERS}
+          -P ${PROJECT_SOURCE_DIR}/cmake/embed_shaders.cmake
+  DEPENDS ${AINB_SHADER_FILES} ${PROJECT_SOURCE_DIR}/cmake/embed_shaders.cmake
+  COMMENT "Embedding shaders")
+
+add_library(ainb_renderer STATIC surface.cpp surface_osmesa.cpp surface_glfw.cpp body.cpp camera.cpp
+  clip_view.cpp gl_renderer.cpp render_job.cpp ${AINB_EMBEDDED_SHADERS})
 target_include_directories(ainb_renderer PUBLIC ${PROJECT_SOURCE_DIR})
 # OSMesa first: it must win over any libGL for the offscreen context.
 target_link_libraries(ainb_renderer PUBLIC PkgConfig::OSMESA ainb_glad ainb_imgui glfw ainb_motion)

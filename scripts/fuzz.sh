@@ -9,8 +9,12 @@ cmake -S . -B build-fuzz -DCMAKE_BUILD_TYPE=RelWithDebInfo -DCMAKE_C_COMPILER=cl
   -DAINB_FUZZ=ON -DAINB_WITH_TORCH=OFF -DAINB_WITH_GL=OFF -DAINB_BUILD_TESTS=OFF \
   -DCMAKE_CXX_FLAGS="-fsanitize=fuzzer-no-link,address,undefined -fno-sanitize-recover=undefined" >/dev/null
 cmake --build build-fuzz -j2 --target fuzz_bvh fuzz_npz
+status=0
 for h in bvh npz; do
-  mkdir -p build-fuzz/corpus-$h
+  mkdir -p build-fuzz/corpus-$h build-fuzz/artifacts-$h
+  echo "fuzz: $h for ${SECONDS_EACH}s"
   (cd build-fuzz && ./tests/fuzz/fuzz_$h -max_total_time="$SECONDS_EACH" -max_len=65536 -rss_limit_mb=2048 \
-     corpus-$h ../tests/fuzz/corpus/$h ../tests/fuzz/regressions 2>&1 | tail -5)
+     -artifact_prefix=artifacts-$h/ corpus-$h ../tests/fuzz/corpus/$h ../tests/fuzz/regressions > fuzz-$h.log 2>&1) || status=1
+  grep -E "^#[0-9]+ +DONE|SUMMARY|runtime error|artifact" build-fuzz/fuzz-$h.log | tail -3
 done
+exit $status

@@ -20,5 +20,6 @@ motion::ImportedClip LoadClipArg(const std::string& arg, const std::string& join
 void AddInfoCommand(CLI::App& app);
 void AddConvertCommand(CLI::App& app);
 void AddBenchCommand(CLI::App& app);
+void AddRenderCommand(CLI::App& app);
 
 }  // namespace ainb::cli

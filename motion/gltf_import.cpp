@@ -1,0 +1,119 @@
+#include "motion/gltf_import.h"
+
+#include <cmath>
+#include <cstring>
+
+#include <tiny_gltf.h>
+
+#include "motion/error.h"
+#include "motion/file_util.h"
+
+namespace ainb::motion {
+namespace {
+
+// Float data of an accessor (tightly packed or strided); throws on misuse.
+std::vector<float> ReadFloats(const tinygltf::Model& m, int accessor_index, int components, const std::string& path) {
+  if (accessor_index < 0 || accessor_index >= static_cast<int>(m.accessors.size()))
+    throw FileError(path, "animation refers to a missing accessor");
+  const tinygltf::Accessor& a = m.accessors[accessor_index];
+  if (a.componentType != TINYGLTF_COMPONENT_TYPE_FLOAT || a.bufferView < 0 ||
+      a.bufferView >= static_cast<int>(m.bufferViews.size()))
+    throw FileError(path, "animation accessor is not float data in a buffer view");
+  const tinygltf::BufferView& v = m.bufferViews[a.bufferView];
+  if (v.buffer < 0 || v.buffer >= static_cast<int>(m.buffers.size())) throw FileError(path, "buffer view without a buffer");
+  const auto& data = m.buffers[v.buffer].data;
+  const size_t stride = v.byteStride ? v.byteStride : components * sizeof(float);
+  const size_t start = v.byteOffset + a.byteOffset;
+  if (a.count == 0 || start + (a.count - 1) * stride + components * sizeof(float) > data.size())
+    throw FileError(path, "accessor runs past its buffer");
+  std::vector<float> out(a.count * components);
+  for (size_t i = 0; i < a.count; ++i) std::memcpy(&out[i * components], &data[start + i * stride], components * sizeof(float));
+  for (float f : out)
+    if (!std::isfinite(f)) throw FileError(path, "animation data contains NaN or infinity");
+  return out;
+}
+
+}  // namespace
+
+std::vector<ImportedAnimation> ReadGltfAnimations(const std::string& path) {
+  const std::string bytes = ReadFileBytes(path);
+  tinygltf::TinyGLTF loader;
+  tinygltf::Model m;
+  std::string err, warn;
+  const bool binary = bytes.size() >= 4 && std::memcmp(bytes.data(), "glTF", 4) == 0;
+  const bool ok = binary ? loader.LoadBinaryFromMemory(&m, &err, &warn, reinterpret_cast<const unsigned char*>(bytes.data()),
+                                                       static_cast<unsigned>(bytes.size()))
+                         : loader.LoadASCIIFromString(&m, &err, &warn, bytes.data(), static_cast<unsigned>(bytes.size()), "");
+  if (!ok) throw FileError(path, "not a readable glTF file (" + (err.empty() ? std::string("unknown error") : err.substr(0, 200)) + ")");
+
+  const Skeleton& canon = CanonicalSkeleton();
+  std::vector<int> node_of(kCanonicalJointCount, -1);
+  for (size_t i = 0; i < m.nodes.size(); ++i) {
+    const int j = canon.Find(m.nodes[i].name);
+    if (j >= 0 && node_of[j] < 0) node_of[j] = static_cast<int>(i);
+  }
+  for (int j = 0; j < kCanonicalJointCount; ++j)
+    if (node_of[j] < 0) throw FileError(path, "glTF lacks the canonical joint node '" + canon.names[j] + "'");
+  Skeleton skel = canon;
+  for (int j = 0; j < kCanonicalJointCount; ++j) {
+    const auto& t = m.nodes[node_of[j]].translation;
+    if (t.size() == 3) skel.rest_offsets_m[j] = glm::vec3(t[0], t[1], t[2]);
+  }
+  if (m.animations.empty()) throw FileError(path, "glTF has no animation");
+
+  std::vector<ImportedAnimation> out;
+  for (const tinygltf::Animation& anim : m.animations) {
+    float fps = 30.0f;
+    std::vector<GltfAnimation::Segment> segments;
+    if (anim.extras.IsObject()) {
+      if (anim.extras.Has("fps") && anim.extras.Get("fps").IsNumber()) fps = static_cast<float>(anim.extras.Get("fps").GetNumberAsDouble());
+      if (anim.extras.Has("segments") && anim.extras.Get("segments").IsArray()) {
+        const auto& arr = anim.extras.Get("segments");
+        for (size_t i = 0; i < arr.ArrayLen(); ++i) {
+          const auto& s = arr.Get(static_cast<int>(i));
+          if (!s.IsObject() || !s.Get("name").IsString()) continue;
+          segments.push_back({s.Get("name").Get<std::string>(), s.Get("first").GetNumberAsInt(), s.Get("count").GetNumberAsInt()});
+        }
+      }
+    }
+    if (!(fps > 0.0f) || fps > 1000.0f) throw FileError(path, "animation '" + anim.name + "' has a bad fps");
+    int frames = -1;
+    ClipData d;
+    d.fps = fps;
+    d.skeleton = skel;
+    std::vector<std::vector<float>> rot(kCanonicalJointCount);
+    std::vector<float> root;
+    for (const tinygltf::AnimationChannel& ch : anim.channels) {
+      int j = -1;
+      for (int k = 0; k < kCanonicalJointCount; ++k)
+        if (node_of[k] == ch.target_node) j = k;
+      if (j < 0 || ch.sampler < 0 || ch.sampler >= static_cast<int>(anim.samplers.size())) continue;
+      const tinygltf::AnimationSampler& s = anim.samplers[ch.sampler];
+      const std::vector<float> times = ReadFloats(m, s.input, 1, path);
+      if (frames < 0) frames = static_cast<int>(times.size());
+      if (static_cast<int>(times.size()) != frames)
+        throw FileError(path, "animation '" + anim.name + "' mixes channels of different lengths (resample it first)");
+      if (ch.target_path == "rotation") rot[j] = ReadFloats(m, s.output, 4, path);
+      else if (ch.target_path == "translation" && j == 0) root = ReadFloats(m, s.output, 3, path);
+    }
+    if (frames <= 0) throw FileError(path, "animation '" + anim.name + "' animates no canonical joint");
+    d.root_translation_m.resize(frames);
+    d.local_rotations.resize(static_cast<size_t>(frames) * kCanonicalJointCount);
+    for (int f = 0; f < frames; ++f) {
+      d.root_translation_m[f] = root.empty() ? skel.rest_offsets_m[0] : glm::vec3(root[3 * f], root[3 * f + 1], root[3 * f + 2]);
+      for (int j = 0; j < kCanonicalJointCount; ++j) {
+        glm::quat q(1, 0, 0, 0);
+        if (!rot[j].empty()) q = glm::quat(rot[j][4 * f + 3], rot[j][4 * f], rot[j][4 * f + 1], rot[j][4 * f + 2]);
+        else if (m.nodes[node_of[j]].rotation.size() == 4) {
+          const auto& r = m.nodes[node_of[j]].rotation;
+          q = glm::quat(static_cast<float>(r[3]), static_cast<float>(r[0]), static_cast<float>(r[1]), static_cast<float>(r[2]));
+        }
+        d.local_rotations[static_cast<size_t>(f) * kCanonicalJointCount + j] = q;
+      }
+    }
+    out.push_back({anim.name, Clip::Create(std::move(d), path + " (" + anim.name + ")"), segments});
+  }
+  return out;
+}
+
+}  // namespace ainb::motion

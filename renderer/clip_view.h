@@ -1,0 +1,89 @@
+// Builds Scenes from clips: posed bodies coloured by segment, foot-contact
+// markers, sliding footprints, root trajectory with heading ticks, skeleton
+// overlay, ghosts and filmstrips. No GL: testable on its own.
+#pragma once
+
+#include <map>
+#include <memory>
+#include <string>
+#include <vector>
+
+#include "motion/clip.h"
+#include "motion/contacts.h"
+#include "renderer/body.h"
+#include "renderer/scene.h"
+
+namespace ainb::renderer {
+
+enum class SegmentKind { kPlain, kHistory, kTransition, kTarget };
+const char* SegmentName(SegmentKind kind);
+// Body tints (linear RGB) as in the paper's figures: history blue,
+// transition grey, target orange; plain clips a neutral clay.
+glm::vec4 SegmentColor(SegmentKind kind);
+
+struct ClipSegment {
+  SegmentKind kind = SegmentKind::kPlain;
+  int first = 0;
+  int count = 0;
+};
+
+// What to draw besides the bodies.
+struct OverlayOptions {
+  bool contacts = false;    // contact marker under each foot
+  bool slide = false;       // footprints coloured by sliding speed + colour bar
+  bool trajectory = false;  // root path with heading ticks
+  bool skeleton = false;    // bones drawn over the body
+  int ghost_count = 0;      // onion skin: earlier poses, translucent
+  int ghost_step = 6;       // frames between ghosts
+  float slide_max_cm_s = 20.0f;  // red end of the slide colour scale
+};
+// Parses "contacts,slide,trajectory,skeleton,ghosts" (any subset, or "all",
+// or "none"); throws motion::Error naming an unknown item.
+OverlayOptions ParseOverlays(const std::string& csv);
+
+// Colour of a footprint sliding at cm_s: planted = neutral blue-grey,
+// through yellow, to red at max_cm_s and above.
+glm::vec4 SlideColor(float cm_s, float max_cm_s);
+
+// Body meshes per skeleton (built-in bodies are generated once per distinct
+// skeleton), or the SMPL model for every clip when one is given.
+class BodyLibrary {
+ public:
+  // smpl may be null (built-in body). Not owned; must outlive the library.
+  explicit BodyLibrary(const SmplModel* smpl = nullptr, std::vector<float> betas = {});
+  const BodyMesh& For(const motion::Skeleton& skeleton);
+  bool UsesSmpl() const { return smpl_ != nullptr; }
+  const SmplModel* Smpl() const { return smpl_; }
+
+ private:
+  const SmplModel* smpl_;
+  std::vector<float> betas_;
+  std::unique_ptr<BodyMesh> smpl_mesh_;
+  std::map<std::vector<float>, std::unique_ptr<BodyMesh>> builtin_;
+};
+
+// A clip prepared for drawing: FK and contact analysis done once.
+struct PreparedClip {
+  const motion::Clip* clip = nullptr;
+  std::vector<ClipSegment> segments;   // empty = one plain segment
+  glm::vec3 offset_m{0.0f};            // placement (side by side)
+  float opacity = 1.0f;
+  std::vector<glm::vec3> positions_m;  // frames x joints, with offset
+  std::vector<glm::quat> rotations;    // frames x joints (global)
+  motion::ContactAnalysis contacts;
+
+  // clip must outlive this. Throws when the clip is not canonical.
+  static PreparedClip Make(const motion::Clip& clip, std::vector<ClipSegment> segments = {},
+                           glm::vec3 offset_m = glm::vec3(0.0f), float opacity = 1.0f);
+  SegmentKind KindAt(int frame) const;
+};
+
+// Adds the pose at `frame` (clamped) with the chosen overlays.
+void AddFrame(Scene& scene, const PreparedClip& clip, int frame, const OverlayOptions& overlays, BodyLibrary& bodies);
+// Adds every k-th pose (k >= 1) along the clip's path, like the paper's figures.
+void AddFilmstrip(Scene& scene, const PreparedClip& clip, int every_k, const OverlayOptions& overlays,
+                  BodyLibrary& bodies);
+// Fills the legend (segments present) and bounds.
+void FinishScene(Scene& scene, const std::vector<const PreparedClip*>& clips, const OverlayOptions& overlays);
+
+}  // namespace ainb::renderer

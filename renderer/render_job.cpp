@@ -1,0 +1,86 @@
+#include "renderer/render_job.h"
+
+#include <algorithm>
+#include <cmath>
+#include <stdexcept>
+
+#include "motion/rotation.h"
+#include "renderer/gl_renderer.h"
+#include "renderer/surface.h"
+
+namespace ainb::renderer {
+
+Camera FollowCamera(const PreparedClip& pc, int frame) {
+  frame = std::clamp(frame, 0, pc.clip->FrameCount() - 1);
+  const size_t i = static_cast<size_t>(frame) * pc.clip->JointCount();
+  Camera c;
+  const glm::vec3 root = pc.positions_m[i];
+  c.target = glm::vec3(root.x, 0.85f, root.z);
+  c.yaw_rad = motion::HeadingOfRotation(pc.rotations[i]) + 0.75f;
+  c.pitch_rad = 0.22f;
+  c.distance_m = 3.6f;
+  return c;
+}
+
+Camera FilmstripCamera(const Scene& scene, const PreparedClip& pc, float aspect) {
+  Camera c;
+  const int last = pc.clip->FrameCount() - 1;
+  const glm::vec3 d = pc.positions_m[static_cast<size_t>(last) * pc.clip->JointCount()] - pc.positions_m[0];
+  // Look across the path (from its right-hand side), slightly from above.
+  c.yaw_rad = (d.x * d.x + d.z * d.z > 0.01f ? std::atan2(d.x, d.z) : 0.0f) - 1.5707963f;
+  c.pitch_rad = 0.3f;
+  c.Frame(scene.bounds_lo, scene.bounds_hi, aspect);
+  c.distance_m *= 0.8f;  // bounds are generous (a sphere): come in a little
+  return c;
+}
+
+OffscreenRenderer::OffscreenRenderer(int width, int height, const std::string& smpl_path, int msaa_samples)
+    : width_(width), height_(height) {
+  surface_ = CreateOffscreenSurface(width, height);
+  RenderSettings settings;
+  settings.msaa_samples = msaa_samples;
+  gl_ = std::make_unique<GlRenderer>(settings);
+  ui_ = std::make_unique<OffscreenUi>();
+  if (!smpl_path.empty()) smpl_ = std::make_unique<SmplModel>(SmplModel::Load(smpl_path));
+  bodies_ = std::make_unique<BodyLibrary>(smpl_.get());
+}
+
+OffscreenRenderer::~OffscreenRenderer() {
+  // GL objects go before the context.
+  ui_.reset();
+  gl_.reset();
+  surface_.reset();
+}
+
+std::vector<uint8_t> OffscreenRenderer::Render(const RenderRequest& r) {
+  if (r.clips.empty()) throw std::runtime_error("render: nothing to draw");
+  if (r.width != width_ || r.height != height_) throw std::runtime_error("render: size differs from the renderer's");
+  std::vector<PreparedClip> prepared;
+  prepared.reserve(r.clips.size());
+  for (const RenderClip& c : r.clips) prepared.push_back(PreparedClip::Make(*c.clip, c.segments, c.offset_m, c.opacity));
+  Scene scene;
+  for (const PreparedClip& p : prepared) {
+    if (r.filmstrip_every > 0) AddFilmstrip(scene, p, r.filmstrip_every, r.overlays, *bodies_);
+    else AddFrame(scene, p, r.frame, r.overlays, *bodies_);
+  }
+  std::vector<const PreparedClip*> ptrs;
+  for (const PreparedClip& p : prepared) ptrs.push_back(&p);
+  FinishScene(scene, ptrs, r.overlays);
+  if (!r.legend) {
+    scene.legend.clear();
+    scene.captions.clear();
+    scene.color_bar.visible = false;
+  }
+  const float aspect = static_cast<float>(width_) / height_;
+  camera_ = r.filmstrip_every > 0 ? FilmstripCamera(scene, prepared[0], aspect) : FollowCamera(prepared[0], r.frame);
+  if (r.filmstrip_every <= 0 && prepared.size() > 1) {
+    // Several samples: frame them all.
+    glm::vec3 lo = scene.bounds_lo, hi = scene.bounds_hi;
+    camera_.Frame(lo, hi, aspect);
+    camera_.target.y = 0.85f;
+  }
+  surface_->MakeCurrent();
+  return RenderSceneToPixels(*gl_, *ui_, scene, camera_, width_, height_);
+}
+
+}  // namespace ainb::renderer
