@@ -29,9 +29,12 @@ Clip MakeBuiltinWalk(const BuiltinWalkParams& p) {
   d.root_translation_m.assign(frames, glm::vec3(0.0f));
   d.local_rotations.assign(static_cast<size_t>(frames) * n, glm::quat(1, 0, 0, 0));
 
+  // A leg is in stance while its hip extends (sin(phase) > 0 for the left).
+  std::vector<uint8_t> left_stance(frames);
   for (int f = 0; f < frames; ++f) {
     const float t = f / p.fps;
     const float phase = 2.0f * kPi * t / p.cycle_s;
+    left_stance[f] = std::sin(phase) > 0.0f;
     const float heading = p.turn_deg * SmoothStep(p.turn_start_s, p.turn_end_s, t);
     glm::quat* q = &d.local_rotations[static_cast<size_t>(f) * n];
     // Legs: hip flexion (negative X rotation swings the leg forward), knee
@@ -40,8 +43,10 @@ Clip MakeBuiltinWalk(const BuiltinWalkParams& p) {
       const float ph = phase + side * kPi;
       const float hip = -22.0f * std::cos(ph);                        // + = leg back
       const float swing = std::max(0.0f, std::sin(ph - kPi));         // > 0 while swinging forward
-      const float knee = 4.0f + 58.0f * std::pow(swing, 1.4f) + 6.0f * std::max(0.0f, std::sin(ph));
-      const float ankle = -(hip + knee) + 8.0f * swing;
+      // The knee bends early in swing so the toes clear the floor at once;
+      // the foot pitches toes-up (negative X) while it swings.
+      const float knee = 4.0f + 60.0f * std::pow(swing, 0.7f) + 6.0f * std::max(0.0f, std::sin(ph));
+      const float ankle = -(hip + knee) - 14.0f * std::pow(swing, 0.7f);
       q[side == 0 ? kLeftHip : kRightHip] = Rx(hip);
       q[side == 0 ? kLeftKnee : kRightKnee] = Rx(knee);
       q[side == 0 ? kLeftAnkle : kRightAnkle] = Rx(ankle);
@@ -64,7 +69,7 @@ Clip MakeBuiltinWalk(const BuiltinWalkParams& p) {
     q[kRightCollar] = Rz(3.0f);
   }
 
-  // Root translation: keep the stance (lower) ankle planted. Poses are first
+  // Root translation: keep the stance ankle planted. Poses are first
   // evaluated with the root at the origin.
   std::vector<glm::vec3> pos(n);
   std::vector<glm::vec3> left(frames), right(frames);
@@ -82,8 +87,7 @@ Clip MakeBuiltinWalk(const BuiltinWalkParams& p) {
   glm::vec3 root(0.0f);
   for (int f = 0; f < frames; ++f) {
     if (f > 0) {
-      const bool left_stance = left[f].y + left[f - 1].y < right[f].y + right[f - 1].y;
-      const glm::vec3 delta = left_stance ? left[f] - left[f - 1] : right[f] - right[f - 1];
+      const glm::vec3 delta = left_stance[f] ? left[f] - left[f - 1] : right[f] - right[f - 1];
       root.x -= delta.x;
       root.z -= delta.z;
     }

@@ -7,11 +7,14 @@ add_executable(motion_tests
   motion/test_fuzz_regressions.cpp)
 target_link_libraries(motion_tests PRIVATE ainb_motion GTest::gtest_main)
 
+add_executable(renderer_tests renderer/test_body_camera.cpp renderer/test_golden.cpp)
+target_link_libraries(renderer_tests PRIVATE ainb_renderer ainb_motion GTest::gtest_main)
+
 add_executable(cli_tests cli/test_cli.cpp)
 target_link_libraries(cli_tests PRIVATE ainb_motion GTest::gtest_main)
 add_dependencies(cli_tests ainb ainb-studio)
 
-foreach(t motion_tests cli_tests)
+foreach(t motion_tests renderer_tests cli_tests)
   target_include_directories(${t} PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})
   target_compile_definitions(${t} PRIVATE AINB_SOURCE_DIR="${PROJECT_SOURCE_DIR}"
     AINB_BINARY_DIR="${PROJECT_BINARY_DIR}" AINB_BIN_DIR="${PROJECT_BINARY_DIR}/bin")
