@@ -5,7 +5,11 @@ target_link_libraries(ainb PRIVATE ainb_ml ainb_renderer ainb_motion CLI11::CLI1
 target_compile_options(ainb PRIVATE ${AINB_WARNINGS})
 set_target_properties(ainb PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${PROJECT_BINARY_DIR}/bin)
 
+add_library(ainb_studio_core STATIC studio/playback.cpp)
+target_include_directories(ainb_studio_core PUBLIC ${PROJECT_SOURCE_DIR})
+target_compile_options(ainb_studio_core PRIVATE ${AINB_WARNINGS})
+
 add_executable(ainb-studio studio/main.cpp)
-target_link_libraries(ainb-studio PRIVATE ainb_renderer ainb_motion CLI11::CLI11)
+target_link_libraries(ainb-studio PRIVATE ainb_studio_core ainb_renderer ainb_motion CLI11::CLI11)
 target_compile_options(ainb-studio PRIVATE ${AINB_WARNINGS})
 set_target_properties(ainb-studio PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${PROJECT_BINARY_DIR}/bin)

@@ -51,10 +51,14 @@ std::vector<Primitive> BodyPrimitives(const std::vector<glm::vec3>& P, float s) 
   auto ellipsoid = [&](glm::vec3 c, glm::vec3 r, float k = 0.04f) {
     out.push_back({Primitive::kEllipsoid, c, r * s, 0, 0, k * s});
   };
-  // Torso and head.
-  ellipsoid(P[kPelvis] + glm::vec3(0, 0.0f, -0.005f) * s, {0.150f, 0.105f, 0.105f}, 0.05f);
-  ellipsoid(P[kSpine1] + glm::vec3(0, 0.03f, 0.0f) * s, {0.140f, 0.120f, 0.100f}, 0.06f);
-  ellipsoid(P[kSpine3] + glm::vec3(0, -0.01f, 0.005f) * s, {0.160f, 0.150f, 0.110f}, 0.06f);
+  // Torso and head, placed along the pelvis -> neck span (skeletons
+  // distribute their spine joints differently; the torso should not).
+  const glm::vec3 pelvis = P[kPelvis], neck = P[kNeck];
+  const float torso = glm::length(neck - pelvis) / 0.51f;  // 1 for the canonical skeleton
+  auto along = [&](float t) { return glm::mix(pelvis, neck, t); };
+  ellipsoid(pelvis + glm::vec3(0, 0.0f, -0.005f) * s, glm::vec3(0.150f, 0.105f * torso, 0.105f), 0.08f);
+  ellipsoid(along(0.33f), glm::vec3(0.138f, 0.13f * torso, 0.098f), 0.12f);
+  ellipsoid(along(0.66f) + glm::vec3(0, 0, 0.005f) * s, glm::vec3(0.158f, 0.15f * torso, 0.108f), 0.12f);
   capsule(P[kLeftCollar] + glm::vec3(0, 0.01f, 0) * s, P[kRightCollar] + glm::vec3(0, 0.01f, 0) * s, 0.06f, 0.06f, 0.05f);
   capsule(P[kNeck] - glm::vec3(0, 0.04f, 0) * s, P[kHead] + glm::vec3(0, 0.02f, 0) * s, 0.052f, 0.048f, 0.03f);
   ellipsoid(P[kHead] + glm::vec3(0, 0.085f, 0.02f) * s, {0.082f, 0.108f, 0.098f}, 0.03f);
@@ -67,7 +71,7 @@ std::vector<Primitive> BodyPrimitives(const std::vector<glm::vec3>& P, float s) 
     const int hand = side ? kRightHand : kLeftHand;
     const float sx = side ? -1.0f : 1.0f;
     // Legs: thigh, calf (with a calf bulge), foot from heel to toe tip.
-    capsule(P[hip] + glm::vec3(0, 0.02f, 0) * s, P[knee], 0.088f, 0.056f, 0.05f);
+    capsule(P[hip] + glm::vec3(0, 0.02f, 0) * s, P[knee], 0.085f, 0.056f, 0.025f);
     capsule(P[knee], P[ankle], 0.054f, 0.036f, 0.03f);
     ellipsoid(glm::mix(P[knee], P[ankle], 0.3f) + glm::vec3(0, 0, -0.012f) * s, {0.052f, 0.10f, 0.055f}, 0.03f);
     const glm::vec3 heel = P[ankle] + glm::vec3(0, -0.045f, -0.035f) * s;
@@ -111,6 +115,23 @@ float SegmentDistance(const glm::vec3& p, const glm::vec3& a, const glm::vec3& b
 }
 
 }  // namespace
+
+motion::Skeleton BodySkeletonFor(const motion::Skeleton& clip) {
+  using namespace motion;
+  Skeleton s = clip;
+  s.rest_offsets_m[0] = glm::vec3(0.0f);
+  if (!IsCanonicalTopology(s)) return s;
+  const Skeleton& c = CanonicalSkeleton();
+  const float leg = glm::length(s.rest_offsets_m[kLeftKnee]) + glm::length(s.rest_offsets_m[kLeftAnkle]);
+  const float canon_leg = glm::length(c.rest_offsets_m[kLeftKnee]) + glm::length(c.rest_offsets_m[kLeftAnkle]);
+  const float k = leg / canon_leg;
+  for (int j : {kLeftHip, kRightHip, kLeftCollar, kRightCollar, kLeftShoulder, kRightShoulder}) {
+    glm::vec3& o = s.rest_offsets_m[j];
+    const float want = std::fabs(c.rest_offsets_m[j].x) * k;
+    if (std::fabs(o.x) < want) o.x = std::copysign(want, c.rest_offsets_m[j].x);
+  }
+  return s;
+}
 
 std::vector<glm::vec3> RestJointPositions(const motion::Skeleton& s) {
   std::vector<glm::vec3> p(s.JointCount());
@@ -287,20 +308,32 @@ bool SkinningJob::Validate() const {
 
 bool SkinningJob::Run() const {
   if (!Validate()) return false;
+  // Per joint: rotation matrix and translation of rest-space -> posed-space.
+  constexpr int kMaxJoints = 64;
+  const int nj = mesh->skeleton.JointCount();
+  if (nj > kMaxJoints) return false;
+  glm::mat3 rot[kMaxJoints];
+  glm::vec3 shift[kMaxJoints];
+  for (int j = 0; j < nj; ++j) {
+    rot[j] = glm::mat3_cast(joint_rotations[j]);
+    shift[j] = joint_positions_m[j] - rot[j] * rest_joint_positions_m[j];
+  }
   const size_t nv = mesh->rest_positions_m.size();
   for (size_t v = 0; v < nv; ++v) {
     glm::vec3 rest = mesh->rest_positions_m[v];
     if (!rest_offsets_m.empty()) rest += rest_offsets_m[v];
-    glm::vec3 p(0.0f), n(0.0f);
+    glm::mat3 m(0.0f);
+    glm::vec3 t(0.0f);
     for (int k = 0; k < kMaxInfluences; ++k) {
       const float w = mesh->weights[v][k];
       if (w == 0.0f) continue;
       const int j = mesh->joints[v][k];
-      p += w * (joint_rotations[j] * (rest - rest_joint_positions_m[j]) + joint_positions_m[j]);
-      if (!out_normals.empty()) n += w * (joint_rotations[j] * mesh->rest_normals[v]);
+      m += w * rot[j];
+      t += w * shift[j];
     }
-    out_positions_m[v] = p;
+    out_positions_m[v] = m * rest + t;
     if (!out_normals.empty()) {
+      const glm::vec3 n = m * mesh->rest_normals[v];
       const float l = glm::length(n);
       out_normals[v] = l > 0.0f ? n / l : glm::vec3(0, 1, 0);
     }

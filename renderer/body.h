@@ -42,6 +42,12 @@ struct BuiltinBodyParams {
 // distances to the bones (at most 4 influences, smoothly falling off).
 BodyMesh MakeBuiltinBody(const motion::Skeleton& skeleton, const BuiltinBodyParams& params = {});
 
+// The skeleton the built-in body is made on for a clip's skeleton: the same
+// bone lengths, with hips and shoulders at least as wide as the canonical
+// skeleton's (scaled to the leg length), since some mocap skeletons put
+// those joints so close to the midline that the legs would fuse.
+motion::Skeleton BodySkeletonFor(const motion::Skeleton& clip_skeleton);
+
 // Rest-pose global joint positions of a skeleton (identity rotations).
 std::vector<glm::vec3> RestJointPositions(const motion::Skeleton& skeleton);
 

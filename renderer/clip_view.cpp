@@ -182,11 +182,8 @@ const BodyMesh& BodyLibrary::For(const motion::Skeleton& skeleton) {
   for (const glm::vec3& o : skeleton.rest_offsets_m) key.insert(key.end(), {o.x, o.y, o.z});
   key[0] = key[1] = key[2] = 0.0f;  // the root's rest position does not shape the body
   auto it = builtin_.find(key);
-  if (it == builtin_.end()) {
-    motion::Skeleton s = skeleton;
-    s.rest_offsets_m[0] = glm::vec3(0.0f);
-    it = builtin_.emplace(key, std::make_unique<BodyMesh>(MakeBuiltinBody(s))).first;
-  }
+  if (it == builtin_.end())
+    it = builtin_.emplace(key, std::make_unique<BodyMesh>(MakeBuiltinBody(BodySkeletonFor(skeleton)))).first;
   return *it->second;
 }
 
@@ -241,25 +238,61 @@ void AddFrame(Scene& scene, const PreparedClip& pc, int frame, const OverlayOpti
   scene.captions.push_back(buf);
 }
 
-void AddFilmstrip(Scene& scene, const PreparedClip& pc, int every_k, const OverlayOptions& o, BodyLibrary& lib) {
+float AutoFilmstripSpread(const PreparedClip& pc, int every_k) {
   every_k = std::max(every_k, 1);
   const int last = pc.clip->FrameCount() - 1;
-  for (int f = 0; f <= last; f += every_k) {
+  const int poses = last / every_k + 1;
+  // The extent of the root's ground path (not its length: sway adds length).
+  glm::vec2 lo(1e9f), hi(-1e9f);
+  for (int f = 0; f <= last; ++f) {
+    const glm::vec3 p = JointAt(pc, f, 0);
+    lo = glm::min(lo, glm::vec2(p.x, p.z));
+    hi = glm::max(hi, glm::vec2(p.x, p.z));
+  }
+  return glm::length(hi - lo) < 0.3f * std::max(poses - 1, 1) ? 0.55f : 0.0f;
+}
+
+float AddFilmstrip(Scene& scene, const PreparedClip& pc, int every_k, const OverlayOptions& o, BodyLibrary& lib,
+                   float spread_m) {
+  every_k = std::max(every_k, 1);
+  if (spread_m < 0.0f) spread_m = AutoFilmstripSpread(pc, every_k);
+  const int last = pc.clip->FrameCount() - 1;
+  const int n = pc.clip->JointCount();
+  // The body's right at frame 0 (it faces +Z rotated by its heading).
+  const float yaw0 = motion::HeadingOfRotation(pc.rotations[0]);
+  const glm::vec3 right(-std::cos(yaw0), 0.0f, std::sin(yaw0));
+  int index = 0;
+  for (int f = 0; f <= last; f += every_k, ++index) {
     PosedBody body;
     Pose(body, pc, f, lib);
+    const glm::vec3 shift = right * (spread_m * index);
+    for (glm::vec3& p : body.positions_m) p += shift;
     body.color = SegmentColor(pc.KindAt(f));
     body.color.a = pc.opacity;
     scene.bodies.push_back(std::move(body));
+    const size_t before = scene.shadows.size();
     AddShadow(scene, pc, f, 0.7f * pc.opacity);
+    for (size_t i = before; i < scene.shadows.size(); ++i) {
+      scene.shadows[i].x += shift.x;
+      scene.shadows[i].y += shift.z;
+    }
   }
-  OverlayOptions lines = o;
-  lines.ghost_count = 0;
-  lines.skeleton = false;
-  AddOverlays(scene, pc, last, lines);
-  scene.focus = (JointAt(pc, 0, 0) + JointAt(pc, last, 0)) * 0.5f;
-  char buf[96];
-  std::snprintf(buf, sizeof buf, "every %d frames, %d poses", every_k, last / every_k + 1);
+  char buf[128];
+  if (spread_m <= 0.0f) {
+    OverlayOptions lines = o;
+    lines.ghost_count = 0;
+    lines.skeleton = false;
+    AddOverlays(scene, pc, last, lines);
+    std::snprintf(buf, sizeof buf, "every %d frames, %d poses", every_k, index);
+  } else {
+    std::snprintf(buf, sizeof buf, "every %d frames, %d poses, spread %.2f m apart (the motion stays in place)", every_k,
+                  index, spread_m);
+  }
+  const glm::vec3 mid = (JointAt(pc, 0, 0) + JointAt(pc, last, 0)) * 0.5f + right * (spread_m * (index - 1) * 0.5f);
+  scene.focus = mid;
   scene.captions.push_back(buf);
+  (void)n;
+  return spread_m;
 }
 
 void FinishScene(Scene& scene, const std::vector<const PreparedClip*>& clips, const OverlayOptions& o) {

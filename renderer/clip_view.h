@@ -80,9 +80,15 @@ struct PreparedClip {
 
 // Adds the pose at `frame` (clamped) with the chosen overlays.
 void AddFrame(Scene& scene, const PreparedClip& clip, int frame, const OverlayOptions& overlays, BodyLibrary& bodies);
-// Adds every k-th pose (k >= 1) along the clip's path, like the paper's figures.
-void AddFilmstrip(Scene& scene, const PreparedClip& clip, int every_k, const OverlayOptions& overlays,
-                  BodyLibrary& bodies);
+// Adds every k-th pose (k >= 1) along the clip's path, like the paper's
+// figures. spread_m > 0 also moves pose i by i * spread_m to the body's
+// initial right, for motions that stay in place (overlays are then left
+// out: they would not line up); spread_m < 0 chooses: 0.55 m when the root's
+// ground path spans less than 0.3 m per pose, else 0. Returns the spread used.
+float AddFilmstrip(Scene& scene, const PreparedClip& clip, int every_k, const OverlayOptions& overlays,
+                   BodyLibrary& bodies, float spread_m = -1.0f);
+// The spread AddFilmstrip(..., -1) picks for this clip.
+float AutoFilmstripSpread(const PreparedClip& clip, int every_k);
 // Fills the legend (segments present) and bounds.
 void FinishScene(Scene& scene, const std::vector<const PreparedClip*>& clips, const OverlayOptions& overlays);
 

@@ -277,19 +277,26 @@ void DrawAnnotations(const Scene& scene, int width, int height) {
 
 OffscreenUi::OffscreenUi() {
   IMGUI_CHECKVERSION();
-  ImGui::CreateContext();
+  ImGuiContext* previous = ImGui::GetCurrentContext();
+  context_ = ImGui::CreateContext();
+  ImGui::SetCurrentContext(static_cast<ImGuiContext*>(context_));
   ImGuiIO& io = ImGui::GetIO();
   io.IniFilename = nullptr;
   io.LogFilename = nullptr;
   ImGui_ImplOpenGL3_Init("#version 330 core");
+  if (previous) ImGui::SetCurrentContext(previous);
 }
 
 OffscreenUi::~OffscreenUi() {
+  ImGuiContext* previous = ImGui::GetCurrentContext();
+  ImGui::SetCurrentContext(static_cast<ImGuiContext*>(context_));
   ImGui_ImplOpenGL3_Shutdown();
-  ImGui::DestroyContext();
+  ImGui::DestroyContext(static_cast<ImGuiContext*>(context_));
+  if (previous != context_) ImGui::SetCurrentContext(previous);
 }
 
 void OffscreenUi::BeginFrame(int width, int height) {
+  ImGui::SetCurrentContext(static_cast<ImGuiContext*>(context_));
   ImGuiIO& io = ImGui::GetIO();
   io.DisplaySize = ImVec2(static_cast<float>(width), static_cast<float>(height));
   io.DeltaTime = 1.0f / 60.0f;
@@ -298,6 +305,7 @@ void OffscreenUi::BeginFrame(int width, int height) {
 }
 
 void OffscreenUi::EndFrame() {
+  ImGui::SetCurrentContext(static_cast<ImGuiContext*>(context_));
   ImGui::Render();
   ImGui_ImplOpenGL3_RenderDrawData(ImGui::GetDrawData());
 }

@@ -13,7 +13,9 @@
 namespace ainb::renderer {
 
 struct RenderSettings {
-  int msaa_samples = 4;  // 0/1 = off; renders into a multisampled FBO, then resolves
+  // 0/1 = off; else renders into a multisampled FBO, then resolves. On
+  // llvmpipe 4x costs ~12 ms at 1280x720, so it is for stills (ainb render).
+  int msaa_samples = 0;
   glm::vec3 background{0.78f, 0.80f, 0.83f};  // sRGB
 };
 
@@ -45,6 +47,9 @@ class OffscreenUi {
   ~OffscreenUi();
   void BeginFrame(int width, int height);
   void EndFrame();
+
+ private:
+  void* context_ = nullptr;  // ImGuiContext*, made current around each use
 };
 
 // Renders a scene offscreen with annotations and returns RGBA8 pixels, top

@@ -22,12 +22,14 @@ Camera FollowCamera(const PreparedClip& pc, int frame) {
   return c;
 }
 
-Camera FilmstripCamera(const Scene& scene, const PreparedClip& pc, float aspect) {
+Camera FilmstripCamera(const Scene& scene, const PreparedClip& pc, float aspect, float spread_m) {
   Camera c;
   const int last = pc.clip->FrameCount() - 1;
   const glm::vec3 d = pc.positions_m[static_cast<size_t>(last) * pc.clip->JointCount()] - pc.positions_m[0];
-  // Look across the path (from its right-hand side), slightly from above.
-  c.yaw_rad = (d.x * d.x + d.z * d.z > 0.01f ? std::atan2(d.x, d.z) : 0.0f) - 1.5707963f;
+  // Look across the path (from its right-hand side), slightly from above;
+  // a spread row of in-place poses is seen from the front, a little turned.
+  if (spread_m > 0.0f) c.yaw_rad = motion::HeadingOfRotation(pc.rotations[0]) + 0.35f;
+  else c.yaw_rad = (d.x * d.x + d.z * d.z > 0.01f ? std::atan2(d.x, d.z) : 0.0f) - 1.5707963f;
   c.pitch_rad = 0.3f;
   c.Frame(scene.bounds_lo, scene.bounds_hi, aspect);
   c.distance_m *= 0.8f;  // bounds are generous (a sphere): come in a little
@@ -59,8 +61,9 @@ std::vector<uint8_t> OffscreenRenderer::Render(const RenderRequest& r) {
   prepared.reserve(r.clips.size());
   for (const RenderClip& c : r.clips) prepared.push_back(PreparedClip::Make(*c.clip, c.segments, c.offset_m, c.opacity));
   Scene scene;
+  float spread = 0.0f;
   for (const PreparedClip& p : prepared) {
-    if (r.filmstrip_every > 0) AddFilmstrip(scene, p, r.filmstrip_every, r.overlays, *bodies_);
+    if (r.filmstrip_every > 0) spread = AddFilmstrip(scene, p, r.filmstrip_every, r.overlays, *bodies_, r.filmstrip_spread_m);
     else AddFrame(scene, p, r.frame, r.overlays, *bodies_);
   }
   std::vector<const PreparedClip*> ptrs;
@@ -72,7 +75,7 @@ std::vector<uint8_t> OffscreenRenderer::Render(const RenderRequest& r) {
     scene.color_bar.visible = false;
   }
   const float aspect = static_cast<float>(width_) / height_;
-  camera_ = r.filmstrip_every > 0 ? FilmstripCamera(scene, prepared[0], aspect) : FollowCamera(prepared[0], r.frame);
+  camera_ = r.filmstrip_every > 0 ? FilmstripCamera(scene, prepared[0], aspect, spread) : FollowCamera(prepared[0], r.frame);
   if (r.filmstrip_every <= 0 && prepared.size() > 1) {
     // Several samples: frame them all.
     glm::vec3 lo = scene.bounds_lo, hi = scene.bounds_hi;

@@ -28,6 +28,7 @@ struct RenderRequest {
   std::vector<RenderClip> clips;
   int frame = 0;              // single-frame mode
   int filmstrip_every = 0;    // > 0: filmstrip mode
+  float filmstrip_spread_m = -1.0f;  // see AddFilmstrip (< 0 = automatic)
   OverlayOptions overlays;
   int width = 1280, height = 720;
   bool legend = true;         // 2D legend, colour bar and captions
@@ -39,7 +40,7 @@ class OffscreenRenderer {
  public:
   // smpl_path may be "" (built-in body). Throws on failure (no OSMesa, bad
   // SMPL file) with a readable message.
-  OffscreenRenderer(int width, int height, const std::string& smpl_path = "", int msaa_samples = 4);
+  OffscreenRenderer(int width, int height, const std::string& smpl_path = "", int msaa_samples = 0);
   ~OffscreenRenderer();
   // Renders one image: RGBA8, top row first, width x height of the request
   // (must match the constructor's size).
@@ -60,6 +61,8 @@ class OffscreenRenderer {
 // Default cameras: a 3/4 front view following the body at `frame`, and a
 // side view framing a whole filmstrip.
 Camera FollowCamera(const PreparedClip& clip, int frame);
-Camera FilmstripCamera(const Scene& scene, const PreparedClip& clip, float aspect);
+// spread_m: the filmstrip's pose spread (then the camera looks at the row
+// from the front instead of across the path).
+Camera FilmstripCamera(const Scene& scene, const PreparedClip& clip, float aspect, float spread_m = 0.0f);
 
 }  // namespace ainb::renderer

@@ -14,6 +14,7 @@ PACKAGES=(
   xvfb xauth
   clang libclang-rt-14-dev
   nodejs npm
+  python3 python3-numpy
 )
 
 missing=()

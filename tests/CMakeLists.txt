@@ -10,11 +10,14 @@ target_link_libraries(motion_tests PRIVATE ainb_motion GTest::gtest_main)
 add_executable(renderer_tests renderer/test_body_camera.cpp renderer/test_golden.cpp)
 target_link_libraries(renderer_tests PRIVATE ainb_renderer ainb_motion GTest::gtest_main)
 
+add_executable(app_tests app/test_playback.cpp)
+target_link_libraries(app_tests PRIVATE ainb_studio_core GTest::gtest_main)
+
 add_executable(cli_tests cli/test_cli.cpp)
 target_link_libraries(cli_tests PRIVATE ainb_motion GTest::gtest_main)
 add_dependencies(cli_tests ainb ainb-studio)
 
-foreach(t motion_tests renderer_tests cli_tests)
+foreach(t motion_tests renderer_tests app_tests cli_tests)
   target_include_directories(${t} PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})
   target_compile_definitions(${t} PRIVATE AINB_SOURCE_DIR="${PROJECT_SOURCE_DIR}"
     AINB_BINARY_DIR="${PROJECT_BINARY_DIR}" AINB_BIN_DIR="${PROJECT_BINARY_DIR}/bin")
@@ -22,7 +25,26 @@ foreach(t motion_tests renderer_tests cli_tests)
   gtest_discover_tests(${t} DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT 600)
 endforeach()
 
-# The studio shell opens (offscreen here) and exports a valid clip.
+# The studio opens (offscreen, and in a real window under Xvfb), renders and
+# exports a valid clip.
 add_test(NAME studio.headless_smoke
   COMMAND ${CMAKE_COMMAND} -DSTUDIO=$<TARGET_FILE:ainb-studio> -DOUT=${PROJECT_BINARY_DIR}/test-scratch/studio
           -DSRC=${PROJECT_SOURCE_DIR} -P ${CMAKE_CURRENT_SOURCE_DIR}/studio_smoke.cmake)
+find_program(XVFB_RUN xvfb-run)
+if(XVFB_RUN)
+  add_test(NAME studio.window_smoke_xvfb
+    COMMAND ${CMAKE_COMMAND} -DSTUDIO=$<TARGET_FILE:ainb-studio> -DOUT=${PROJECT_BINARY_DIR}/test-scratch/studio-window
+            -DSRC=${PROJECT_SOURCE_DIR} -DWINDOW=1 -P ${CMAKE_CURRENT_SOURCE_DIR}/studio_smoke.cmake)
+endif()
+
+# `ainb render` on the built-in clip and a shared clip, in each mode.
+add_test(NAME cli.render_modes
+  COMMAND ${CMAKE_COMMAND} -DAINB=$<TARGET_FILE:ainb> -DOUT=${PROJECT_BINARY_DIR}/test-scratch/render
+          -DSRC=${PROJECT_SOURCE_DIR} -P ${CMAKE_CURRENT_SOURCE_DIR}/render_modes.cmake)
+
+# The SMPL .pkl -> .npz converter on a synthetic pickle, then the tool
+# renders with the converted model.
+find_program(SYSTEM_PYTHON3 NAMES python3 PATHS /usr/bin NO_DEFAULT_PATH)
+if(SYSTEM_PYTHON3)
+  add_test(NAME scripts.smpl_pkl_to_npz COMMAND ${SYSTEM_PYTHON3} ${CMAKE_CURRENT_SOURCE_DIR}/smpl_script_test.py)
+endif()

@@ -1,12 +1,18 @@
 # Runs ainb-studio offscreen for a few frames; checks the PNG and .glb.
 file(REMOVE_RECURSE ${OUT})
 file(MAKE_DIRECTORY ${OUT})
-execute_process(COMMAND ${STUDIO} --headless --exit-after 5 --screenshot ${OUT}/studio.png --glb ${OUT}/studio.glb
-                RESULT_VARIABLE rc OUTPUT_VARIABLE out ERROR_VARIABLE err)
+# WINDOW=1 runs the real GLFW window under Xvfb instead of OSMesa.
+if(WINDOW)
+  set(cmd xvfb-run -a -s "-screen 0 1280x720x24" ${STUDIO} --exit-after 10)
+else()
+  set(cmd ${STUDIO} --headless --exit-after 5)
+endif()
+execute_process(COMMAND ${cmd} --screenshot ${OUT}/studio.png --glb ${OUT}/studio.glb --bvh ${OUT}/studio.bvh
+                RESULT_VARIABLE rc OUTPUT_VARIABLE out ERROR_VARIABLE err TIMEOUT 120)
 if(NOT rc EQUAL 0)
   message(FATAL_ERROR "ainb-studio failed (${rc}): ${out} ${err}")
 endif()
-foreach(f studio.png studio.glb)
+foreach(f studio.png studio.glb studio.bvh)
   if(NOT EXISTS ${OUT}/${f})
     message(FATAL_ERROR "ainb-studio did not write ${f}")
   endif()

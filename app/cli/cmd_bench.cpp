@@ -15,6 +15,7 @@
 #include "motion/builtin_clip.h"
 #include "motion/bvh.h"
 #include "motion/dataset.h"
+#include "renderer/render_job.h"
 
 namespace ainb::cli {
 namespace {
@@ -89,6 +90,68 @@ void RunBench(const BenchArgs& a) {
       std::fprintf(stderr, "ainb bench: skipping dataset_load_cached_s: %s\n", e.what());
     }
   }
+  if (wanted("render_frame_ms") || wanted("filmstrip_10_ms") || wanted("render_frame_msaa4_ms") ||
+      wanted("skin_10_bodies_ms") || wanted("render_10_bodies_ms")) {
+    try {
+      renderer::OffscreenRenderer r(1280, 720);
+      const motion::Clip walk = motion::MakeBuiltinWalk();
+      renderer::RenderRequest req;
+      req.clips.push_back({&walk, {}, glm::vec3(0.0f), 1.0f});
+      if (wanted("render_frame_ms")) {
+        req.overlays = renderer::ParseOverlays("all");
+        req.frame = 0;
+        r.Render(req);  // body generation and shader compilation happen once, here
+        std::vector<double> ms;
+        for (int k = 0; k < std::max(a.repeats, 10); ++k) {
+          req.frame = (k * 7) % walk.FrameCount();
+          ms.push_back(Seconds([&] { r.Render(req); }) * 1e3);
+        }
+        report("render_frame_ms", Summarise(ms), "ms (1280x720 offscreen, one body, all overlays)");
+      }
+      if (wanted("render_frame_msaa4_ms")) {
+        renderer::OffscreenRenderer aa(1280, 720, "", 4);
+        req.overlays = renderer::ParseOverlays("all");
+        req.frame = 0;
+        aa.Render(req);
+        std::vector<double> ms;
+        for (int k = 0; k < a.repeats; ++k) ms.push_back(Seconds([&] { aa.Render(req); }) * 1e3);
+        report("render_frame_msaa4_ms", Summarise(ms), "ms (the same with 4x MSAA, as `ainb render` stills)");
+      }
+      if (wanted("skin_10_bodies_ms") || wanted("render_10_bodies_ms")) {
+        // Ten samples side by side: CPU skinning alone, and the whole frame.
+        renderer::RenderRequest ten;
+        ten.overlays = renderer::ParseOverlays("contacts");
+        for (int i = 0; i < 10; ++i) ten.clips.push_back({&walk, {}, glm::vec3(1.2f * i, 0.0f, 0.0f), 1.0f});
+        renderer::BodyLibrary lib;
+        std::vector<renderer::PreparedClip> prepared;
+        for (const auto& c : ten.clips) prepared.push_back(renderer::PreparedClip::Make(*c.clip, {}, c.offset_m));
+        std::vector<double> skin, frame;
+        for (int k = 0; k <= a.repeats; ++k) {
+          renderer::Scene scene;
+          const double s = Seconds([&] {
+            for (const auto& p : prepared) renderer::AddFrame(scene, p, k * 5, ten.overlays, lib);
+          });
+          if (k) skin.push_back(s * 1e3);  // k = 0 builds the body
+        }
+        if (wanted("skin_10_bodies_ms")) report("skin_10_bodies_ms", Summarise(skin), "ms (CPU skinning + scene of 10 bodies)");
+        if (wanted("render_10_bodies_ms")) {
+          r.Render(ten);
+          for (int k = 0; k < a.repeats; ++k) frame.push_back(Seconds([&] { r.Render(ten); }) * 1e3);
+          report("render_10_bodies_ms", Summarise(frame), "ms (1280x720 offscreen on llvmpipe, 10 bodies)");
+        }
+      }
+      if (wanted("filmstrip_10_ms")) {
+        req.overlays = renderer::ParseOverlays("trajectory");
+        req.filmstrip_every = (walk.FrameCount() + 9) / 10;  // 10 poses
+        r.Render(req);
+        std::vector<double> ms;
+        for (int k = 0; k < a.repeats; ++k) ms.push_back(Seconds([&] { r.Render(req); }) * 1e3);
+        report("filmstrip_10_ms", Summarise(ms), "ms (1280x720 offscreen, 10 poses)");
+      }
+    } catch (const std::exception& e) {
+      std::fprintf(stderr, "ainb bench: skipping render figures: %s\n", e.what());
+    }
+  }
   if (a.json) std::printf("%s\n", out.dump(2).c_str());
 }
 
@@ -98,7 +161,7 @@ void AddBenchCommand(CLI::App& app) {
   auto args = std::make_shared<BenchArgs>();
   CLI::App* cmd = app.add_subcommand("bench", "Measure the speed figures (median/min/max of repeated runs)");
   cmd->add_flag("--json", args->json, "Print one JSON object {key: {median, min, max}}");
-  cmd->add_option("--only", args->only, "Comma-separated keys to run (bvh_parse_mb_s, dataset_load_cached_s, threads)");
+  cmd->add_option("--only", args->only, "Comma-separated keys to run (threads, bvh_parse_mb_s, dataset_load_cached_s, render_frame_ms, render_frame_msaa4_ms, skin_10_bodies_ms, render_10_bodies_ms, filmstrip_10_ms)");
   cmd->add_option("--data", args->data, "Data folder for dataset figures (default: ../shared/data/bandai-namco)");
   cmd->add_option("--repeats", args->repeats, "Runs per figure")->check(CLI::Range(1, 100));
   cmd->add_option("--threads", args->threads, "LibTorch threads (0 = all cores)");

@@ -142,6 +142,25 @@ TEST(Smpl, SyntheticModelShapesAndPoses) {
   EXPECT_NEAR(offsets[motion::kHead].x, 0.0f, 1e-6f);
 }
 
+TEST(Smpl, PosedThroughTheSceneBuilder) {
+  const std::string dir = test::ScratchDir("smpl_scene");
+  motion::WriteNpz(dir + "/model.npz", SyntheticSmpl());
+  const SmplModel m = SmplModel::Load(dir + "/model.npz");
+  BodyLibrary lib(&m, {0.5f});
+  EXPECT_TRUE(lib.UsesSmpl());
+  const motion::Clip walk = motion::MakeBuiltinWalk();
+  const PreparedClip pc = PreparedClip::Make(walk);
+  Scene s;
+  AddFrame(s, pc, 50, OverlayOptions{}, lib);
+  ASSERT_EQ(s.bodies.size(), 1u);
+  ASSERT_EQ(s.bodies[0].positions_m.size(), 24u);
+  // Each synthetic vertex sits 1 cm above its joint with weight 1 on it:
+  // the posed vertex is the joint's posed frame applied to that offset.
+  const auto rots = motion::GlobalRotations(walk);
+  const glm::vec3 root = s.bodies[0].positions_m[motion::kPelvis];
+  EXPECT_LT(glm::length(root - (walk.RootTranslation(50) + rots[50 * 24] * glm::vec3(0, 0.01f, 0))), 0.02f);
+}
+
 TEST(Smpl, MalformedModelNamesTheArray) {
   const std::string dir = test::ScratchDir("smpl_bad");
   auto arrays = SyntheticSmpl();

@@ -27,7 +27,7 @@ constexpr int kMaxChannelDelta = 96;
 constexpr double kMeanChannelDelta = 0.6;
 
 renderer::OffscreenRenderer& Renderer() {
-  static renderer::OffscreenRenderer r(kWidth, kHeight);
+  static renderer::OffscreenRenderer r(kWidth, kHeight, "", 4);  // as `ainb render` stills
   return r;
 }
 
