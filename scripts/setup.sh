@@ -13,7 +13,6 @@ PACKAGES=(
   nlohmann-json3-dev libcli11-dev libcairo2-dev
   xvfb xauth
   clang libclang-rt-14-dev
-  nodejs npm
   python3 python3-numpy
 )
 
@@ -23,6 +22,13 @@ for p in "${PACKAGES[@]}"; do
     missing+=("$p")
   fi
 done
+
+# Node.js and npm (for the glTF validator) often come with the machine from
+# outside Debian's archive; only when the commands are absent are Debian's
+# packages installed.
+if ! command -v node >/dev/null 2>&1 || ! command -v npm >/dev/null 2>&1; then
+  missing+=(nodejs npm)
+fi
 
 if ((${#missing[@]})); then
   echo "setup: installing ${#missing[@]} Debian package(s): ${missing[*]}"
