@@ -15,6 +15,6 @@ for h in bvh npz; do
   echo "fuzz: $h for ${SECONDS_EACH}s"
   (cd build-fuzz && ./tests/fuzz/fuzz_$h -max_total_time="$SECONDS_EACH" -max_len=65536 -rss_limit_mb=2048 \
      -artifact_prefix=artifacts-$h/ corpus-$h ../tests/fuzz/corpus/$h ../tests/fuzz/regressions > fuzz-$h.log 2>&1) || status=1
-  grep -E "^#[0-9]+ +DONE|SUMMARY|runtime error|artifact" build-fuzz/fuzz-$h.log | tail -3
+  grep -E "DONE|SUMMARY|runtime error|Test unit written" "build-fuzz/fuzz-$h.log" | tail -3 || true
 done
 exit $status
