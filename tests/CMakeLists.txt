@@ -10,6 +10,11 @@ target_link_libraries(motion_tests PRIVATE ainb_motion GTest::gtest_main)
 add_executable(renderer_tests renderer/test_body_camera.cpp renderer/test_golden.cpp)
 target_link_libraries(renderer_tests PRIVATE ainb_renderer ainb_motion GTest::gtest_main)
 
+add_executable(ml_tests ml/test_vae.cpp)
+find_package(Torch REQUIRED)
+target_include_directories(ml_tests SYSTEM PRIVATE ${TORCH_INCLUDE_DIRS})
+target_link_libraries(ml_tests PRIVATE ainb_ml ${TORCH_LIBRARIES} GTest::gtest_main)
+
 add_executable(app_tests app/test_playback.cpp)
 target_link_libraries(app_tests PRIVATE ainb_studio_core GTest::gtest_main)
 
@@ -17,7 +22,7 @@ add_executable(cli_tests cli/test_cli.cpp)
 target_link_libraries(cli_tests PRIVATE ainb_motion GTest::gtest_main)
 add_dependencies(cli_tests ainb ainb-studio)
 
-foreach(t motion_tests renderer_tests app_tests cli_tests)
+foreach(t motion_tests renderer_tests ml_tests app_tests cli_tests)
   target_include_directories(${t} PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})
   target_compile_definitions(${t} PRIVATE AINB_SOURCE_DIR="${PROJECT_SOURCE_DIR}"
     AINB_BINARY_DIR="${PROJECT_BINARY_DIR}" AINB_BIN_DIR="${PROJECT_BINARY_DIR}/bin")

@@ -32,6 +32,7 @@ int main(int argc, char** argv) {
   ainb::cli::AddInfoCommand(app);
   ainb::cli::AddConvertCommand(app);
   ainb::cli::AddRenderCommand(app);
+  ainb::cli::AddTrainCommand(app, argc, argv);
   ainb::cli::AddBenchCommand(app);
   try {
     app.parse(argc, argv);

@@ -1,0 +1,85 @@
+// `ainb train vae|sampler|mdm|recognizer`: the project's training commands.
+#include <cstdio>
+
+#include <CLI/CLI.hpp>
+
+#include "app/cli/commands.h"
+#include "ml/train_vae.h"
+#include "motion/error.h"
+
+namespace ainb::cli {
+namespace {
+
+struct TrainArgs {
+  std::string data, out, variant = "ainb";
+  int epochs = 10, batch = 64, threads = 0, stride = 5, tb = 40, max_windows = 0;
+  int dim = 128, layers = 2, heads = 4, ffn = 256, latent = 64;
+  double lr = 1e-3, checkpoint_minutes = 10.0, max_minutes = 0.0;
+  uint64_t seed = 1;
+  bool resume = false;
+  std::string command_line;
+};
+
+void RunTrainVae(const TrainArgs& a) {
+  ml::VaeTrainOptions o;
+  o.data_dir = a.data;
+  o.out = a.out;
+  o.epochs = a.epochs;
+  o.batch = a.batch;
+  o.lr = a.lr;
+  o.threads = a.threads;
+  o.seed = a.seed;
+  o.stride = a.stride;
+  o.checkpoint_minutes = a.checkpoint_minutes;
+  o.max_minutes = a.max_minutes;
+  o.resume = a.resume;
+  o.max_windows = a.max_windows;
+  o.command_line = a.command_line;
+  o.config.t_b = a.tb;
+  o.config.dim = a.dim;
+  o.config.layers = a.layers;
+  o.config.heads = a.heads;
+  o.config.ffn = a.ffn;
+  o.config.latent = a.latent;
+  if (a.variant == "mhsa") o.config.decoder = ml::VaeDecoder::kSelfAttention;
+  else if (a.variant == "no_ofe") o.config.orientation_extractors = false;
+  else if (a.variant != "ainb") throw motion::Error("train vae: --variant must be ainb, mhsa or no_ofe");
+  o.progress = [](const std::string& line) { std::fprintf(stderr, "%s\n", line.c_str()); };
+  const ml::VaeTrainReport r = ml::TrainVae(o);
+  std::printf("wrote %s (+ %s.md): %d epochs, %lld steps, %.1f min, final loss %.4f (mse %.4f, kl %.3f), test mse %.4f\n",
+              a.out.c_str(), a.out.c_str(), r.epochs_done, static_cast<long long>(r.steps), r.seconds / 60.0, r.final_loss,
+              r.final_mse, r.final_kl, r.test_mse);
+}
+
+}  // namespace
+
+void AddTrainCommand(CLI::App& app, int argc, char** argv) {
+  CLI::App* train = app.add_subcommand("train", "Train the models on mocap laid out like the shared data");
+  train->require_subcommand(1);
+  auto a = std::make_shared<TrainArgs>();
+  a->command_line = "ainb";  // argv[0] is wherever the binary was built
+  for (int i = 1; i < argc; ++i) a->command_line += " " + std::string(argv[i]);
+  CLI::App* vae = train->add_subcommand("vae", "AinB-VAE: action-conditioned in-betweening CVAE with orientation warping");
+  vae->add_option("--data", a->data, "Data folder (default ../shared/data/bandai-namco)");
+  vae->add_option("--out", a->out, "Weights file (.safetensors); a model card OUT.md is written beside it")->required();
+  vae->add_option("--epochs", a->epochs, "Epochs")->check(CLI::PositiveNumber);
+  vae->add_option("--batch", a->batch, "Batch size")->check(CLI::PositiveNumber);
+  vae->add_option("--lr", a->lr, "Adam learning rate")->check(CLI::PositiveNumber);
+  vae->add_option("--threads", a->threads, "CPU threads (0 = all cores)");
+  vae->add_option("--seed", a->seed, "Random seed (training is deterministic for a seed and thread count)");
+  vae->add_option("--tb", a->tb, "Transition length T_b in frames (40 or 20)")->check(CLI::Range(4, 120));
+  vae->add_option("--variant", a->variant, "ainb (full), mhsa (ablation w. MHSA), no_ofe (ablation w.o. OFE)");
+  vae->add_option("--stride", a->stride, "Frames between training windows")->check(CLI::PositiveNumber);
+  vae->add_option("--dim", a->dim, "Model width")->check(CLI::PositiveNumber);
+  vae->add_option("--layers", a->layers, "Layers per encoder/decoder")->check(CLI::PositiveNumber);
+  vae->add_option("--heads", a->heads, "Attention heads")->check(CLI::PositiveNumber);
+  vae->add_option("--ffn", a->ffn, "Feed-forward width")->check(CLI::PositiveNumber);
+  vae->add_option("--latent", a->latent, "Latent size")->check(CLI::PositiveNumber);
+  vae->add_option("--checkpoint-minutes", a->checkpoint_minutes, "Write OUT.ckpt this often");
+  vae->add_option("--max-minutes", a->max_minutes, "Stop after this much time (0 = no limit)");
+  vae->add_option("--max-windows", a->max_windows, "Use at most this many training windows (0 = all)");
+  vae->add_flag("--resume", a->resume, "Continue from OUT.ckpt");
+  vae->callback([a] { RunTrainVae(*a); });
+}
+
+}  // namespace ainb::cli

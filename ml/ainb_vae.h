@@ -1,0 +1,67 @@
+// AinB-VAE (Gu, Zhang & Kuriyama): action-conditioned in-betweening CVAE
+// with an orientation-warping module. ml-internal (torch).
+#pragma once
+
+#include <torch/torch.h>
+
+#include "ml/nn.h"
+#include "ml/vae_config.h"
+
+namespace ainb::ml {
+
+// Encodes a short context (start or end frames) into one feature through a
+// learnable token prepended to the frames.
+struct ContextEncoderImpl : torch::nn::Module {
+  ContextEncoderImpl(const VaeConfig& c, bool causal_periodic_bias);
+  // frames: (B, T, feature_dim) -> (B, dim)
+  torch::Tensor forward(const torch::Tensor& frames);
+  VaeConfig config;
+  bool causal;
+  torch::nn::Linear input{nullptr};
+  torch::Tensor token;
+  torch::nn::ModuleList blocks;
+  torch::nn::LayerNorm out_norm{nullptr};
+};
+TORCH_MODULE(ContextEncoder);
+
+struct VaeOutput {
+  torch::Tensor transition;          // (B, T_b, feature_dim), normalised features
+  torch::Tensor mu, logvar;          // posterior (training) or prior (sampling)
+  torch::Tensor prior_mu, prior_logvar;
+};
+
+struct AinbVaeImpl : torch::nn::Module {
+  explicit AinbVaeImpl(const VaeConfig& c);
+
+  // Condition features of (start, end, gait): (B, 3*dim) = [F^s, F^e, F^a].
+  torch::Tensor Condition(const torch::Tensor& start, const torch::Tensor& end, const torch::Tensor& gait_one_hot);
+  // The learnable prior's (mu, logvar) from the condition.
+  std::pair<torch::Tensor, torch::Tensor> Prior(const torch::Tensor& condition);
+  // Decodes T_b frames from z (B, latent) given the condition and contexts.
+  torch::Tensor Decode(const torch::Tensor& z, const torch::Tensor& condition, const torch::Tensor& start,
+                       const torch::Tensor& end);
+  // Training pass: posterior from the true transition, reparameterised z.
+  VaeOutput Forward(const torch::Tensor& start, const torch::Tensor& end, const torch::Tensor& transition,
+                    const torch::Tensor& gait_one_hot);
+  // Sampling: z from the learnable prior with the given noise (B, latent).
+  torch::Tensor Sample(const torch::Tensor& start, const torch::Tensor& end, const torch::Tensor& gait_one_hot,
+                       const torch::Tensor& noise);
+
+  VaeConfig config;
+  ContextEncoder start_encoder{nullptr}, end_encoder{nullptr}, inbetween_encoder{nullptr};
+  Mlp action_encoder{nullptr}, posterior{nullptr}, prior{nullptr};
+  Mlp ofe_start{nullptr}, ofe_end{nullptr}, offset_regressor{nullptr};
+  torch::nn::Linear z_token{nullptr}, condition_query{nullptr}, output{nullptr};
+  torch::nn::ModuleList decoder;
+  torch::nn::LayerNorm out_norm{nullptr};
+  torch::Tensor query_pe;  // buffer (T_b, dim)
+};
+TORCH_MODULE(AinbVae);
+
+// The loss of the paper: w_mse * MSE + w_kl * KL(posterior || prior).
+struct VaeLoss {
+  torch::Tensor total, mse, kl;
+};
+VaeLoss ComputeVaeLoss(const VaeOutput& out, const torch::Tensor& target, double w_mse, double w_kl);
+
+}  // namespace ainb::ml

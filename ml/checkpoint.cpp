@@ -1,0 +1,45 @@
+#include "ml/checkpoint.h"
+
+#include "motion/error.h"
+
+namespace ainb::ml {
+namespace {
+std::string ShapeString(const std::vector<int64_t>& s) {
+  std::string out = "[";
+  for (size_t i = 0; i < s.size(); ++i) out += (i ? "," : "") + std::to_string(s[i]);
+  return out + "]";
+}
+}  // namespace
+
+SafetensorsFile ModuleToSafetensors(torch::nn::Module& module, bool half) {
+  SafetensorsFile f;
+  auto add = [&](const std::string& name, const torch::Tensor& t) {
+    const torch::Tensor c = t.detach().to(torch::kCPU, torch::kFloat32).contiguous();
+    NamedTensor nt;
+    nt.shape.assign(c.sizes().begin(), c.sizes().end());
+    nt.data.assign(c.data_ptr<float>(), c.data_ptr<float>() + c.numel());
+    nt.half = half;
+    f.tensors[name] = std::move(nt);
+  };
+  for (const auto& p : module.named_parameters(true)) add(p.key(), p.value());
+  for (const auto& b : module.named_buffers(true)) add(b.key(), b.value());
+  return f;
+}
+
+void LoadModuleTensors(torch::nn::Module& module, const SafetensorsFile& file, const std::string& what) {
+  torch::NoGradGuard no_grad;
+  auto load = [&](const std::string& name, torch::Tensor& t) {
+    auto it = file.tensors.find(name);
+    if (it == file.tensors.end()) throw motion::Error(what + ": weights lack tensor '" + name + "' (wrong model file?)");
+    const std::vector<int64_t> want(t.sizes().begin(), t.sizes().end());
+    if (it->second.shape != want)
+      throw motion::Error(what + ": tensor '" + name + "' is " + ShapeString(it->second.shape) + ", the model needs " +
+                          ShapeString(want));
+    const torch::Tensor src = torch::from_blob(const_cast<float*>(it->second.data.data()), want, torch::kFloat32);
+    t.copy_(src);
+  };
+  for (auto& p : module.named_parameters(true)) load(p.key(), p.value());
+  for (auto& b : module.named_buffers(true)) load(b.key(), b.value());
+}
+
+}  // namespace ainb::ml

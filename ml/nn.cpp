@@ -1,0 +1,111 @@
+#include "ml/nn.h"
+
+#include <cmath>
+#include <limits>
+
+namespace ainb::ml {
+
+torch::Tensor PeriodicPositionalEncoding(int64_t frames, int64_t dim, int64_t period) {
+  torch::Tensor pe = torch::zeros({frames, dim});
+  auto a = pe.accessor<float, 2>();
+  for (int64_t t = 0; t < frames; ++t) {
+    const double pos = static_cast<double>(t % std::max<int64_t>(period, 1));
+    for (int64_t i = 0; i < dim; i += 2) {
+      const double freq = std::pow(10000.0, -static_cast<double>(i) / dim);
+      a[t][i] = static_cast<float>(std::sin(pos * freq));
+      if (i + 1 < dim) a[t][i + 1] = static_cast<float>(std::cos(pos * freq));
+    }
+  }
+  return pe;
+}
+
+std::vector<double> AlibiSlopes(int64_t heads) {
+  std::vector<double> s;
+  const double start = std::pow(2.0, -8.0 / heads);
+  for (int64_t h = 0; h < heads; ++h) s.push_back(std::pow(start, h + 1));
+  return s;
+}
+
+torch::Tensor PeriodicCausalBias(int64_t heads, int64_t frames, int64_t period, bool extra_last_token) {
+  const int64_t n = frames + (extra_last_token ? 1 : 0);
+  torch::Tensor bias = torch::zeros({heads, n, n});
+  auto b = bias.accessor<float, 3>();
+  const auto slopes = AlibiSlopes(heads);
+  const float neg_inf = -std::numeric_limits<float>::infinity();
+  for (int64_t h = 0; h < heads; ++h)
+    for (int64_t i = 0; i < n; ++i)
+      for (int64_t j = 0; j < n; ++j) {
+        if (extra_last_token && i == frames) {
+          b[h][i][j] = 0.0f;  // the summary token sees everything
+        } else if (j > i) {
+          b[h][i][j] = neg_inf;
+        } else {
+          b[h][i][j] = static_cast<float>(-slopes[h] * std::floor(static_cast<double>(i - j) / period));
+        }
+      }
+  return bias;
+}
+
+MultiHeadAttentionImpl::MultiHeadAttentionImpl(int64_t dim_, int64_t heads_, double dropout) : dim(dim_), heads(heads_) {
+  TORCH_CHECK(dim % heads == 0, "attention dim must divide into heads");
+  q = register_module("q", torch::nn::Linear(dim, dim));
+  k = register_module("k", torch::nn::Linear(dim, dim));
+  v = register_module("v", torch::nn::Linear(dim, dim));
+  o = register_module("o", torch::nn::Linear(dim, dim));
+  drop = register_module("drop", torch::nn::Dropout(dropout));
+}
+
+torch::Tensor MultiHeadAttentionImpl::forward(const torch::Tensor& query, const torch::Tensor& kv, const torch::Tensor& bias) {
+  const int64_t B = query.size(0), Tq = query.size(1), Tk = kv.size(1), hd = dim / heads;
+  auto split = [&](const torch::Tensor& x, int64_t T) { return x.view({B, T, heads, hd}).transpose(1, 2); };
+  const torch::Tensor qh = split(q(query), Tq), kh = split(k(kv), Tk), vh = split(v(kv), Tk);
+  torch::Tensor scores = torch::matmul(qh, kh.transpose(-2, -1)) / std::sqrt(static_cast<double>(hd));
+  if (bias.defined()) scores = scores + (bias.dim() == 2 ? bias.unsqueeze(0).unsqueeze(0) : bias.unsqueeze(0));
+  const torch::Tensor attn = drop(torch::softmax(scores, -1));
+  return o(torch::matmul(attn, vh).transpose(1, 2).reshape({B, Tq, dim}));
+}
+
+MlpImpl::MlpImpl(int64_t in, int64_t hidden, int64_t out) {
+  a = register_module("a", torch::nn::Linear(in, hidden));
+  b = register_module("b", torch::nn::Linear(hidden, out));
+}
+
+torch::Tensor MlpImpl::forward(const torch::Tensor& x) { return b(torch::gelu(a(x))); }
+
+EncoderBlockImpl::EncoderBlockImpl(int64_t dim, int64_t heads, int64_t ffn, double dropout) {
+  n1 = register_module("n1", torch::nn::LayerNorm(torch::nn::LayerNormOptions({dim})));
+  n2 = register_module("n2", torch::nn::LayerNorm(torch::nn::LayerNormOptions({dim})));
+  attn = register_module("attn", MultiHeadAttention(dim, heads, dropout));
+  ff = register_module("ff", Mlp(dim, ffn, dim));
+  drop = register_module("drop", torch::nn::Dropout(dropout));
+}
+
+torch::Tensor EncoderBlockImpl::forward(const torch::Tensor& x, const torch::Tensor& bias) {
+  const torch::Tensor h = n1(x);
+  torch::Tensor y = x + drop(attn(h, h, bias));
+  return y + drop(ff(n2(y)));
+}
+
+CrossBlockImpl::CrossBlockImpl(int64_t dim, int64_t heads, int64_t ffn, double dropout) {
+  n1 = register_module("n1", torch::nn::LayerNorm(torch::nn::LayerNormOptions({dim})));
+  n2 = register_module("n2", torch::nn::LayerNorm(torch::nn::LayerNormOptions({dim})));
+  n3 = register_module("n3", torch::nn::LayerNorm(torch::nn::LayerNormOptions({dim})));
+  self_attn = register_module("self_attn", MultiHeadAttention(dim, heads, dropout));
+  cross_attn = register_module("cross_attn", MultiHeadAttention(dim, heads, dropout));
+  ff = register_module("ff", Mlp(dim, ffn, dim));
+  drop = register_module("drop", torch::nn::Dropout(dropout));
+}
+
+torch::Tensor CrossBlockImpl::forward(const torch::Tensor& x, const torch::Tensor& condition) {
+  const torch::Tensor h = n1(x);
+  torch::Tensor y = x + drop(self_attn(h, h));
+  y = y + drop(cross_attn(n2(y), condition));
+  return y + drop(ff(n3(y)));
+}
+
+torch::Tensor GaussianKl(const torch::Tensor& mu_q, const torch::Tensor& logvar_q, const torch::Tensor& mu_p,
+                         const torch::Tensor& logvar_p) {
+  return 0.5 * (logvar_p - logvar_q + (logvar_q.exp() + (mu_q - mu_p).pow(2)) / logvar_p.exp() - 1.0).sum(-1);
+}
+
+}  // namespace ainb::ml

@@ -1,0 +1,170 @@
+#include "ml/safetensors.h"
+
+#include <algorithm>
+#include <cmath>
+#include <cstring>
+
+#include <nlohmann/json.hpp>
+
+#include "motion/error.h"
+#include "motion/file_util.h"
+
+namespace ainb::ml {
+namespace {
+
+uint16_t FloatToHalf(float f) {
+  uint32_t x;
+  std::memcpy(&x, &f, 4);
+  const uint32_t sign = (x >> 16) & 0x8000u;
+  int32_t exp = static_cast<int32_t>((x >> 23) & 0xff) - 127 + 15;
+  uint32_t mant = x & 0x7fffffu;
+  if (exp <= 0) {  // subnormal or zero
+    if (exp < -10) return static_cast<uint16_t>(sign);
+    mant |= 0x800000u;
+    const uint32_t shift = static_cast<uint32_t>(14 - exp);
+    uint32_t half = mant >> shift;
+    if ((mant >> (shift - 1)) & 1u) ++half;  // round half up
+    return static_cast<uint16_t>(sign | half);
+  }
+  if (exp >= 31) return static_cast<uint16_t>(sign | 0x7c00u);  // overflow -> inf
+  uint32_t half = sign | (static_cast<uint32_t>(exp) << 10) | (mant >> 13);
+  if (mant & 0x1000u) ++half;  // round to nearest
+  return static_cast<uint16_t>(half);
+}
+
+float HalfToFloat(uint16_t h) {
+  const uint32_t sign = (h & 0x8000u) << 16;
+  uint32_t exp = (h >> 10) & 0x1f;
+  uint32_t mant = h & 0x3ffu;
+  uint32_t x;
+  if (exp == 0) {
+    if (mant == 0) {
+      x = sign;
+    } else {  // normalise the subnormal
+      exp = 127 - 15 + 1;
+      while (!(mant & 0x400u)) {
+        mant <<= 1;
+        --exp;
+      }
+      mant &= 0x3ffu;
+      x = sign | (exp << 23) | (mant << 13);
+    }
+  } else if (exp == 31) {
+    x = sign | 0x7f800000u | (mant << 13);
+  } else {
+    x = sign | ((exp - 15 + 127) << 23) | (mant << 13);
+  }
+  float f;
+  std::memcpy(&f, &x, 4);
+  return f;
+}
+
+}  // namespace
+
+void WriteSafetensors(const std::string& path, const SafetensorsFile& file) {
+  nlohmann::ordered_json header;
+  if (!file.metadata.empty()) header["__metadata__"] = file.metadata;
+  std::string data;
+  for (const auto& [name, t] : file.tensors) {
+    int64_t count = 1;
+    for (int64_t d : t.shape) count *= d;
+    if (count != static_cast<int64_t>(t.data.size()))
+      throw motion::FileError(path, "tensor '" + name + "' has " + std::to_string(t.data.size()) + " values for its shape");
+    const size_t begin = data.size();
+    if (t.half) {
+      for (float v : t.data) {
+        const uint16_t h = FloatToHalf(v);
+        data.append(reinterpret_cast<const char*>(&h), 2);
+      }
+    } else {
+      data.append(reinterpret_cast<const char*>(t.data.data()), t.data.size() * 4);
+    }
+    header[name] = {{"dtype", t.half ? "F16" : "F32"}, {"shape", t.shape}, {"data_offsets", {begin, data.size()}}};
+  }
+  std::string h = header.dump();
+  while (h.size() % 8) h += ' ';  // keep the data 8-byte aligned
+  std::string out(8, '\0');
+  const uint64_t n = h.size();
+  for (int i = 0; i < 8; ++i) out[i] = static_cast<char>((n >> (8 * i)) & 0xff);
+  out += h;
+  out += data;
+  motion::WriteFileAtomic(path, out);
+}
+
+SafetensorsFile ParseSafetensors(const std::string& bytes, const std::string& what) {
+  if (bytes.size() < 8) throw motion::Error(what + ": not a safetensors file (too short)");
+  uint64_t n = 0;
+  for (int i = 0; i < 8; ++i) n |= static_cast<uint64_t>(static_cast<unsigned char>(bytes[i])) << (8 * i);
+  if (n > bytes.size() - 8 || n > (100u << 20)) throw motion::Error(what + ": safetensors header length is out of range");
+  nlohmann::json header;
+  try {
+    header = nlohmann::json::parse(bytes.substr(8, n));
+  } catch (const std::exception& e) {
+    throw motion::Error(what + ": safetensors header is not JSON (" + e.what() + ")");
+  }
+  if (!header.is_object()) throw motion::Error(what + ": safetensors header must be an object");
+  const size_t data_start = 8 + n, data_size = bytes.size() - data_start;
+  SafetensorsFile out;
+  std::vector<std::pair<uint64_t, uint64_t>> ranges;
+  for (const auto& [name, entry] : header.items()) {
+    if (name == "__metadata__") {
+      if (!entry.is_object()) throw motion::Error(what + ": __metadata__ must be an object of strings");
+      for (const auto& [k, v] : entry.items())
+        if (v.is_string()) out.metadata[k] = v.get<std::string>();
+      continue;
+    }
+    try {
+      const std::string dtype = entry.at("dtype").get<std::string>();
+      const auto shape = entry.at("shape").get<std::vector<int64_t>>();
+      const auto offsets = entry.at("data_offsets").get<std::vector<uint64_t>>();
+      const size_t item = dtype == "F32" ? 4 : (dtype == "F16" || dtype == "BF16") ? 2 : 0;
+      if (!item) throw motion::Error(what + ": tensor '" + name + "' has unsupported dtype " + dtype);
+      if (offsets.size() != 2 || offsets[0] > offsets[1] || offsets[1] > data_size)
+        throw motion::Error(what + ": tensor '" + name + "' has data offsets outside the file");
+      uint64_t count = 1;
+      for (int64_t d : shape) {
+        if (d < 0 || (d > 0 && count > (uint64_t{1} << 40) / static_cast<uint64_t>(d)))
+          throw motion::Error(what + ": tensor '" + name + "' has a bad shape");
+        count *= static_cast<uint64_t>(d);
+      }
+      if (count * item != offsets[1] - offsets[0])
+        throw motion::Error(what + ": tensor '" + name + "' size does not match its shape and dtype");
+      ranges.push_back({offsets[0], offsets[1]});
+      NamedTensor t;
+      t.shape = shape;
+      t.half = item == 2;
+      t.data.resize(count);
+      const char* p = bytes.data() + data_start + offsets[0];
+      for (uint64_t i = 0; i < count; ++i) {
+        float v;
+        if (dtype == "F32") {
+          std::memcpy(&v, p + 4 * i, 4);
+        } else {
+          uint16_t h;
+          std::memcpy(&h, p + 2 * i, 2);
+          if (dtype == "F16") {
+            v = HalfToFloat(h);
+          } else {
+            const uint32_t x = static_cast<uint32_t>(h) << 16;
+            std::memcpy(&v, &x, 4);
+          }
+        }
+        if (!std::isfinite(v)) throw motion::Error(what + ": tensor '" + name + "' contains NaN or infinity");
+        t.data[i] = v;
+      }
+      out.tensors[name] = std::move(t);
+    } catch (const nlohmann::json::exception& e) {
+      throw motion::Error(what + ": tensor '" + name + "' entry is malformed (" + e.what() + ")");
+    }
+  }
+  std::sort(ranges.begin(), ranges.end());
+  for (size_t i = 1; i < ranges.size(); ++i)
+    if (ranges[i].first < ranges[i - 1].second) throw motion::Error(what + ": tensors overlap in the data section");
+  return out;
+}
+
+SafetensorsFile ReadSafetensors(const std::string& path) {
+  return ParseSafetensors(motion::ReadFileBytes(path), path);
+}
+
+}  // namespace ainb::ml

@@ -1,0 +1,34 @@
+// safetensors files (the field's version-independent weight format):
+// an 8-byte little-endian header length, a JSON header naming each tensor's
+// dtype, shape and byte range, then the raw little-endian data. Torch-free.
+#pragma once
+
+#include <cstdint>
+#include <map>
+#include <string>
+#include <vector>
+
+namespace ainb::ml {
+
+// One float tensor. Stored as F32, or F16 when `half` (halves the file;
+// read back as float).
+struct NamedTensor {
+  std::vector<int64_t> shape;
+  std::vector<float> data;  // row-major, product(shape) values
+  bool half = false;
+};
+
+struct SafetensorsFile {
+  std::map<std::string, NamedTensor> tensors;
+  std::map<std::string, std::string> metadata;  // the "__metadata__" strings
+};
+
+// Writes atomically (temp file + rename). Throws motion::Error naming the path.
+void WriteSafetensors(const std::string& path, const SafetensorsFile& file);
+// Reads F32/F16/BF16 tensors; rejects other dtypes, overlapping or
+// out-of-range offsets, sizes that disagree with shapes, non-finite values.
+// Throws motion::Error("PATH: ...").
+SafetensorsFile ReadSafetensors(const std::string& path);
+SafetensorsFile ParseSafetensors(const std::string& bytes, const std::string& what);
+
+}  // namespace ainb::ml

@@ -1,0 +1,213 @@
+#include "ml/train_vae.h"
+
+#include <chrono>
+#include <cmath>
+#include <cstdio>
+#include <filesystem>
+#include <numeric>
+#include <random>
+
+#include <torch/torch.h>
+
+#include "ml/ainb_vae.h"
+#include "ml/checkpoint.h"
+#include "ml/runtime.h"
+#include "ml/safetensors.h"
+#include "motion/error.h"
+#include "motion/file_util.h"
+
+namespace ainb::ml {
+namespace {
+
+struct WindowTensor {
+  torch::Tensor x;     // (N, T_s + T_b + T_e, feature_dim), normalised
+  torch::Tensor gait;  // (N, gaits) one-hot
+};
+
+WindowTensor BuildWindows(const motion::Dataset& d, const std::vector<motion::ClipWindow>& windows,
+                          const motion::FeatureStats& stats, const VaeConfig& c) {
+  const int64_t L = c.t_s + c.t_b + c.t_e, N = static_cast<int64_t>(windows.size());
+  WindowTensor w;
+  w.x = torch::empty({N, L, c.feature_dim});
+  w.gait = torch::zeros({N, c.gaits});
+  float* out = w.x.data_ptr<float>();
+  for (int64_t i = 0; i < N; ++i) {
+    const motion::ClipWindow& cw = windows[i];
+    const motion::DatasetClip& clip = d.clips[cw.clip_index];
+    // Canonicalised on the last start frame only: the end keeps its heading
+    // relative to the start (the orientation change the model must learn).
+    std::vector<float> f = motion::EncodeWindow(clip.clip, cw.first, cw.length, static_cast<int>(c.t_s - 1));
+    stats.Normalize(f.data(), cw.length);
+    std::copy(f.begin(), f.end(), out + i * L * c.feature_dim);
+    w.gait[i][static_cast<int>(*clip.gait)] = 1.0f;
+  }
+  return w;
+}
+
+std::string Eta(double seconds) {
+  char b[32];
+  const int s = static_cast<int>(seconds);
+  std::snprintf(b, sizeof b, "%dm%02ds", s / 60, s % 60);
+  return b;
+}
+
+void SaveVae(AinbVae& model, const std::string& path, const VaeConfig& c, const motion::FeatureStats& stats,
+             const std::map<std::string, std::string>& extra, bool half) {
+  SafetensorsFile f = ModuleToSafetensors(*model, half);
+  f.metadata = extra;
+  f.metadata["model"] = "ainb_vae";
+  f.metadata["config"] = c.ToJson();
+  f.metadata["feature_stats"] = stats.ToJson();
+  WriteSafetensors(path, f);
+}
+
+}  // namespace
+
+VaeTrainReport TrainVae(const VaeTrainOptions& o) {
+  using Clock = std::chrono::steady_clock;
+  const auto t0 = Clock::now();
+  if (o.out.empty()) throw motion::Error("train vae: --out FILE is required");
+  const std::filesystem::path out_dir = std::filesystem::path(o.out).parent_path();
+  std::error_code ec;
+  if (!out_dir.empty() && !std::filesystem::is_directory(out_dir, ec))
+    throw motion::FileError(o.out, "cannot write: folder '" + out_dir.string() + "' does not exist");
+  SetThreads(o.threads);
+  torch::manual_seed(o.seed);
+  std::mt19937_64 rng(o.seed);
+  const VaeConfig& c = o.config;
+  auto log = [&](const std::string& s) {
+    if (o.progress) o.progress(s);
+  };
+
+  motion::DatasetOptions dopt;
+  dopt.root = o.data_dir;
+  const motion::Dataset data = motion::LoadDataset(dopt);
+  std::vector<motion::ClipWindow> train =
+      motion::InbetweenWindows(data, motion::Split::kTrain, c.t_s, c.t_b, c.t_e, o.stride);
+  std::vector<motion::ClipWindow> test =
+      motion::InbetweenWindows(data, motion::Split::kTest, c.t_s, c.t_b, c.t_e, std::max(o.stride, 10));
+  if (train.empty()) throw motion::Error(data.root + ": no gait windows in the train split");
+  std::shuffle(train.begin(), train.end(), rng);
+  if (o.max_windows > 0 && static_cast<int>(train.size()) > o.max_windows) train.resize(o.max_windows);
+  if (test.size() > 2000) test.resize(2000);
+  const motion::FeatureStats stats = motion::FeatureStats::Compute(data, train, static_cast<int>(c.t_s - 1));
+  const WindowTensor tw = BuildWindows(data, train, stats, c);
+  const WindowTensor vw = test.empty() ? WindowTensor{} : BuildWindows(data, test, stats, c);
+  log("train vae (" + c.VariantName() + ", T_b=" + std::to_string(c.t_b) + "): " + std::to_string(train.size()) +
+      " train windows, " + std::to_string(test.size()) + " test windows from " + std::to_string(data.clips.size()) + " clips");
+
+  AinbVae model(c);
+  int start_epoch = 0;
+  const std::string ckpt = o.out + ".ckpt";
+  if (o.resume && std::filesystem::exists(ckpt, ec)) {
+    const SafetensorsFile f = ReadSafetensors(ckpt);
+    LoadModuleTensors(*model, f, ckpt);
+    if (auto it = f.metadata.find("epochs_done"); it != f.metadata.end()) start_epoch = std::stoi(it->second);
+    log("resumed from " + ckpt + " after epoch " + std::to_string(start_epoch) +
+        " (Adam moments restart: they are not stored)");
+  }
+  torch::optim::Adam opt(model->parameters(), torch::optim::AdamOptions(o.lr));
+  const int64_t N = tw.x.size(0), steps_per_epoch = (N + o.batch - 1) / o.batch;
+  VaeTrainReport rep;
+  rep.windows = static_cast<int>(N);
+  auto last_ckpt = Clock::now();
+  bool out_of_time = false;
+  for (int epoch = start_epoch; epoch < o.epochs && !out_of_time; ++epoch) {
+    model->train();
+    std::vector<int64_t> order(N);
+    std::iota(order.begin(), order.end(), 0);
+    std::shuffle(order.begin(), order.end(), rng);
+    const torch::Tensor perm = torch::tensor(order, torch::kLong);
+    double sum_loss = 0, sum_mse = 0, sum_kl = 0;
+    int64_t steps = 0;
+    const auto epoch_start = Clock::now();
+    for (int64_t s = 0; s < steps_per_epoch; ++s) {
+      const torch::Tensor idx = perm.narrow(0, s * o.batch, std::min<int64_t>(o.batch, N - s * o.batch));
+      const torch::Tensor x = tw.x.index_select(0, idx), g = tw.gait.index_select(0, idx);
+      const torch::Tensor start = x.narrow(1, 0, c.t_s), mid = x.narrow(1, c.t_s, c.t_b), end = x.narrow(1, c.t_s + c.t_b, c.t_e);
+      const VaeOutput out = model->Forward(start, end, mid, g);
+      const VaeLoss loss = ComputeVaeLoss(out, mid, o.w_mse, o.w_kl);
+      opt.zero_grad();
+      loss.total.backward();
+      torch::nn::utils::clip_grad_norm_(model->parameters(), 1.0);
+      opt.step();
+      sum_loss += loss.total.item<double>();
+      sum_mse += loss.mse.item<double>();
+      sum_kl += loss.kl.item<double>();
+      ++steps;
+      ++rep.steps;
+      const double elapsed = std::chrono::duration<double>(Clock::now() - epoch_start).count();
+      if (s % 20 == 0 || s + 1 == steps_per_epoch) {
+        const double its = steps / std::max(elapsed, 1e-9);
+        const double eta = ((o.epochs - epoch - 1) * steps_per_epoch + (steps_per_epoch - s - 1)) / std::max(its, 1e-9);
+        char line[256];
+        std::snprintf(line, sizeof line, "epoch %d/%d step %lld/%lld loss %.4f (mse %.4f kl %.3f) %.1f it/s ETA %s",
+                      epoch + 1, o.epochs, static_cast<long long>(s + 1), static_cast<long long>(steps_per_epoch),
+                      sum_loss / steps, sum_mse / steps, sum_kl / steps, its, Eta(eta).c_str());
+        log(line);
+      }
+      if (std::chrono::duration<double>(Clock::now() - last_ckpt).count() > o.checkpoint_minutes * 60.0) {
+        SaveVae(model, ckpt, c, stats, {{"epochs_done", std::to_string(epoch)}}, false);
+        last_ckpt = Clock::now();
+      }
+      if (o.max_minutes > 0 && std::chrono::duration<double>(Clock::now() - t0).count() > o.max_minutes * 60.0) {
+        out_of_time = true;
+        break;
+      }
+    }
+    rep.final_loss = sum_loss / std::max<int64_t>(steps, 1);
+    rep.final_mse = sum_mse / std::max<int64_t>(steps, 1);
+    rep.final_kl = sum_kl / std::max<int64_t>(steps, 1);
+    rep.epochs_done = epoch + 1;
+    if (!out_of_time) SaveVae(model, ckpt, c, stats, {{"epochs_done", std::to_string(epoch + 1)}}, false);
+  }
+  // Held-out reconstruction error (posterior z), in normalised units.
+  if (vw.x.defined() && vw.x.size(0) > 0) {
+    torch::NoGradGuard ng;
+    model->eval();
+    const torch::Tensor x = vw.x;
+    const VaeOutput out = model->Forward(x.narrow(1, 0, c.t_s), x.narrow(1, c.t_s + c.t_b, c.t_e), x.narrow(1, c.t_s, c.t_b), vw.gait);
+    rep.test_mse = torch::mse_loss(out.transition, x.narrow(1, c.t_s, c.t_b)).item<double>();
+  }
+  rep.seconds = std::chrono::duration<double>(Clock::now() - t0).count();
+  char num[64];
+  std::map<std::string, std::string> meta = {{"epochs_done", std::to_string(rep.epochs_done)},
+                                             {"steps", std::to_string(rep.steps)},
+                                             {"train_windows", std::to_string(rep.windows)},
+                                             {"seed", std::to_string(o.seed)},
+                                             {"command", o.command_line}};
+  std::snprintf(num, sizeof num, "%.6f", rep.final_loss);
+  meta["final_loss"] = num;
+  SaveVae(model, o.out, c, stats, meta, true);
+
+  // The model card beside the weights.
+  std::string card = "# AinB-VAE (" + c.VariantName() + ", T_b = " + std::to_string(c.t_b) + ")\n\n";
+  char buf[1024];
+  std::snprintf(buf, sizeof buf,
+                "- Weights: `%s` (safetensors, F16; metadata holds the config and feature statistics)\n"
+                "- Architecture: start/end/in-betweening Transformer encoders (dim %lld, %lld heads, %lld layers, FFN %lld, "
+                "periodic positional encoding, period %lld; periodic causal bias in the in-betweening encoder), action MLP, "
+                "posterior and learnable-prior MLPs (latent %lld), %s, output T_b x %lld features\n"
+                "- Data: %s, gait clips (Walk/Jog/Run/Step), train split by style (docs/data.md); %d windows of %lld+%lld+%lld "
+                "frames at stride %d, canonicalised on the last start frame\n"
+                "- Training: Adam lr %g, batch %d, loss %g*MSE + %g*KL, seed %llu, %d epoch(s), %lld steps, %.1f min on %d CPU threads\n"
+                "- Final (last epoch means): loss %.4f, MSE %.4f, KL %.3f; test-split reconstruction MSE %.4f (normalised features)\n"
+                "- Command: `%s`\n",
+                std::filesystem::path(o.out).filename().c_str(), static_cast<long long>(c.dim), static_cast<long long>(c.heads),
+                static_cast<long long>(c.layers), static_cast<long long>(c.ffn), static_cast<long long>(c.period),
+                static_cast<long long>(c.latent),
+                c.decoder == VaeDecoder::kSelfAttention ? "self-attention decoder (ablation w. MHSA)"
+                : c.orientation_extractors          ? "orientation-warping module + cross-attention decoder"
+                                                    : "OWM without orientation feature extractors (ablation w.o. OFE) + cross-attention decoder",
+                static_cast<long long>(c.feature_dim), data.root.c_str(), rep.windows, static_cast<long long>(c.t_s),
+                static_cast<long long>(c.t_b), static_cast<long long>(c.t_e), o.stride, o.lr, o.batch, o.w_mse, o.w_kl,
+                static_cast<unsigned long long>(o.seed), rep.epochs_done, static_cast<long long>(rep.steps), rep.seconds / 60.0,
+                Threads(), rep.final_loss, rep.final_mse, rep.final_kl, rep.test_mse, o.command_line.c_str());
+  card += buf;
+  card += "\nData: Bandai-Namco Research Motion Dataset (Kobayashi et al. 2023), CC BY-NC 4.0: the weights are "
+          "derived from it and inherit its non-commercial terms.\n";
+  motion::WriteFileAtomic(o.out + ".md", card);
+  return rep;
+}
+
+}  // namespace ainb::ml

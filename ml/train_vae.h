@@ -1,0 +1,47 @@
+// Training and loading AinB-VAE models. Torch-free header: the CLI calls it.
+#pragma once
+
+#include <cstdint>
+#include <functional>
+#include <memory>
+#include <string>
+#include <vector>
+
+#include "ml/vae_config.h"
+#include "motion/dataset.h"
+
+namespace ainb::ml {
+
+struct VaeTrainOptions {
+  std::string data_dir;          // "" = motion::DefaultDataRoot()
+  std::string out;               // weights file (.safetensors); a model card OUT.md is written beside it
+  VaeConfig config;
+  int epochs = 10;
+  int batch = 64;
+  double lr = 1e-3;
+  double w_mse = 100.0, w_kl = 0.001;  // the paper's weights
+  int threads = 0;               // 0 = all cores
+  uint64_t seed = 1;
+  int stride = 5;                // frames between training windows
+  double checkpoint_minutes = 10.0;  // OUT.ckpt every so often (and at each epoch end)
+  bool resume = false;           // continue from OUT.ckpt when it exists
+  double max_minutes = 0.0;      // > 0: stop after this much training time (at a step boundary)
+  int max_windows = 0;           // > 0: use only this many training windows (tests)
+  std::string command_line;      // recorded in the model card
+  std::function<void(const std::string&)> progress;  // one progress line at a time
+};
+
+struct VaeTrainReport {
+  int epochs_done = 0;
+  int64_t steps = 0;
+  int windows = 0;
+  double seconds = 0.0;
+  double final_loss = 0.0, final_mse = 0.0, final_kl = 0.0;  // mean over the last epoch
+  double test_mse = 0.0;         // reconstruction MSE on the test split (posterior z)
+};
+
+// Trains on gait windows of the train split; throws motion::Error on bad
+// data or an unwritable output.
+VaeTrainReport TrainVae(const VaeTrainOptions& options);
+
+}  // namespace ainb::ml

@@ -1,0 +1,32 @@
+// AinB-VAE configuration: plain data, torch-free (the CLI and model cards
+// read it).
+#pragma once
+
+#include <cstdint>
+#include <string>
+
+namespace ainb::ml {
+
+enum class VaeDecoder {
+  kOwmCrossAttention,  // the full model: orientation-warping module + cross-attention decoder
+  kSelfAttention,      // ablation "w. MHSA": plain self-attention decoder, no OWM
+};
+
+struct VaeConfig {
+  int64_t feature_dim = 147;  // motion::kFeatureDim
+  int64_t t_s = 5, t_b = 40, t_e = 5;
+  int64_t dim = 128, heads = 4, layers = 2, ffn = 256;
+  int64_t latent = 64;
+  int64_t period = 30;        // periodic encoding/bias period, frames (1 s)
+  int64_t gaits = 4;          // Walk, Jog, Run, Step
+  double dropout = 0.1;
+  VaeDecoder decoder = VaeDecoder::kOwmCrossAttention;
+  bool orientation_extractors = true;  // false: ablation "w.o. OFE"
+
+  // "ainb" / "ainb_mhsa" / "ainb_no_ofe".
+  std::string VariantName() const;
+  std::string ToJson() const;
+  static VaeConfig FromJson(const std::string& json, const std::string& what);
+};
+
+}  // namespace ainb::ml
