@@ -4,6 +4,7 @@
 #include <CLI/CLI.hpp>
 
 #include "app/cli/commands.h"
+#include "ml/train_mdm.h"
 #include "ml/train_vae.h"
 #include "motion/error.h"
 
@@ -51,6 +52,30 @@ void RunTrainVae(const TrainArgs& a) {
               r.final_mse, r.final_kl, r.test_mse);
 }
 
+void RunTrainMdm(const TrainArgs& a, int frames) {
+  ml::MdmTrainOptions o;
+  o.data_dir = a.data;
+  o.out = a.out;
+  o.frames = frames;
+  o.epochs = a.epochs;
+  o.batch = a.batch;
+  o.lr = a.lr;
+  o.threads = a.threads;
+  o.seed = a.seed;
+  o.stride = a.stride;
+  o.max_minutes = a.max_minutes;
+  o.max_windows = a.max_windows;
+  o.dim = a.dim;
+  o.layers = a.layers;
+  o.heads = a.heads;
+  o.ffn = a.ffn;
+  o.command_line = a.command_line;
+  o.progress = [](const std::string& line) { std::fprintf(stderr, "%s\n", line.c_str()); };
+  const ml::MdmTrainReport r = ml::TrainMdm(o);
+  std::printf("wrote %s (+ %s.md): %d epochs, %lld steps, %.1f min, final loss %.4f, test loss %.4f\n", a.out.c_str(),
+              a.out.c_str(), r.epochs_done, static_cast<long long>(r.steps), r.seconds / 60.0, r.final_loss, r.test_loss);
+}
+
 }  // namespace
 
 void AddTrainCommand(CLI::App& app, int argc, char** argv) {
@@ -80,6 +105,32 @@ void AddTrainCommand(CLI::App& app, int argc, char** argv) {
   vae->add_option("--max-windows", a->max_windows, "Use at most this many training windows (0 = all)");
   vae->add_flag("--resume", a->resume, "Continue from OUT.ckpt");
   vae->callback([a] { RunTrainVae(*a); });
+
+  // MDM: its own defaults (set before parsing; flags override).
+  auto m = std::make_shared<TrainArgs>(*a);
+  m->dim = 192;
+  m->layers = 3;
+  m->ffn = 384;
+  m->lr = 2e-4;
+  m->stride = 10;
+  auto frames = std::make_shared<int>(60);
+  CLI::App* mdm = train->add_subcommand("mdm", "Action-conditioned motion diffusion model (the target generator)");
+  mdm->add_option("--data", m->data, "Data folder (default ../shared/data/bandai-namco)");
+  mdm->add_option("--out", m->out, "Weights file (.safetensors); a model card OUT.md is written beside it")->required();
+  mdm->add_option("--epochs", m->epochs, "Epochs")->check(CLI::PositiveNumber);
+  mdm->add_option("--batch", m->batch, "Batch size")->check(CLI::PositiveNumber);
+  mdm->add_option("--lr", m->lr, "AdamW learning rate")->check(CLI::PositiveNumber);
+  mdm->add_option("--threads", m->threads, "CPU threads (0 = all cores)");
+  mdm->add_option("--seed", m->seed, "Random seed");
+  mdm->add_option("--frames", *frames, "Window length in frames (30 fps)")->check(CLI::Range(8, 240));
+  mdm->add_option("--stride", m->stride, "Frames between training windows")->check(CLI::PositiveNumber);
+  mdm->add_option("--dim", m->dim, "Model width")->check(CLI::PositiveNumber);
+  mdm->add_option("--layers", m->layers, "Encoder layers")->check(CLI::PositiveNumber);
+  mdm->add_option("--heads", m->heads, "Attention heads")->check(CLI::PositiveNumber);
+  mdm->add_option("--ffn", m->ffn, "Feed-forward width")->check(CLI::PositiveNumber);
+  mdm->add_option("--max-minutes", m->max_minutes, "Stop after this much time (0 = no limit)");
+  mdm->add_option("--max-windows", m->max_windows, "Use at most this many training windows (0 = all)");
+  mdm->callback([m, frames] { RunTrainMdm(*m, *frames); });
 }
 
 }  // namespace ainb::cli

@@ -1,0 +1,77 @@
+// Action-conditioned motion diffusion model (MDM, Tevet et al. 2023): a
+// Transformer-encoder denoiser predicting the clean motion x0 from
+// (x_t, t, action), a cosine noise schedule, full DDPM and respaced DDIM
+// sampling. ml-internal (torch).
+#pragma once
+
+#include <atomic>
+#include <functional>
+#include <string>
+#include <vector>
+
+#include <torch/torch.h>
+
+#include "ml/nn.h"
+
+namespace ainb::ml {
+
+struct MdmConfig {
+  int64_t feature_dim = 147;
+  int64_t frames = 60;
+  int64_t dim = 192, heads = 4, layers = 3, ffn = 384;
+  int64_t diffusion_steps = 1000;
+  double dropout = 0.1;
+  std::vector<std::string> actions;  // the future-action vocabulary, index = embedding row
+
+  std::string ToJson() const;
+  static MdmConfig FromJson(const std::string& json, const std::string& what);
+};
+
+// Cosine schedule (Nichol & Dhariwal 2021): alpha_bar(t) = f(t)/f(0),
+// f(t) = cos^2(((t/T) + s)/(1 + s) * pi/2), s = 0.008, betas clipped at 0.999.
+// Index t = 0 .. T-1 is the t+1-th noising step.
+struct DiffusionSchedule {
+  int64_t steps = 0;
+  std::vector<double> betas, alpha_bar;  // per step
+  static DiffusionSchedule Cosine(int64_t steps);
+  // x_t = sqrt(alpha_bar_t) x0 + sqrt(1 - alpha_bar_t) noise, t: (B) long.
+  torch::Tensor QSample(const torch::Tensor& x0, const torch::Tensor& t, const torch::Tensor& noise) const;
+  // Evenly spaced timesteps, descending, count in [1, steps]; count == steps is every step.
+  std::vector<int64_t> Respaced(int64_t count) const;
+};
+
+struct MdmDenoiserImpl : torch::nn::Module {
+  explicit MdmDenoiserImpl(const MdmConfig& c);
+  // x_t (B, frames, feature_dim), t (B) long, action (B) long -> x0 estimate.
+  torch::Tensor forward(const torch::Tensor& x_t, const torch::Tensor& t, const torch::Tensor& action);
+  MdmConfig config;
+  torch::nn::Linear input{nullptr}, output{nullptr};
+  Mlp time_mlp{nullptr};
+  torch::nn::Embedding action_embedding{nullptr};
+  torch::nn::ModuleList blocks;
+  torch::nn::LayerNorm out_norm{nullptr};
+  torch::Tensor frame_pe;  // buffer (frames + 1, dim)
+};
+TORCH_MODULE(MdmDenoiser);
+
+// Sinusoidal embedding of diffusion timesteps (B) -> (B, dim).
+torch::Tensor TimestepEmbedding(const torch::Tensor& t, int64_t dim);
+
+struct MdmSampleOptions {
+  int64_t steps = 50;   // == schedule steps: full DDPM (stochastic); fewer: DDIM (eta = 0) on respaced steps
+  uint64_t seed = 0;
+  // Called after each denoising step (k of n); return false to cancel.
+  std::function<bool(int, int)> progress;
+  // Achieved denoiser FLOP count is added here when non-null (for the bench).
+  double* flops = nullptr;
+};
+
+// Samples one motion per action (B = actions.size()), normalised features.
+// Throws std::runtime_error("cancelled") when progress returns false.
+torch::Tensor SampleMdm(MdmDenoiser& model, const DiffusionSchedule& schedule, const std::vector<int64_t>& actions,
+                        const MdmSampleOptions& options);
+
+// FLOPs of one denoiser forward pass for a batch (matrix products only).
+double MdmForwardFlops(const MdmConfig& c, int64_t batch);
+
+}  // namespace ainb::ml

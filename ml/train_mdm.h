@@ -1,0 +1,36 @@
+// Training the action-conditioned MDM. Torch-free header.
+#pragma once
+
+#include <cstdint>
+#include <functional>
+#include <string>
+
+namespace ainb::ml {
+
+struct MdmTrainOptions {
+  std::string data_dir;   // "" = motion::DefaultDataRoot()
+  std::string out;        // weights (.safetensors); card OUT.md beside it
+  int frames = 60;        // window length at 30 fps
+  int64_t dim = 192, heads = 4, layers = 3, ffn = 384;
+  int epochs = 10;
+  int batch = 64;
+  double lr = 2e-4;
+  int threads = 0;
+  uint64_t seed = 1;
+  int stride = 10;
+  double max_minutes = 0.0;
+  int max_windows = 0;
+  std::string command_line;
+  std::function<void(const std::string&)> progress;
+};
+
+struct MdmTrainReport {
+  int epochs_done = 0;
+  int64_t steps = 0;
+  int windows = 0;
+  double seconds = 0.0, final_loss = 0.0, test_loss = 0.0;
+};
+
+MdmTrainReport TrainMdm(const MdmTrainOptions& options);
+
+}  // namespace ainb::ml
