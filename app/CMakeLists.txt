@@ -1,6 +1,6 @@
 # app/: the `ainb` CLI and the `ainb-studio` GUI.
 find_package(CLI11 REQUIRED)
-add_executable(ainb cli/main.cpp cli/cmd_info.cpp cli/cmd_convert.cpp cli/cmd_render.cpp cli/cmd_bench.cpp cli/cmd_train.cpp)
+add_executable(ainb cli/main.cpp cli/cmd_info.cpp cli/cmd_convert.cpp cli/cmd_render.cpp cli/cmd_bench.cpp cli/cmd_train.cpp cli/cmd_predict.cpp)
 target_link_libraries(ainb PRIVATE ainb_ml ainb_renderer ainb_motion CLI11::CLI11)
 target_compile_options(ainb PRIVATE ${AINB_WARNINGS})
 set_target_properties(ainb PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${PROJECT_BINARY_DIR}/bin)

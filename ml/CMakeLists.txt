@@ -1,8 +1,10 @@
 # ml/: LibTorch models, training, sampling, metrics. Only ml/ sources include
 # <torch/torch.h>; its public headers expose no torch types.
 find_package(Torch REQUIRED)
-add_library(ainb_ml STATIC runtime.cpp safetensors.cpp nn.cpp ainb_vae.cpp checkpoint.cpp train_vae.cpp mdm.cpp train_mdm.cpp)
+add_library(ainb_ml STATIC runtime.cpp safetensors.cpp nn.cpp ainb_vae.cpp checkpoint.cpp train_vae.cpp mdm.cpp train_mdm.cpp predictor.cpp)
 target_include_directories(ainb_ml PUBLIC ${PROJECT_SOURCE_DIR})
 target_include_directories(ainb_ml SYSTEM PRIVATE ${TORCH_INCLUDE_DIRS})
 target_link_libraries(ainb_ml PUBLIC ainb_motion PRIVATE ${TORCH_LIBRARIES})
 target_compile_options(ainb_ml PRIVATE ${AINB_WARNINGS})
+# The shipped models' folder, for tools built anywhere.
+set_source_files_properties(predictor.cpp PROPERTIES COMPILE_DEFINITIONS AINB_DEFAULT_SOURCE_DIR="${PROJECT_SOURCE_DIR}")

@@ -21,6 +21,7 @@ void AddInfoCommand(CLI::App& app);
 void AddConvertCommand(CLI::App& app);
 void AddBenchCommand(CLI::App& app);
 void AddRenderCommand(CLI::App& app);
+void AddPredictCommand(CLI::App& app);
 void AddTrainCommand(CLI::App& app, int argc, char** argv);
 
 }  // namespace ainb::cli

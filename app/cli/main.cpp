@@ -31,6 +31,7 @@ int main(int argc, char** argv) {
   app.set_version_flag("--version", "ainb 0.1.0");
   ainb::cli::AddInfoCommand(app);
   ainb::cli::AddConvertCommand(app);
+  ainb::cli::AddPredictCommand(app);
   ainb::cli::AddRenderCommand(app);
   ainb::cli::AddTrainCommand(app, argc, argv);
   ainb::cli::AddBenchCommand(app);

@@ -265,3 +265,102 @@ TEST(Mdm, OverfitsOneMotionPerActionAndSamplesDeterministically) {
   o.progress = [](int k, int) { return k < 3; };
   EXPECT_THROW(SampleMdm(m, s, {0}, o), std::runtime_error);
 }
+
+// ---- Two-stage predictor on tiny random models (the pipeline, not quality) ----
+#include "ml/predictor.h"
+#include "motion/builtin_clip.h"
+#include "motion/kinematics.h"
+#include "motion/rotation.h"
+
+namespace {
+std::string MakeTinyModels(const std::string& dir) {
+  torch::manual_seed(11);
+  MdmConfig mc;
+  mc.frames = 16;
+  mc.dim = 32;
+  mc.heads = 4;
+  mc.layers = 1;
+  mc.ffn = 64;
+  mc.diffusion_steps = 50;
+  mc.actions = {"bow", "kick", "walk"};
+  MdmDenoiser mdm(mc);
+  motion::FeatureStats stats;
+  stats.mean.assign(motion::kFeatureDim, 0.0f);
+  stats.std.assign(motion::kFeatureDim, 0.05f);  // small: decoded rotations stay near identity
+  for (int j = 0; j < 24; ++j) {
+    stats.mean[6 * j] = 1.0f;      // 6D identity: first column (1,0,0)
+    stats.mean[6 * j + 4] = 1.0f;  // second column (0,1,0)
+  }
+  stats.mean[motion::kFeatureDim - 2] = 0.9f;
+  SafetensorsFile mf = ModuleToSafetensors(*mdm, true);
+  mf.metadata = {{"model", "mdm"}, {"config", mc.ToJson()}, {"feature_stats", stats.ToJson()}};
+  WriteSafetensors(dir + "/mdm.safetensors", mf);
+  VaeConfig vc;
+  vc.t_b = 10;
+  vc.dim = 32;
+  vc.layers = 1;
+  vc.ffn = 64;
+  vc.latent = 8;
+  AinbVae vae(vc);
+  SafetensorsFile vf = ModuleToSafetensors(*vae, true);
+  vf.metadata = {{"model", "ainb_vae"}, {"config", vc.ToJson()}, {"feature_stats", stats.ToJson()}};
+  WriteSafetensors(dir + "/vae.safetensors", vf);
+  return dir;
+}
+}  // namespace
+
+TEST(Predictor, PipelineShapesPlacementDeterminismAndErrors) {
+  const std::string dir = MakeTinyModels(test::ScratchDir("tiny_models"));
+  auto p = Predictor::Load(dir + "/mdm.safetensors", dir + "/vae.safetensors");
+  EXPECT_EQ(p->Actions().size(), 3u);
+  EXPECT_EQ(p->TransitionFrames(), 10);
+  const motion::Clip history = motion::MakeBuiltinWalk().Slice(100, 10);
+  PredictOptions o;
+  o.samples = 3;
+  o.diffusion_steps = 10;
+  o.seed = 5;
+  o.turn_deg = 90.0f;
+  o.distance_m = 2.0f;
+  int target_steps = 0, transition_calls = 0;
+  o.progress = [&](const std::string& stage, int, int) {
+    (stage == "target" ? target_steps : transition_calls)++;
+    return true;
+  };
+  const Prediction a = p->Predict(history, "kick", motion::Gait::kWalk, o);
+  ASSERT_EQ(a.samples.size(), 3u);
+  EXPECT_EQ(target_steps, 10);
+  EXPECT_EQ(transition_calls, 2);
+  const PredictedSample& s = a.samples[0];
+  EXPECT_EQ(s.clip.FrameCount(), 10 + 10 + 16);
+  ASSERT_EQ(s.segments.size(), 3u);
+  EXPECT_EQ(s.segments[1].first, 10);
+  EXPECT_EQ(s.segments[2].first, 20);
+  // The history is kept as it was.
+  EXPECT_EQ(s.clip.RootTranslation(5), history.RootTranslation(5));
+  // The target starts 2 m away with its heading turned by 90 degrees.
+  const glm::vec3 d = s.clip.RootTranslation(20) - history.RootTranslation(9);
+  EXPECT_NEAR(std::sqrt(d.x * d.x + d.z * d.z), 2.0f, 0.02f);
+  EXPECT_NEAR(motion::WrapAngle(motion::RootHeadingRad(s.clip, 20) - motion::RootHeadingRad(history, 9)), 1.5708f, 0.05f);
+  // Reproducible from the seed, different with another.
+  const Prediction b = p->Predict(history, "kick", motion::Gait::kWalk, o);
+  EXPECT_EQ(b.samples[2].clip.RootTranslation(30), a.samples[2].clip.RootTranslation(30));
+  EXPECT_EQ(b.samples[1].clip.Rotation(15, 4), a.samples[1].clip.Rotation(15, 4));
+  o.seed = 6;
+  EXPECT_NE(p->Predict(history, "kick", motion::Gait::kWalk, o).samples[0].clip.Rotation(15, 4), a.samples[0].clip.Rotation(15, 4));
+  // Chains continue each sample.
+  const Prediction c = p->PredictChain(history, {{"kick", motion::Gait::kWalk}, {"bow", motion::Gait::kStep}}, o);
+  EXPECT_EQ(c.samples[0].clip.FrameCount(), 10 + 2 * (10 + 16));
+  EXPECT_EQ(c.samples[0].segments.size(), 5u);
+  // Errors: unknown action lists the vocabulary; short history; cancel.
+  try {
+    p->Predict(history, "fly", motion::Gait::kWalk, o);
+    FAIL();
+  } catch (const motion::Error& e) {
+    EXPECT_NE(std::string(e.what()).find("bow, kick, walk"), std::string::npos);
+  }
+  EXPECT_THROW(p->Predict(history.Slice(0, 3), "kick", motion::Gait::kWalk, o), motion::Error);
+  o.progress = [](const std::string&, int k, int) { return k < 2; };
+  EXPECT_THROW(p->Predict(history, "kick", motion::Gait::kWalk, o), PredictionCancelled);
+  EXPECT_THROW(Predictor::Load(dir + "/missing.safetensors", dir + "/vae.safetensors"), motion::Error);
+  EXPECT_THROW(Predictor::Load(dir + "/vae.safetensors", dir + "/vae.safetensors"), motion::Error);
+}

@@ -1,0 +1,175 @@
+// `ainb predict`: the two-stage prediction from a history clip.
+#include <cmath>
+#include <cstdio>
+#include <filesystem>
+
+#include <CLI/CLI.hpp>
+#include <nlohmann/json.hpp>
+
+#include "app/cli/commands.h"
+#include "ml/predictor.h"
+#include "ml/runtime.h"
+#include "motion/bvh.h"
+#include "motion/error.h"
+#include "motion/file_util.h"
+#include "motion/gltf_export.h"
+#include "renderer/render_job.h"
+#include "renderer/surface.h"
+
+namespace ainb::cli {
+namespace {
+
+struct PredictArgs {
+  std::string history = "builtin", joint_map, action, transition = "Walk", out, bvh_dir, json, render, models, mdm, vae;
+  std::vector<std::string> then;
+  int history_frames = 10, history_end = -1, samples = 10, steps = 50, length = 0, threads = 0;
+  uint64_t seed = 0;
+  double turn = NAN, distance = NAN;
+};
+
+motion::Gait ParseGaitOrThrow(const std::string& s) {
+  const auto g = motion::ParseGait(s);
+  if (!g) throw motion::Error("unknown transition '" + s + "' (valid: Walk, Jog, Run, Step)");
+  return *g;
+}
+
+renderer::SegmentKind Kind(const std::string& n) {
+  return n == "history" ? renderer::SegmentKind::kHistory
+         : n == "transition" ? renderer::SegmentKind::kTransition
+                             : renderer::SegmentKind::kTarget;
+}
+
+void RunPredict(const PredictArgs& a) {
+  // Validate outputs before any work, so a bad path costs nothing.
+  if (motion::FileExtension(a.out) != ".glb") throw motion::FileError(a.out, "--out must be a .glb file");
+  auto check_dir = [](const std::string& path) {
+    const std::filesystem::path p(path);
+    std::error_code ec;
+    const auto dir = p.has_parent_path() ? p.parent_path() : std::filesystem::path(".");
+    if (!std::filesystem::is_directory(dir, ec)) throw motion::FileError(path, "cannot write: folder '" + dir.string() + "' does not exist");
+  };
+  check_dir(a.out);
+  if (!a.json.empty()) check_dir(a.json);
+  if (!a.render.empty()) check_dir(a.render);
+  std::error_code ec;
+  if (!a.bvh_dir.empty() && !std::filesystem::is_directory(a.bvh_dir, ec))
+    throw motion::FileError(a.bvh_dir, "--bvh folder does not exist");
+
+  ml::SetThreads(a.threads);
+  const std::string dir = a.models.empty() ? ml::DefaultModelDir() : a.models;
+  const std::string mdm = a.mdm.empty() ? dir + "/mdm.safetensors" : a.mdm;
+  const std::string vae = a.vae.empty() ? dir + "/ainb_vae_t40.safetensors" : a.vae;
+  const auto predictor = ml::Predictor::Load(mdm, vae);
+
+  // The history: --history-frames frames ending at --history-end.
+  const motion::Clip full = LoadClipArg(a.history, a.joint_map, true).clip;
+  const int end = a.history_end < 0 ? full.FrameCount() - 1 : a.history_end;
+  if (end >= full.FrameCount())
+    throw motion::Error(a.history + ": --history-end " + std::to_string(end) + " is past the clip's last frame " +
+                        std::to_string(full.FrameCount() - 1));
+  const int frames = std::min(a.history_frames, end + 1);
+  if (frames < predictor->ContextFrames())
+    throw motion::Error("--history-frames must be at least " + std::to_string(predictor->ContextFrames()));
+  const motion::Clip history = full.Slice(end + 1 - frames, frames);
+
+  std::vector<std::pair<std::string, motion::Gait>> stages = {{a.action, ParseGaitOrThrow(a.transition)}};
+  for (const std::string& t : a.then) {
+    const size_t colon = t.find(':');
+    if (colon == std::string::npos) throw motion::Error("--then wants ACTION:GAIT, got '" + t + "'");
+    stages.push_back({t.substr(0, colon), ParseGaitOrThrow(t.substr(colon + 1))});
+  }
+  ml::PredictOptions o;
+  o.samples = a.samples;
+  o.diffusion_steps = a.steps;
+  o.seed = a.seed;
+  o.turn_deg = static_cast<float>(a.turn);
+  o.distance_m = static_cast<float>(a.distance);
+  o.target_frames = a.length;
+  int last_pct = -1;
+  o.progress = [&](const std::string& stage, int k, int n) {
+    const int pct = n ? 100 * k / n : 100;
+    if (pct / 10 != last_pct / 10 || k == n) std::fprintf(stderr, "\r%s %d/%d   ", stage.c_str(), k, n);
+    last_pct = pct;
+    return true;
+  };
+  const ml::Prediction p = predictor->PredictChain(history, stages, o);
+  std::fprintf(stderr, "\n");
+
+  std::vector<motion::GltfAnimation> anims;
+  for (size_t i = 0; i < p.samples.size(); ++i) {
+    motion::GltfAnimation an{"sample_" + std::to_string(i), &p.samples[i].clip, {}};
+    for (const auto& s : p.samples[i].segments) an.segments.push_back({s.name, s.first, s.count});
+    anims.push_back(an);
+  }
+  motion::WriteGlbFile(a.out, anims);
+  if (!a.bvh_dir.empty())
+    for (size_t i = 0; i < p.samples.size(); ++i)
+      motion::WriteBvhFile(p.samples[i].clip, a.bvh_dir + "/sample_" + std::to_string(i) + ".bvh");
+  if (!a.json.empty()) {
+    nlohmann::ordered_json j;
+    j["history"] = a.history;
+    j["history_frames"] = {end + 1 - frames, end};
+    j["action"] = a.action;
+    j["transition"] = a.transition;
+    j["seed"] = a.seed;
+    j["diffusion_steps"] = a.steps;
+    j["timings_ms"] = {{"target_mdm", p.mdm_ms}, {"transition_vae", p.vae_ms}, {"total", p.total_ms}};
+    for (const auto& s : p.samples) {
+      nlohmann::ordered_json js;
+      for (const auto& seg : s.segments) js["segments"].push_back({{"name", seg.name}, {"first", seg.first}, {"count", seg.count}});
+      js["placement"] = {{"turn_deg", s.turn_deg}, {"distance_m", s.distance_m}};
+      js["transition_heading_change_deg"] = s.transition_heading_change_deg;
+      js["transition_sliding"] = {{"mean_sliding_cm_s", s.transition_sliding.mean_sliding_cm_s},
+                                  {"skating_ratio", s.transition_sliding.skating_ratio},
+                                  {"contact_frames_left", s.transition_sliding.contact_frames_left},
+                                  {"contact_frames_right", s.transition_sliding.contact_frames_right}};
+      j["samples"].push_back(js);
+    }
+    motion::WriteFileAtomic(a.json, j.dump(2) + "\n");
+  }
+  if (!a.render.empty()) {
+    renderer::OffscreenRenderer r(1280, 720, "", 4);
+    renderer::RenderRequest req;
+    std::vector<renderer::ClipSegment> segs;
+    for (const auto& s : p.samples[0].segments) segs.push_back({Kind(s.name), s.first, s.count});
+    req.clips.push_back({&p.samples[0].clip, segs, glm::vec3(0.0f), 1.0f});
+    req.filmstrip_every = 8;
+    req.filmstrip_spread_m = 0.0f;
+    req.overlays = renderer::ParseOverlays("trajectory,slide");
+    renderer::WritePng(a.render, 1280, 720, r.Render(req));
+  }
+  std::printf("wrote %s: %zu samples of %d frames (history %d + transition %d + target %d), MDM %.0f ms, VAE %.0f ms\n",
+              a.out.c_str(), p.samples.size(), p.samples[0].clip.FrameCount(), p.samples[0].history_frames,
+              p.samples[0].transition_frames, p.samples[0].target_frames, p.mdm_ms, p.vae_ms);
+}
+
+}  // namespace
+
+void AddPredictCommand(CLI::App& app) {
+  auto a = std::make_shared<PredictArgs>();
+  CLI::App* cmd = app.add_subcommand("predict", "Predict S futures: MDM target for the action, AinB-VAE transition in the gait");
+  cmd->add_option("--history", a->history, "History clip (BVH / AMASS npz / glb; default: the built-in walk)");
+  cmd->add_option("--history-frames", a->history_frames, "History length in frames (30 fps)")->check(CLI::PositiveNumber);
+  cmd->add_option("--history-end", a->history_end, "Last history frame (default: the clip's last): the 'now'");
+  cmd->add_option("--action", a->action, "Future action (the MDM's vocabulary; an unknown name lists them)")->required();
+  cmd->add_option("--transition", a->transition, "Transition gait: Walk, Jog, Run or Step");
+  cmd->add_option("--turn", a->turn, "Target heading change, degrees (+ = left; default: random per sample in +-90)");
+  cmd->add_option("--distance", a->distance, "Target distance, metres (default: gait speed x transition time)");
+  cmd->add_option("--samples", a->samples, "Number of futures")->check(CLI::Range(1, 64));
+  cmd->add_option("--steps", a->steps, "Diffusion steps (1000 = full DDPM)")->check(CLI::Range(1, 1000));
+  cmd->add_option("--seed", a->seed, "Random seed (a prediction is reproducible from clip, actions, options, seed)");
+  cmd->add_option("--length", a->length, "Target length in frames (default: the MDM's 60)")->check(CLI::NonNegativeNumber);
+  cmd->add_option("--then", a->then, "Further stages ACTION:GAIT, each continuing the previous prediction");
+  cmd->add_option("--out", a->out, "Output .glb (one animation per sample, segments in extras)")->required();
+  cmd->add_option("--bvh", a->bvh_dir, "Also write one BVH per sample into this folder");
+  cmd->add_option("--json", a->json, "Report: per-sample segments, transition heading change and sliding, timings");
+  cmd->add_option("--render", a->render, "Filmstrip PNG of the first sample");
+  cmd->add_option("--models", a->models, "Model folder (default assets/models or $AINB_MODEL_DIR)");
+  cmd->add_option("--mdm", a->mdm, "MDM weights (default MODELS/mdm.safetensors)");
+  cmd->add_option("--vae", a->vae, "AinB-VAE weights (default MODELS/ainb_vae_t40.safetensors)");
+  cmd->add_option("--joint-map", a->joint_map, "JSON joint map for unknown BVH skeletons");
+  cmd->add_option("--threads", a->threads, "CPU threads (0 = all cores)");
+  cmd->callback([a] { RunPredict(*a); });
+}
+
+}  // namespace ainb::cli

@@ -1,0 +1,252 @@
+#include "ml/predictor.h"
+
+#include <chrono>
+#include <cstdlib>
+#include <filesystem>
+#include <random>
+
+#include <torch/torch.h>
+
+#include "ml/ainb_vae.h"
+#include "ml/checkpoint.h"
+#include "ml/mdm.h"
+#include "ml/safetensors.h"
+#include "motion/error.h"
+#include "motion/kinematics.h"
+#include "motion/rotation.h"
+
+namespace ainb::ml {
+namespace {
+
+using Clock = std::chrono::steady_clock;
+double Ms(Clock::time_point a) { return std::chrono::duration<double, std::milli>(Clock::now() - a).count(); }
+
+std::string Meta(const SafetensorsFile& f, const std::string& key, const std::string& path) {
+  auto it = f.metadata.find(key);
+  if (it == f.metadata.end()) throw motion::Error(path + ": model file lacks '" + key + "' metadata (not an AinB model?)");
+  return it->second;
+}
+
+// Concatenates clips on one skeleton (the first's).
+motion::Clip Concat(const std::vector<const motion::Clip*>& parts) {
+  motion::ClipData d;
+  d.fps = parts[0]->Fps();
+  d.skeleton = parts[0]->GetSkeleton();
+  for (const motion::Clip* c : parts) {
+    const auto& cd = c->Data();
+    d.root_translation_m.insert(d.root_translation_m.end(), cd.root_translation_m.begin(), cd.root_translation_m.end());
+    d.local_rotations.insert(d.local_rotations.end(), cd.local_rotations.begin(), cd.local_rotations.end());
+  }
+  return motion::Clip::Create(std::move(d), "prediction");
+}
+
+// Frames [first, first + count) of clip with another skeleton's offsets.
+motion::Clip WithSkeleton(const motion::Clip& c, const motion::Skeleton& s) {
+  motion::ClipData d = c.Data();
+  d.skeleton = s;
+  return motion::Clip::Create(std::move(d), "prediction");
+}
+
+class TwoStagePredictor final : public Predictor {
+ public:
+  TwoStagePredictor(const std::string& mdm_path, const std::string& vae_path)
+      : mdm_(nullptr), vae_(nullptr) {
+    const SafetensorsFile mf = ReadSafetensors(mdm_path);
+    if (Meta(mf, "model", mdm_path) != "mdm") throw motion::Error(mdm_path + ": not an MDM model file");
+    mdm_config_ = MdmConfig::FromJson(Meta(mf, "config", mdm_path), mdm_path);
+    mdm_stats_ = motion::FeatureStats::FromJson(Meta(mf, "feature_stats", mdm_path), mdm_path);
+    mdm_ = MdmDenoiser(mdm_config_);
+    LoadModuleTensors(*mdm_, mf, mdm_path);
+    mdm_->eval();
+    schedule_ = DiffusionSchedule::Cosine(mdm_config_.diffusion_steps);
+
+    const SafetensorsFile vf = ReadSafetensors(vae_path);
+    if (Meta(vf, "model", vae_path) != "ainb_vae") throw motion::Error(vae_path + ": not an AinB-VAE model file");
+    vae_config_ = VaeConfig::FromJson(Meta(vf, "config", vae_path), vae_path);
+    vae_stats_ = motion::FeatureStats::FromJson(Meta(vf, "feature_stats", vae_path), vae_path);
+    vae_ = AinbVae(vae_config_);
+    LoadModuleTensors(*vae_, vf, vae_path);
+    vae_->eval();
+  }
+
+  const std::vector<std::string>& Actions() const override { return mdm_config_.actions; }
+  int TransitionFrames() const override { return static_cast<int>(vae_config_.t_b); }
+  int ContextFrames() const override { return static_cast<int>(vae_config_.t_s); }
+
+  Prediction Predict(const motion::Clip& history, const std::string& action, motion::Gait gait,
+                     const PredictOptions& o) override {
+    const auto t_start = Clock::now();
+    torch::NoGradGuard no_grad;
+    const auto& acts = mdm_config_.actions;
+    const auto it = std::find(acts.begin(), acts.end(), action);
+    if (it == acts.end()) {
+      std::string list;
+      for (const auto& a : acts) list += (list.empty() ? "" : ", ") + a;
+      throw motion::Error("unknown action '" + action + "' (valid: " + list + ")");
+    }
+    if (!motion::IsCanonicalTopology(history.GetSkeleton()))
+      throw motion::Error("history: not on the canonical skeleton");
+    const int t_s = static_cast<int>(vae_config_.t_s), t_b = static_cast<int>(vae_config_.t_b),
+              t_e = static_cast<int>(vae_config_.t_e);
+    if (history.FrameCount() < t_s)
+      throw motion::Error("history has " + std::to_string(history.FrameCount()) + " frames; the transition model needs at least " +
+                          std::to_string(t_s));
+    if (std::fabs(history.Fps() - 30.0f) > 1e-3f) throw motion::Error("history must be at 30 fps (resample it first)");
+    const int S = std::max(o.samples, 1);
+    Prediction pred;
+    pred.future_action = action;
+    pred.transition_gait = gait;
+    std::mt19937_64 rng(o.seed);
+
+    // 1. Targets from the MDM (batched), in their own canonical frame.
+    const auto t_mdm = Clock::now();
+    MdmSampleOptions so;
+    so.steps = o.diffusion_steps;
+    so.seed = o.seed;
+    so.flops = &pred.mdm_flops;
+    if (o.progress) so.progress = [&](int k, int n) { return o.progress("target", k, n); };
+    torch::Tensor targets;
+    try {
+      targets = SampleMdm(mdm_, schedule_, std::vector<int64_t>(S, it - acts.begin()), so);
+    } catch (const std::runtime_error& e) {
+      if (std::string(e.what()) == "cancelled") throw PredictionCancelled();
+      throw;
+    }
+    pred.mdm_ms = Ms(t_mdm);
+    const int target_len = o.target_frames > 0 ? std::min<int>(o.target_frames, mdm_config_.frames) : mdm_config_.frames;
+
+    // 2. Placement relative to the last history frame.
+    const int last = history.FrameCount() - 1;
+    const float yaw_h = motion::RootHeadingRad(history, last);
+    const glm::vec3 p_h = history.RootTranslation(last);
+    std::uniform_real_distribution<float> turn_dist(-o.max_random_turn_deg, o.max_random_turn_deg);
+    const motion::Clip start_ctx = history.Slice(history.FrameCount() - t_s, t_s);
+
+    std::vector<motion::Clip> target_clips;
+    std::vector<float> turns, distances;
+    std::vector<float> batch_features;
+    for (int s = 0; s < S; ++s) {
+      torch::Tensor f = targets[s].contiguous();
+      std::vector<float> v(f.data_ptr<float>(), f.data_ptr<float>() + f.numel());
+      mdm_stats_.Denormalize(v.data(), mdm_config_.frames);
+      motion::Clip target = WithSkeleton(motion::DecodeFeatures(v.data(), mdm_config_.frames, motion::CanonicalSkeleton(), 30.0f),
+                                         history.GetSkeleton()).Slice(0, target_len);
+      const float turn_deg = std::isnan(o.turn_deg) ? turn_dist(rng) : o.turn_deg;
+      const float dist = std::isnan(o.distance_m) ? GaitSpeedMS(gait) * (t_b + 1) / 30.0f : o.distance_m;
+      const float turn = turn_deg * 3.14159265f / 180.0f;
+      // Ahead along the mean of the two headings: a turning path arcs.
+      const float dir = yaw_h + 0.5f * turn;
+      const glm::vec3 start_pos(p_h.x + dist * std::sin(dir), 0.0f, p_h.z + dist * std::cos(dir));
+      // Exactly at the origin facing +Z first (the model's frame 0 is only
+      // nearly canonical), then placed.
+      target = motion::TransformClip(motion::Canonicalize(target, 0), yaw_h + turn, start_pos);
+      turns.push_back(turn_deg);
+      distances.push_back(dist);
+      // VAE input window: start context, T_b placeholder frames, end context.
+      std::vector<motion::Clip> pad;
+      const motion::Clip hold = start_ctx.Slice(t_s - 1, 1);
+      std::vector<const motion::Clip*> parts = {&start_ctx};
+      for (int k = 0; k < t_b; ++k) parts.push_back(&hold);
+      const motion::Clip end_ctx = target.Slice(0, t_e);
+      parts.push_back(&end_ctx);
+      const motion::Clip window = Concat(parts);
+      std::vector<float> wf = motion::EncodeWindow(window, 0, window.FrameCount(), t_s - 1);
+      vae_stats_.Normalize(wf.data(), window.FrameCount());
+      batch_features.insert(batch_features.end(), wf.begin(), wf.end());
+      target_clips.push_back(std::move(target));
+    }
+
+    // 3. Transitions from AinB-VAE (batched), prior sampling with seeded noise.
+    const auto t_vae = Clock::now();
+    if (o.progress && !o.progress("transition", 0, 1)) throw PredictionCancelled();
+    const int64_t L = t_s + t_b + t_e;
+    const torch::Tensor x = torch::from_blob(batch_features.data(), {S, L, vae_config_.feature_dim}, torch::kFloat32).clone();
+    torch::Tensor gait_hot = torch::zeros({S, vae_config_.gaits});
+    gait_hot.select(1, static_cast<int64_t>(gait)).fill_(1.0f);
+    torch::Generator gen = at::detail::createCPUGenerator(o.seed + 0x9e3779b97f4a7c15ull);
+    const torch::Tensor noise = at::randn({S, vae_config_.latent}, gen, at::TensorOptions().dtype(torch::kFloat32));
+    const torch::Tensor y = vae_->Sample(x.narrow(1, 0, t_s), x.narrow(1, t_s + t_b, t_e), gait_hot, noise).contiguous();
+    if (o.progress && !o.progress("transition", 1, 1)) throw PredictionCancelled();
+    pred.vae_ms = Ms(t_vae);
+
+    // 4. Back to the world frame and assembled: history + transition + target.
+    const glm::vec3 ref = history.RootTranslation(last);
+    for (int s = 0; s < S; ++s) {
+      std::vector<float> v(y[s].data_ptr<float>(), y[s].data_ptr<float>() + y[s].numel());
+      // Denormalise with the VAE stats of the transition frames (per-frame stats are shared).
+      vae_stats_.Denormalize(v.data(), t_b);
+      motion::Clip transition = WithSkeleton(motion::DecodeFeatures(v.data(), t_b, motion::CanonicalSkeleton(), 30.0f),
+                                             history.GetSkeleton());
+      transition = motion::TransformClip(transition, yaw_h, glm::vec3(ref.x, 0.0f, ref.z));
+      PredictedSample ps{Concat({&history, &transition, &target_clips[s]}), {}, history.FrameCount(), t_b,
+                         target_clips[s].FrameCount(), turns[s], distances[s], 0.0f, {}};
+      ps.segments = {{"history", 0, history.FrameCount()},
+                     {"transition", history.FrameCount(), t_b},
+                     {"target", history.FrameCount() + t_b, target_clips[s].FrameCount()}};
+      ps.transition_heading_change_deg =
+          motion::WrapAngle(motion::RootHeadingRad(ps.clip, history.FrameCount() + t_b) - yaw_h) * 57.29578f;
+      ps.transition_sliding = motion::AnalyzeContacts(ps.clip.Slice(history.FrameCount(), t_b)).stats;
+      pred.samples.push_back(std::move(ps));
+    }
+    pred.total_ms = Ms(t_start);
+    return pred;
+  }
+
+ private:
+  MdmConfig mdm_config_;
+  motion::FeatureStats mdm_stats_;
+  MdmDenoiser mdm_;
+  DiffusionSchedule schedule_;
+  VaeConfig vae_config_;
+  motion::FeatureStats vae_stats_;
+  AinbVae vae_;
+};
+
+}  // namespace
+
+float GaitSpeedMS(motion::Gait g) {
+  switch (g) {
+    case motion::Gait::kWalk: return 1.2f;
+    case motion::Gait::kJog: return 2.4f;
+    case motion::Gait::kRun: return 3.6f;
+    default: return 0.6f;
+  }
+}
+
+std::unique_ptr<Predictor> Predictor::Load(const std::string& mdm_path, const std::string& vae_path) {
+  return std::make_unique<TwoStagePredictor>(mdm_path, vae_path);
+}
+
+Prediction Predictor::PredictChain(const motion::Clip& history, const std::vector<std::pair<std::string, motion::Gait>>& stages,
+                                   const PredictOptions& options) {
+  if (stages.empty()) throw motion::Error("predict: no stages");
+  Prediction first = Predict(history, stages[0].first, stages[0].second, options);
+  for (size_t k = 1; k < stages.size(); ++k) {
+    for (size_t i = 0; i < first.samples.size(); ++i) {
+      PredictOptions o = options;
+      o.samples = 1;
+      o.seed = options.seed + 1000003ull * k + i;
+      PredictedSample& ps = first.samples[i];
+      const Prediction next = Predict(ps.clip, stages[k].first, stages[k].second, o);
+      const PredictedSample& n = next.samples[0];
+      ps.segments.push_back({"transition", n.segments[1].first, n.segments[1].count});
+      ps.segments.push_back({"target", n.segments[2].first, n.segments[2].count});
+      ps.clip = n.clip;
+      first.mdm_ms += next.mdm_ms;
+      first.vae_ms += next.vae_ms;
+      first.mdm_flops += next.mdm_flops;
+    }
+  }
+  return first;
+}
+
+std::string DefaultModelDir() {
+  if (const char* e = std::getenv("AINB_MODEL_DIR"); e && *e) return e;
+#ifdef AINB_DEFAULT_SOURCE_DIR
+  return std::string(AINB_DEFAULT_SOURCE_DIR) + "/assets/models";
+#else
+  return "assets/models";
+#endif
+}
+
+}  // namespace ainb::ml

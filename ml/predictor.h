@@ -1,0 +1,95 @@
+// The two-stage predictor: MDM generates the target motion for a future
+// action, the target is placed relative to the history, AinB-VAE generates
+// the transition in between. Torch-free header (app/ uses it).
+#pragma once
+
+#include <cmath>
+#include <functional>
+#include <memory>
+#include <stdexcept>
+#include <string>
+#include <vector>
+
+#include "motion/clip.h"
+#include "motion/contacts.h"
+#include "motion/dataset.h"
+
+namespace ainb::ml {
+
+struct PredictOptions {
+  int samples = 10;            // S futures
+  int diffusion_steps = 50;    // DDIM steps; 1000 = full DDPM
+  uint64_t seed = 0;           // everything random derives from it
+  // Heading change of the target relative to the last history frame,
+  // degrees (+ = left). NaN: each sample draws one uniformly from
+  // [-max_random_turn_deg, max_random_turn_deg].
+  float turn_deg = NAN;
+  float max_random_turn_deg = 90.0f;
+  // Distance from the last history root to the target's first root,
+  // metres. NaN: the gait's typical speed x the transition's duration.
+  float distance_m = NAN;
+  int target_frames = 0;       // 0 = the MDM's window (60)
+  // Progress: (stage "target" | "transition", step k, of n); return false to
+  // cancel (Predict then throws PredictionCancelled).
+  std::function<bool(const std::string&, int, int)> progress;
+};
+
+struct PredictionCancelled : std::runtime_error {
+  PredictionCancelled() : std::runtime_error("prediction cancelled") {}
+};
+
+struct PredictedSegment {
+  std::string name;  // "history", "transition", "target"
+  int first = 0, count = 0;
+};
+
+struct PredictedSample {
+  motion::Clip clip;                 // history + transition + target, world frame, 30 fps
+  std::vector<PredictedSegment> segments;  // in order; chains repeat transition/target
+  int history_frames = 0, transition_frames = 0, target_frames = 0;
+  float turn_deg = 0.0f;             // the placement's heading change
+  float distance_m = 0.0f;           // the placement's distance
+  float transition_heading_change_deg = 0.0f;  // measured across the transition
+  motion::SlidingStats transition_sliding;      // feet during the transition
+};
+
+struct Prediction {
+  std::vector<PredictedSample> samples;
+  double mdm_ms = 0.0, vae_ms = 0.0, total_ms = 0.0;
+  double mdm_flops = 0.0;            // denoiser FLOPs spent (bench)
+  std::string future_action;
+  motion::Gait transition_gait = motion::Gait::kWalk;
+};
+
+// Typical ground speed of a gait (m/s), measured on the shared mocap's
+// gait clips: Walk 1.2, Jog 2.4, Run 3.6, Step 0.6.
+float GaitSpeedMS(motion::Gait gait);
+
+class Predictor {
+ public:
+  // Loads both models (safetensors with their metadata). Throws
+  // motion::Error naming the file when missing or malformed.
+  static std::unique_ptr<Predictor> Load(const std::string& mdm_path, const std::string& vae_path);
+  virtual ~Predictor() = default;
+
+  // The MDM's future-action vocabulary.
+  virtual const std::vector<std::string>& Actions() const = 0;
+  virtual int TransitionFrames() const = 0;
+  virtual int ContextFrames() const = 0;  // T_s (= T_e)
+
+  // One stage: history (canonical skeleton, 30 fps, >= ContextFrames frames)
+  // -> S futures. Throws motion::Error for an unknown action (listing the
+  // valid ones) or a short history; PredictionCancelled when cancelled.
+  virtual Prediction Predict(const motion::Clip& history, const std::string& future_action, motion::Gait gait,
+                             const PredictOptions& options) = 0;
+  // Several stages in a row: each sample's output is the next stage's
+  // history (sample i continues sample i).
+  Prediction PredictChain(const motion::Clip& history,
+                          const std::vector<std::pair<std::string, motion::Gait>>& stages, const PredictOptions& options);
+};
+
+// Default model paths under a folder (assets/models): mdm.safetensors and
+// ainb_vae_t40.safetensors.
+std::string DefaultModelDir();
+
+}  // namespace ainb::ml
