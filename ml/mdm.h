@@ -18,7 +18,7 @@ namespace ainb::ml {
 struct MdmConfig {
   int64_t feature_dim = 147;
   int64_t frames = 60;
-  int64_t dim = 192, heads = 4, layers = 3, ffn = 384;
+  int64_t dim = 128, heads = 4, layers = 4, ffn = 256;
   int64_t diffusion_steps = 1000;
   double dropout = 0.1;
   std::vector<std::string> actions;  // the future-action vocabulary, index = embedding row

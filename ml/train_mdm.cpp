@@ -131,7 +131,7 @@ MdmTrainReport TrainMdm(const MdmTrainOptions& o) {
   f.metadata = {{"model", "mdm"}, {"config", c.ToJson()}, {"feature_stats", stats.ToJson()},
                 {"epochs_done", std::to_string(rep.epochs_done)}, {"command", o.command_line}};
   WriteSafetensors(o.out, f);
-  char buf[1400];
+  char buf[4096];
   std::snprintf(buf, sizeof buf,
                 "# Action-conditioned MDM\n\n"
                 "- Weights: `%s` (safetensors, F16; metadata holds the config, action vocabulary and feature statistics)\n"

@@ -11,7 +11,7 @@ struct MdmTrainOptions {
   std::string data_dir;   // "" = motion::DefaultDataRoot()
   std::string out;        // weights (.safetensors); card OUT.md beside it
   int frames = 60;        // window length at 30 fps
-  int64_t dim = 192, heads = 4, layers = 3, ffn = 384;
+  int64_t dim = 128, heads = 4, layers = 4, ffn = 256;
   int epochs = 10;
   int batch = 64;
   double lr = 2e-4;

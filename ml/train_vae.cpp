@@ -182,7 +182,7 @@ VaeTrainReport TrainVae(const VaeTrainOptions& o) {
 
   // The model card beside the weights.
   std::string card = "# AinB-VAE (" + c.VariantName() + ", T_b = " + std::to_string(c.t_b) + ")\n\n";
-  char buf[1024];
+  char buf[4096];
   std::snprintf(buf, sizeof buf,
                 "- Weights: `%s` (safetensors, F16; metadata holds the config and feature statistics)\n"
                 "- Architecture: start/end/in-betweening Transformer encoders (dim %lld, %lld heads, %lld layers, FFN %lld, "
@@ -190,7 +190,7 @@ VaeTrainReport TrainVae(const VaeTrainOptions& o) {
                 "posterior and learnable-prior MLPs (latent %lld), %s, output T_b x %lld features\n"
                 "- Data: %s, gait clips (Walk/Jog/Run/Step), train split by style (docs/data.md); %d windows of %lld+%lld+%lld "
                 "frames at stride %d, canonicalised on the last start frame\n"
-                "- Training: Adam lr %g, batch %d, loss %g*MSE + %g*KL, seed %llu, %d epoch(s), %lld steps, %.1f min on %d CPU threads\n"
+                "- Training: Adam lr %g, batch %d, loss %g*MSE + %g*KL, seed %llu, %d of %d epoch(s)%s, %lld steps, %.1f min on %d CPU threads\n"
                 "- Final (last epoch means): loss %.4f, MSE %.4f, KL %.3f; test-split reconstruction MSE %.4f (normalised features)\n"
                 "- Command: `%s`\n",
                 std::filesystem::path(o.out).filename().c_str(), static_cast<long long>(c.dim), static_cast<long long>(c.heads),
@@ -201,8 +201,9 @@ VaeTrainReport TrainVae(const VaeTrainOptions& o) {
                                                     : "OWM without orientation feature extractors (ablation w.o. OFE) + cross-attention decoder",
                 static_cast<long long>(c.feature_dim), data.root.c_str(), rep.windows, static_cast<long long>(c.t_s),
                 static_cast<long long>(c.t_b), static_cast<long long>(c.t_e), o.stride, o.lr, o.batch, o.w_mse, o.w_kl,
-                static_cast<unsigned long long>(o.seed), rep.epochs_done, static_cast<long long>(rep.steps), rep.seconds / 60.0,
-                Threads(), rep.final_loss, rep.final_mse, rep.final_kl, rep.test_mse, o.command_line.c_str());
+                static_cast<unsigned long long>(o.seed), rep.epochs_done, o.epochs,
+                rep.epochs_done < o.epochs ? " (stopped by --max-minutes)" : "", static_cast<long long>(rep.steps),
+                rep.seconds / 60.0, Threads(), rep.final_loss, rep.final_mse, rep.final_kl, rep.test_mse, o.command_line.c_str());
   card += buf;
   card += "\nData: Bandai-Namco Research Motion Dataset (Kobayashi et al. 2023), CC BY-NC 4.0: the weights are "
           "derived from it and inherit its non-commercial terms.\n";

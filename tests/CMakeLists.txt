@@ -42,6 +42,11 @@ if(XVFB_RUN)
             -DSRC=${PROJECT_SOURCE_DIR} -DWINDOW=1 -P ${CMAKE_CURRENT_SOURCE_DIR}/studio_smoke.cmake)
 endif()
 
+# `ainb predict` on the shipped models.
+add_test(NAME cli.predict
+  COMMAND ${CMAKE_COMMAND} -DAINB=$<TARGET_FILE:ainb> -DOUT=${PROJECT_BINARY_DIR}/test-scratch/predict
+          -DSRC=${PROJECT_SOURCE_DIR} -P ${CMAKE_CURRENT_SOURCE_DIR}/predict_cli.cmake)
+
 # `ainb render` on the built-in clip and a shared clip, in each mode.
 add_test(NAME cli.render_modes
   COMMAND ${CMAKE_COMMAND} -DAINB=$<TARGET_FILE:ainb> -DOUT=${PROJECT_BINARY_DIR}/test-scratch/render

@@ -2,6 +2,7 @@
 // this machine from repeated runs.
 #include <algorithm>
 #include <chrono>
+#include <filesystem>
 #include <cstdio>
 #include <functional>
 #include <set>
@@ -11,6 +12,7 @@
 #include <nlohmann/json.hpp>
 
 #include "app/cli/commands.h"
+#include "ml/bench_models.h"
 #include "ml/runtime.h"
 #include "motion/builtin_clip.h"
 #include "motion/bvh.h"
@@ -152,6 +154,25 @@ void RunBench(const BenchArgs& a) {
       std::fprintf(stderr, "ainb bench: skipping render figures: %s\n", e.what());
     }
   }
+  // Model figures on the shipped weights.
+  const std::vector<std::string> model_keys = {"vae_decode_10_ms", "mdm_50steps_10samples_ms", "mdm_1000steps_1sample_ms",
+                                               "predict_end_to_end_ms", "denoiser_gflops", "machine_gemm_gflops"};
+  bool any_model = false;
+  for (const auto& k : model_keys) any_model = any_model || wanted(k);
+  if (any_model) {
+    try {
+      ml::ModelBenchOptions mo;
+      mo.repeats = a.repeats;
+      mo.want = [&](const std::string& k) { return wanted(k); };
+      mo.glb_path = (std::filesystem::temp_directory_path() / "ainb-bench-predict.glb").string();
+      for (const auto& [key, values] : ml::BenchModels(mo)) {
+        if (key == "denoiser_gflops" || key == "machine_gemm_gflops") report(key, Summarise(values), "GFLOP/s");
+        else report(key, Summarise(values), "ms");
+      }
+    } catch (const std::exception& e) {
+      std::fprintf(stderr, "ainb bench: skipping model figures: %s\n", e.what());
+    }
+  }
   if (a.json) std::printf("%s\n", out.dump(2).c_str());
 }
 
@@ -161,7 +182,7 @@ void AddBenchCommand(CLI::App& app) {
   auto args = std::make_shared<BenchArgs>();
   CLI::App* cmd = app.add_subcommand("bench", "Measure the speed figures (median/min/max of repeated runs)");
   cmd->add_flag("--json", args->json, "Print one JSON object {key: {median, min, max}}");
-  cmd->add_option("--only", args->only, "Comma-separated keys to run (threads, bvh_parse_mb_s, dataset_load_cached_s, render_frame_ms, render_frame_msaa4_ms, skin_10_bodies_ms, render_10_bodies_ms, filmstrip_10_ms)");
+  cmd->add_option("--only", args->only, "Comma-separated keys to run (threads, bvh_parse_mb_s, dataset_load_cached_s, render_frame_ms, render_frame_msaa4_ms, skin_10_bodies_ms, render_10_bodies_ms, filmstrip_10_ms, vae_decode_10_ms, mdm_50steps_10samples_ms, mdm_1000steps_1sample_ms, predict_end_to_end_ms, denoiser_gflops, machine_gemm_gflops)");
   cmd->add_option("--data", args->data, "Data folder for dataset figures (default: ../shared/data/bandai-namco)");
   cmd->add_option("--repeats", args->repeats, "Runs per figure")->check(CLI::Range(1, 100));
   cmd->add_option("--threads", args->threads, "LibTorch threads (0 = all cores)");

@@ -107,6 +107,7 @@ void RunPredict(const PredictArgs& a) {
       motion::WriteBvhFile(p.samples[i].clip, a.bvh_dir + "/sample_" + std::to_string(i) + ".bvh");
   if (!a.json.empty()) {
     nlohmann::ordered_json j;
+    j["glb"] = std::filesystem::absolute(a.out).string();  // `ainb render --prediction REPORT.json` follows this
     j["history"] = a.history;
     j["history_frames"] = {end + 1 - frames, end};
     j["action"] = a.action;

@@ -4,6 +4,7 @@
 #include <filesystem>
 
 #include <CLI/CLI.hpp>
+#include <nlohmann/json.hpp>
 
 #include "app/cli/commands.h"
 #include "motion/error.h"
@@ -49,9 +50,19 @@ void RunRender(const RenderArgs& a) {
     clips.push_back(LoadClipArg(a.clip, a.joint_map, true).clip);
     segments.emplace_back();
   } else {
-    if (motion::FileExtension(a.prediction) != ".glb" && motion::FileExtension(a.prediction) != ".gltf")
-      throw motion::FileError(a.prediction, "--prediction takes the .glb that `ainb predict` writes");
-    for (auto& anim : motion::ReadGltfAnimations(a.prediction)) {
+    std::string glb = a.prediction;
+    if (motion::FileExtension(glb) == ".json") {
+      // A report from `ainb predict --json`: it names its .glb.
+      try {
+        const auto j = nlohmann::json::parse(motion::ReadFileBytes(glb));
+        glb = j.at("glb").get<std::string>();
+      } catch (const nlohmann::json::exception& e) {
+        throw motion::FileError(a.prediction, std::string("not a prediction report with a \"glb\" entry (") + e.what() + ")");
+      }
+    }
+    if (motion::FileExtension(glb) != ".glb" && motion::FileExtension(glb) != ".gltf")
+      throw motion::FileError(a.prediction, "--prediction takes the .glb or the .json report that `ainb predict` writes");
+    for (auto& anim : motion::ReadGltfAnimations(glb)) {
       std::vector<renderer::ClipSegment> segs;
       for (const auto& s : anim.segments) segs.push_back({KindFromName(s.name), s.first, s.count});
       clips.push_back(std::move(anim.clip));
@@ -96,7 +107,7 @@ void AddRenderCommand(CLI::App& app) {
   auto a = std::make_shared<RenderArgs>();
   CLI::App* cmd = app.add_subcommand("render", "Render a clip or a prediction offscreen to PNG (no display needed)");
   cmd->add_option("--clip", a->clip, "Clip to render (BVH, AMASS .npz, .glb, or 'builtin')");
-  cmd->add_option("--prediction", a->prediction, "Prediction .glb written by `ainb predict` (all samples side by side)");
+  cmd->add_option("--prediction", a->prediction, "Prediction .glb (or its .json report) written by `ainb predict`: all samples side by side");
   cmd->add_option("--frame", a->frame, "Frame to render (default: the middle)")->check(CLI::NonNegativeNumber);
   cmd->add_option("--filmstrip", a->filmstrip, "Draw every K-th pose along the path in one image")->check(CLI::PositiveNumber);
   cmd->add_option("--frames", a->frames, "Render frames A:B, one PNG each, into --out-dir");

@@ -5,6 +5,7 @@
 
 #include "app/cli/commands.h"
 #include "ml/train_mdm.h"
+#include "ml/train_sampler.h"
 #include "ml/train_vae.h"
 #include "motion/error.h"
 
@@ -76,6 +77,28 @@ void RunTrainMdm(const TrainArgs& a, int frames) {
               a.out.c_str(), r.epochs_done, static_cast<long long>(r.steps), r.seconds / 60.0, r.final_loss, r.test_loss);
 }
 
+void RunTrainSampler(const TrainArgs& a, const std::string& vae, int samples) {
+  ml::SamplerTrainOptions o;
+  o.data_dir = a.data;
+  o.vae_path = vae;
+  o.out = a.out;
+  o.samples = samples;
+  o.epochs = a.epochs;
+  o.batch = a.batch;
+  o.lr = a.lr;
+  o.threads = a.threads;
+  o.seed = a.seed;
+  o.stride = a.stride;
+  o.max_minutes = a.max_minutes;
+  o.max_windows = a.max_windows;
+  o.command_line = a.command_line;
+  o.progress = [](const std::string& line) { std::fprintf(stderr, "%s\n", line.c_str()); };
+  const ml::SamplerTrainReport r = ml::TrainSampler(o);
+  std::printf("wrote %s (+ %s.md): %d epochs, %.1f min; test min pairwise distance %.3f (sampler) vs %.3f (prior draws)\n",
+              a.out.c_str(), a.out.c_str(), r.epochs_done, r.seconds / 60.0, r.test_min_distance_sampler,
+              r.test_min_distance_random);
+}
+
 }  // namespace
 
 void AddTrainCommand(CLI::App& app, int argc, char** argv) {
@@ -108,9 +131,11 @@ void AddTrainCommand(CLI::App& app, int argc, char** argv) {
 
   // MDM: its own defaults (set before parsing; flags override).
   auto m = std::make_shared<TrainArgs>(*a);
-  m->dim = 192;
-  m->layers = 3;
-  m->ffn = 384;
+  // Sized for the bench targets on a 2-core CPU (50 DDIM steps x 10
+  // samples <= 1.5 s, 1000 DDPM steps <= 5 s).
+  m->dim = 128;
+  m->layers = 4;
+  m->ffn = 256;
   m->lr = 2e-4;
   m->stride = 10;
   auto frames = std::make_shared<int>(60);
@@ -131,6 +156,28 @@ void AddTrainCommand(CLI::App& app, int argc, char** argv) {
   mdm->add_option("--max-minutes", m->max_minutes, "Stop after this much time (0 = no limit)");
   mdm->add_option("--max-windows", m->max_windows, "Use at most this many training windows (0 = all)");
   mdm->callback([m, frames] { RunTrainMdm(*m, *frames); });
+
+  auto sa = std::make_shared<TrainArgs>(*a);
+  sa->epochs = 30;
+  sa->lr = 0.01;
+  sa->batch = 32;
+  sa->stride = 10;
+  auto vae_path = std::make_shared<std::string>();
+  auto samples = std::make_shared<int>(10);
+  CLI::App* smp = train->add_subcommand("sampler", "DLow-style diversity sampler on a frozen AinB-VAE");
+  smp->add_option("--data", sa->data, "Data folder (default ../shared/data/bandai-namco)");
+  smp->add_option("--vae", *vae_path, "The AinB-VAE weights to sample (frozen)")->required();
+  smp->add_option("--out", sa->out, "Weights file (.safetensors); a model card OUT.md is written beside it")->required();
+  smp->add_option("--samples", *samples, "L, latents per noise")->check(CLI::Range(2, 64));
+  smp->add_option("--epochs", sa->epochs, "Epochs (the paper: 30)")->check(CLI::PositiveNumber);
+  smp->add_option("--batch", sa->batch, "Batch size")->check(CLI::PositiveNumber);
+  smp->add_option("--lr", sa->lr, "Adam learning rate (the paper: 0.01)")->check(CLI::PositiveNumber);
+  smp->add_option("--threads", sa->threads, "CPU threads (0 = all cores)");
+  smp->add_option("--seed", sa->seed, "Random seed");
+  smp->add_option("--stride", sa->stride, "Frames between training windows")->check(CLI::PositiveNumber);
+  smp->add_option("--max-minutes", sa->max_minutes, "Stop after this much time (0 = no limit)");
+  smp->add_option("--max-windows", sa->max_windows, "Use at most this many training windows (0 = all)");
+  smp->callback([sa, vae_path, samples] { RunTrainSampler(*sa, *vae_path, *samples); });
 }
 
 }  // namespace ainb::cli

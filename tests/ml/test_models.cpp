@@ -364,3 +364,93 @@ TEST(Predictor, PipelineShapesPlacementDeterminismAndErrors) {
   EXPECT_THROW(Predictor::Load(dir + "/missing.safetensors", dir + "/vae.safetensors"), motion::Error);
   EXPECT_THROW(Predictor::Load(dir + "/vae.safetensors", dir + "/vae.safetensors"), motion::Error);
 }
+
+// ---- The shipped models (assets/models) ----
+#include <filesystem>
+
+namespace {
+std::string ShippedDir() { return std::string(AINB_SOURCE_DIR) + "/assets/models"; }
+
+// Largest per-frame joint displacement inside frames [a, b) of a clip.
+float MaxJointStep(const std::vector<glm::vec3>& pos, int a, int b) {
+  float m = 0.0f;
+  for (int f = a + 1; f < b; ++f)
+    for (int j = 0; j < 24; ++j) m = std::max(m, glm::length(pos[f * 24 + j] - pos[(f - 1) * 24 + j]));
+  return m;
+}
+}  // namespace
+
+TEST(ShippedModels, PredictionsAreContinuousAtBothJoins) {
+  const std::string dir = ShippedDir();
+  ASSERT_TRUE(std::filesystem::exists(dir + "/mdm.safetensors")) << "shipped MDM missing: train it (assets/models/*.md)";
+  ASSERT_TRUE(std::filesystem::exists(dir + "/ainb_vae_t40.safetensors")) << "shipped AinB-VAE missing";
+  auto p = Predictor::Load(dir + "/mdm.safetensors", dir + "/ainb_vae_t40.safetensors");
+  const motion::Clip walk = motion::MakeBuiltinWalk();
+  const motion::Clip history = walk.Slice(walk.FrameCount() - 10, 10);
+  PredictOptions o;
+  o.samples = 4;
+  o.seed = 1;
+  const Prediction pred = p->Predict(history, "walk", motion::Gait::kWalk, o);
+  for (const PredictedSample& s : pred.samples) {
+    const auto pos = motion::GlobalPositions(s.clip);
+    const int h = s.segments[1].first, t = s.segments[2].first;
+    // The joins move joints no more than the motion itself does per frame
+    // (its largest step inside the history, the transition and the target).
+    const float own = std::max({MaxJointStep(pos, 0, h), MaxJointStep(pos, h, t), MaxJointStep(pos, t, s.clip.FrameCount())});
+    float join_h = 0.0f, join_t = 0.0f;
+    for (int j = 0; j < 24; ++j) {
+      join_h = std::max(join_h, glm::length(pos[h * 24 + j] - pos[(h - 1) * 24 + j]));
+      join_t = std::max(join_t, glm::length(pos[t * 24 + j] - pos[(t - 1) * 24 + j]));
+    }
+    EXPECT_LE(join_h, own) << "history -> transition join jumps " << join_h << " m (own max step " << own << ")";
+    EXPECT_LE(join_t, own) << "transition -> target join jumps " << join_t << " m (own max step " << own << ")";
+  }
+}
+
+// ---- Diversity sampler ----
+#include "ml/sampler.h"
+
+TEST(Sampler, RaisesTheMinimumPairwiseDistanceOverPriorSampling) {
+  torch::manual_seed(21);
+  const VaeConfig vc = Tiny();
+  AinbVae vae(vc);
+  vae->eval();
+  for (auto& p : vae->parameters()) p.set_requires_grad(false);
+  SamplerConfig sc;
+  sc.samples = 5;
+  sc.hidden = 64;
+  sc.min_distance_scale = 2.0;
+  DiversitySampler sampler(sc, vc);
+  // Fixed conditions.
+  const torch::Tensor start = torch::randn({6, vc.t_s, vc.feature_dim}), end = torch::randn({6, vc.t_e, vc.feature_dim});
+  const torch::Tensor gait = torch::eye(4).index_select(0, torch::tensor({0, 1, 2, 3, 0, 1}, torch::kLong));
+  auto min_dist = [&](bool use_sampler) {
+    torch::NoGradGuard ng;
+    torch::manual_seed(99);
+    const torch::Tensor cond = vae->Condition(start, end, gait);
+    const int64_t B = 6, L = sc.samples;
+    auto rep = [&](const torch::Tensor& t) { return t.repeat_interleave(L, 0); };
+    torch::Tensor z;
+    if (use_sampler) {
+      z = sampler(cond, torch::randn({B, vc.latent})).reshape({B * L, -1});
+    } else {
+      const auto [mu, logvar] = vae->Prior(cond);
+      z = rep(mu) + torch::randn({B * L, vc.latent}) * rep((0.5 * logvar).exp());
+    }
+    const torch::Tensor y = vae->Decode(z, rep(cond), rep(start), rep(end)).view({B, L, -1});
+    return MinPairwiseDistance(y).mean().item<double>();
+  };
+  const double random = min_dist(false);
+  torch::optim::Adam opt(sampler->parameters(), torch::optim::AdamOptions(0.01));
+  for (int step = 0; step < 150; ++step) {
+    const SamplerLoss l = ComputeSamplerLoss(vae, sampler, start, end, gait, torch::randn({6, vc.latent}), 200.0, 1.0);
+    opt.zero_grad();
+    l.total.backward();
+    opt.step();
+  }
+  const double learned = min_dist(true);
+  EXPECT_GT(learned, random) << "sampler " << learned << " vs prior draws " << random;
+  // The distance helper on a hand case: three points on a line.
+  const torch::Tensor pts = torch::tensor({0.0f, 1.0f, 3.0f}).view({1, 3, 1});
+  EXPECT_NEAR(MinPairwiseDistance(pts).item<double>(), 1.0, 1e-6);
+}

@@ -1,0 +1,102 @@
+#include "ml/bench_models.h"
+
+#include <chrono>
+
+#include <torch/torch.h>
+
+#include "ml/ainb_vae.h"
+#include "ml/checkpoint.h"
+#include "ml/mdm.h"
+#include "ml/predictor.h"
+#include "ml/runtime.h"
+#include "ml/safetensors.h"
+#include "motion/builtin_clip.h"
+#include "motion/error.h"
+#include "motion/gltf_export.h"
+
+namespace ainb::ml {
+namespace {
+using Clock = std::chrono::steady_clock;
+double MsSince(Clock::time_point t) { return std::chrono::duration<double, std::milli>(Clock::now() - t).count(); }
+}  // namespace
+
+std::map<std::string, std::vector<double>> BenchModels(const ModelBenchOptions& o) {
+  const std::string dir = o.model_dir.empty() ? DefaultModelDir() : o.model_dir;
+  const std::string mdm_path = dir + "/mdm.safetensors", vae_path = dir + "/ainb_vae_t40.safetensors";
+  auto want = [&](const char* k) { return !o.want || o.want(k); };
+  std::map<std::string, std::vector<double>> out;
+  torch::NoGradGuard ng;
+  const int reps = std::max(o.repeats, 1);
+
+  if (want("machine_gemm_gflops"))
+    for (int r = 0; r < reps; ++r) out["machine_gemm_gflops"].push_back(MeasureGemmGflops(1024, 3));
+
+  if (want("vae_decode_10_ms")) {
+    const SafetensorsFile f = ReadSafetensors(vae_path);
+    const VaeConfig c = VaeConfig::FromJson(f.metadata.at("config"), vae_path);
+    AinbVae vae(c);
+    LoadModuleTensors(*vae, f, vae_path);
+    vae->eval();
+    torch::manual_seed(0);
+    const torch::Tensor s = torch::randn({10, c.t_s, c.feature_dim}), e = torch::randn({10, c.t_e, c.feature_dim});
+    const torch::Tensor g = torch::zeros({10, c.gaits}).index_fill_(1, torch::tensor({0}, torch::kLong), 1.0);
+    const torch::Tensor z = torch::randn({10, c.latent});
+    vae->Sample(s, e, g, z);  // warm-up
+    for (int r = 0; r < reps; ++r) {
+      const auto t = Clock::now();
+      vae->Sample(s, e, g, z);
+      out["vae_decode_10_ms"].push_back(MsSince(t));
+    }
+  }
+  if (want("mdm_50steps_10samples_ms") || want("mdm_1000steps_1sample_ms") || want("denoiser_gflops")) {
+    const SafetensorsFile f = ReadSafetensors(mdm_path);
+    const MdmConfig c = MdmConfig::FromJson(f.metadata.at("config"), mdm_path);
+    MdmDenoiser m(c);
+    LoadModuleTensors(*m, f, mdm_path);
+    const DiffusionSchedule sched = DiffusionSchedule::Cosine(c.diffusion_steps);
+    MdmSampleOptions so;
+    so.steps = 2;
+    SampleMdm(m, sched, {0}, so);  // warm-up
+    for (int r = 0; r < reps && (want("mdm_50steps_10samples_ms") || want("denoiser_gflops")); ++r) {
+      double flops = 0.0;
+      so.steps = 50;
+      so.seed = r;
+      so.flops = &flops;
+      const auto t = Clock::now();
+      SampleMdm(m, sched, std::vector<int64_t>(10, 0), so);
+      const double ms = MsSince(t);
+      out["mdm_50steps_10samples_ms"].push_back(ms);
+      out["denoiser_gflops"].push_back(flops / (ms * 1e-3) / 1e9);
+    }
+    if (want("mdm_1000steps_1sample_ms")) {
+      so.flops = nullptr;
+      so.steps = c.diffusion_steps;
+      for (int r = 0; r < std::min(reps, 3); ++r) {
+        const auto t = Clock::now();
+        SampleMdm(m, sched, {0}, so);
+        out["mdm_1000steps_1sample_ms"].push_back(MsSince(t));
+      }
+    }
+    if (!want("mdm_50steps_10samples_ms")) out.erase("mdm_50steps_10samples_ms");
+    if (!want("denoiser_gflops")) out.erase("denoiser_gflops");
+  }
+  if (want("predict_end_to_end_ms")) {
+    const motion::Clip walk = motion::MakeBuiltinWalk();
+    const motion::Clip history = walk.Slice(walk.FrameCount() - 10, 10);
+    for (int r = 0; r < reps; ++r) {
+      const auto t = Clock::now();
+      auto p = Predictor::Load(mdm_path, vae_path);
+      PredictOptions po;
+      po.samples = 10;
+      po.seed = r;
+      const Prediction pred = p->Predict(history, p->Actions().front(), motion::Gait::kWalk, po);
+      std::vector<motion::GltfAnimation> anims;
+      for (size_t i = 0; i < pred.samples.size(); ++i) anims.push_back({"sample_" + std::to_string(i), &pred.samples[i].clip, {}});
+      motion::WriteGlbFile(o.glb_path, anims);
+      out["predict_end_to_end_ms"].push_back(MsSince(t));
+    }
+  }
+  return out;
+}
+
+}  // namespace ainb::ml

@@ -1,0 +1,141 @@
+#include "ml/train_sampler.h"
+
+#include <chrono>
+#include <cstdio>
+#include <filesystem>
+#include <numeric>
+#include <random>
+
+#include "ml/checkpoint.h"
+#include "ml/runtime.h"
+#include "ml/safetensors.h"
+#include "ml/sampler.h"
+#include "motion/dataset.h"
+#include "motion/error.h"
+#include "motion/file_util.h"
+
+namespace ainb::ml {
+
+SamplerTrainReport TrainSampler(const SamplerTrainOptions& o) {
+  using Clock = std::chrono::steady_clock;
+  const auto t0 = Clock::now();
+  if (o.out.empty() || o.vae_path.empty()) throw motion::Error("train sampler: --vae and --out are required");
+  SetThreads(o.threads);
+  torch::manual_seed(o.seed);
+  std::mt19937_64 rng(o.seed);
+  const SafetensorsFile vf = ReadSafetensors(o.vae_path);
+  const VaeConfig vc = VaeConfig::FromJson(vf.metadata.at("config"), o.vae_path);
+  const motion::FeatureStats stats = motion::FeatureStats::FromJson(vf.metadata.at("feature_stats"), o.vae_path);
+  AinbVae vae(vc);
+  LoadModuleTensors(*vae, vf, o.vae_path);
+  vae->eval();
+  for (auto& p : vae->parameters()) p.set_requires_grad(false);
+
+  motion::DatasetOptions dopt;
+  dopt.root = o.data_dir;
+  const motion::Dataset data = motion::LoadDataset(dopt);
+  auto build = [&](motion::Split split, int stride, size_t cap, torch::Tensor& gait) {
+    std::vector<motion::ClipWindow> w = motion::InbetweenWindows(data, split, vc.t_s, vc.t_b, vc.t_e, stride);
+    std::shuffle(w.begin(), w.end(), rng);
+    if (cap && w.size() > cap) w.resize(cap);
+    const int64_t N = static_cast<int64_t>(w.size()), L = vc.t_s + vc.t_b + vc.t_e;
+    torch::Tensor x = torch::empty({N, L, vc.feature_dim});
+    gait = torch::zeros({N, vc.gaits});
+    for (int64_t i = 0; i < N; ++i) {
+      std::vector<float> f = motion::EncodeWindow(data.clips[w[i].clip_index].clip, w[i].first, w[i].length, static_cast<int>(vc.t_s - 1));
+      stats.Normalize(f.data(), w[i].length);
+      std::copy(f.begin(), f.end(), x.data_ptr<float>() + i * L * vc.feature_dim);
+      gait[i][static_cast<int>(*data.clips[w[i].clip_index].gait)] = 1.0f;
+    }
+    return x;
+  };
+  torch::Tensor g_train, g_test;
+  const torch::Tensor x = build(motion::Split::kTrain, o.stride, o.max_windows > 0 ? o.max_windows : 0, g_train);
+  const torch::Tensor tx = build(motion::Split::kTest, 20, 256, g_test);
+  if (x.size(0) == 0) throw motion::Error(data.root + ": no gait windows in the train split");
+  SamplerConfig sc;
+  sc.samples = o.samples;
+  DiversitySampler sampler(sc, vc);
+  torch::optim::Adam opt(sampler->parameters(), torch::optim::AdamOptions(o.lr));
+  const int64_t N = x.size(0), steps_per_epoch = (N + o.batch - 1) / o.batch;
+  SamplerTrainReport rep;
+  auto split = [&](const torch::Tensor& w) {
+    return std::make_tuple(w.narrow(1, 0, vc.t_s), w.narrow(1, vc.t_s + vc.t_b, vc.t_e));
+  };
+  bool out_of_time = false;
+  for (int epoch = 0; epoch < o.epochs && !out_of_time; ++epoch) {
+    std::vector<int64_t> order(N);
+    std::iota(order.begin(), order.end(), 0);
+    std::shuffle(order.begin(), order.end(), rng);
+    const torch::Tensor perm = torch::tensor(order, torch::kLong);
+    double sum = 0;
+    int64_t steps = 0;
+    for (int64_t s = 0; s < steps_per_epoch; ++s) {
+      const torch::Tensor idx = perm.narrow(0, s * o.batch, std::min<int64_t>(o.batch, N - s * o.batch));
+      const torch::Tensor w = x.index_select(0, idx);
+      const auto [start, end] = split(w);
+      const SamplerLoss l = ComputeSamplerLoss(vae, sampler, start, end, g_train.index_select(0, idx),
+                                               torch::randn({w.size(0), vc.latent}), o.w_div, o.w_kl);
+      opt.zero_grad();
+      l.total.backward();
+      opt.step();
+      sum += l.total.item<double>();
+      ++steps;
+      ++rep.steps;
+      if (o.progress && (s % 20 == 0 || s + 1 == steps_per_epoch)) {
+        char line[200];
+        std::snprintf(line, sizeof line, "epoch %d/%d step %lld/%lld loss %.4f (div %.4f kl %.2f, min dist %.2f)", epoch + 1,
+                      o.epochs, static_cast<long long>(s + 1), static_cast<long long>(steps_per_epoch), sum / steps,
+                      l.diversity.item<double>(), l.kl.item<double>(), l.min_distance.mean().item<double>());
+        o.progress(line);
+      }
+      if (o.max_minutes > 0 && std::chrono::duration<double>(Clock::now() - t0).count() > o.max_minutes * 60.0) {
+        out_of_time = true;
+        break;
+      }
+    }
+    rep.final_loss = sum / std::max<int64_t>(steps, 1);
+    rep.epochs_done = epoch + 1;
+  }
+  // Held-out check: minimum pairwise distance with the sampler vs. L
+  // independent draws from the VAE's prior, on the same conditions.
+  {
+    torch::NoGradGuard ng;
+    const auto [start, end] = split(tx);
+    const torch::Tensor cond = vae->Condition(start, end, g_test);
+    const torch::Tensor z = sampler(cond, torch::randn({tx.size(0), vc.latent}));
+    const int64_t B = tx.size(0), L = sc.samples;
+    auto rep_l = [&](const torch::Tensor& t) { return t.repeat_interleave(L, 0); };
+    const torch::Tensor ys = vae->Decode(z.reshape({B * L, -1}), rep_l(cond), rep_l(start), rep_l(end)).view({B, L, -1});
+    const auto [mu, logvar] = vae->Prior(cond);
+    const torch::Tensor zr = rep_l(mu) + torch::randn({B * L, vc.latent}) * rep_l((0.5 * logvar).exp());
+    const torch::Tensor yr = vae->Decode(zr, rep_l(cond), rep_l(start), rep_l(end)).view({B, L, -1});
+    rep.test_min_distance_sampler = MinPairwiseDistance(ys).mean().item<double>();
+    rep.test_min_distance_random = MinPairwiseDistance(yr).mean().item<double>();
+  }
+  rep.seconds = std::chrono::duration<double>(Clock::now() - t0).count();
+  SafetensorsFile f = ModuleToSafetensors(*sampler, true);
+  f.metadata = {{"model", "ainb_sampler"}, {"config", sc.ToJson()}, {"vae", std::filesystem::path(o.vae_path).filename().string()},
+                {"command", o.command_line}};
+  WriteSafetensors(o.out, f);
+  char buf[2048];
+  std::snprintf(buf, sizeof buf,
+                "# Diversity sampler for AinB-VAE (DLow-style)\n\n"
+                "- Weights: `%s` (safetensors, F16), for `%s` (frozen)\n"
+                "- Maps one noise to L = %lld latents z_l = a_l(c) * eps + b_l(c) (diagonal a_l; MLP, hidden %lld, on the "
+                "VAE's condition features)\n"
+                "- Loss: %g * mean exp(-d_min / %g) (d_min: minimum pairwise distance of the L decoded transitions, "
+                "normalised features) + %g * sum_l KL(N(b_l, a_l^2) || learnable prior)\n"
+                "- Training: Adam lr %g, batch %d, seed %llu, %d of %d epoch(s), %lld steps, %.1f min, data %s (train split)\n"
+                "- Test split (256 conditions): mean minimum pairwise distance %.3f with the sampler vs %.3f with L "
+                "independent prior draws\n- Command: `%s`\n",
+                std::filesystem::path(o.out).filename().c_str(), std::filesystem::path(o.vae_path).filename().c_str(),
+                static_cast<long long>(sc.samples), static_cast<long long>(sc.hidden), o.w_div, sc.min_distance_scale, o.w_kl,
+                o.lr, o.batch, static_cast<unsigned long long>(o.seed), rep.epochs_done, o.epochs,
+                static_cast<long long>(rep.steps), rep.seconds / 60.0, data.root.c_str(), rep.test_min_distance_sampler,
+                rep.test_min_distance_random, o.command_line.c_str());
+  motion::WriteFileAtomic(o.out + ".md", buf);
+  return rep;
+}
+
+}  // namespace ainb::ml

@@ -1,0 +1,35 @@
+// Training the diversity sampler on a frozen AinB-VAE. Torch-free header.
+#pragma once
+
+#include <cstdint>
+#include <functional>
+#include <string>
+
+namespace ainb::ml {
+
+struct SamplerTrainOptions {
+  std::string data_dir, vae_path, out;
+  int samples = 10;        // L
+  int epochs = 30;         // the paper's
+  int batch = 32;
+  double lr = 0.01;        // the paper's
+  double w_div = 200.0, w_kl = 1.0;  // the paper's
+  int threads = 0;
+  uint64_t seed = 1;
+  int stride = 10;
+  double max_minutes = 0.0;
+  int max_windows = 0;
+  std::string command_line;
+  std::function<void(const std::string&)> progress;
+};
+
+struct SamplerTrainReport {
+  int epochs_done = 0;
+  int64_t steps = 0;
+  double seconds = 0.0, final_loss = 0.0;
+  double test_min_distance_sampler = 0.0, test_min_distance_random = 0.0;  // mean over test conditions
+};
+
+SamplerTrainReport TrainSampler(const SamplerTrainOptions& options);
+
+}  // namespace ainb::ml
