@@ -11,7 +11,9 @@
 #include "ml/checkpoint.h"
 #include "ml/mdm.h"
 #include "ml/safetensors.h"
+#include "ml/sampler.h"
 #include "motion/error.h"
+#include "motion/join.h"
 #include "motion/kinematics.h"
 #include "motion/rotation.h"
 
@@ -49,8 +51,8 @@ motion::Clip WithSkeleton(const motion::Clip& c, const motion::Skeleton& s) {
 
 class TwoStagePredictor final : public Predictor {
  public:
-  TwoStagePredictor(const std::string& mdm_path, const std::string& vae_path)
-      : mdm_(nullptr), vae_(nullptr) {
+  TwoStagePredictor(const std::string& mdm_path, const std::string& vae_path, const std::string& sampler_path)
+      : mdm_(nullptr), vae_(nullptr), sampler_(nullptr) {
     const SafetensorsFile mf = ReadSafetensors(mdm_path);
     if (Meta(mf, "model", mdm_path) != "mdm") throw motion::Error(mdm_path + ": not an MDM model file");
     mdm_config_ = MdmConfig::FromJson(Meta(mf, "config", mdm_path), mdm_path);
@@ -67,7 +69,15 @@ class TwoStagePredictor final : public Predictor {
     vae_ = AinbVae(vae_config_);
     LoadModuleTensors(*vae_, vf, vae_path);
     vae_->eval();
+    if (!sampler_path.empty()) {
+      const SafetensorsFile sf = ReadSafetensors(sampler_path);
+      if (Meta(sf, "model", sampler_path) != "ainb_sampler") throw motion::Error(sampler_path + ": not a diversity sampler file");
+      sampler_ = DiversitySampler(SamplerConfig::FromJson(Meta(sf, "config", sampler_path), sampler_path), vae_config_);
+      LoadModuleTensors(*sampler_, sf, sampler_path);
+      sampler_->eval();
+    }
   }
+  bool HasSampler() const override { return !sampler_.is_empty(); }
 
   const std::vector<std::string>& Actions() const override { return mdm_config_.actions; }
   int TransitionFrames() const override { return static_cast<int>(vae_config_.t_b); }
@@ -165,7 +175,20 @@ class TwoStagePredictor final : public Predictor {
     gait_hot.select(1, static_cast<int64_t>(gait)).fill_(1.0f);
     torch::Generator gen = at::detail::createCPUGenerator(o.seed + 0x9e3779b97f4a7c15ull);
     const torch::Tensor noise = at::randn({S, vae_config_.latent}, gen, at::TensorOptions().dtype(torch::kFloat32));
-    const torch::Tensor y = vae_->Sample(x.narrow(1, 0, t_s), x.narrow(1, t_s + t_b, t_e), gait_hot, noise).contiguous();
+    const torch::Tensor start_f = x.narrow(1, 0, t_s), end_f = x.narrow(1, t_s + t_b, t_e);
+    torch::Tensor y;
+    if (o.use_sampler && HasSampler()) {
+      // DLow: one noise for all samples; sample s takes latent slot s mod L
+      // of the sampler's L (each sample has its own condition: its target).
+      const torch::Tensor cond = vae_->Condition(start_f, end_f, gait_hot);
+      const int64_t slots = sampler_->config.samples;
+      const torch::Tensor z_all = sampler_(cond, noise.narrow(0, 0, 1).expand({S, vae_config_.latent}));  // (S, L, latent)
+      std::vector<torch::Tensor> zs;
+      for (int s = 0; s < S; ++s) zs.push_back(z_all[s][s % slots]);
+      y = vae_->Decode(torch::stack(zs), cond, start_f, end_f).contiguous();
+    } else {
+      y = vae_->Sample(start_f, end_f, gait_hot, noise).contiguous();
+    }
     if (o.progress && !o.progress("transition", 1, 1)) throw PredictionCancelled();
     pred.vae_ms = Ms(t_vae);
 
@@ -178,13 +201,19 @@ class TwoStagePredictor final : public Predictor {
       motion::Clip transition = WithSkeleton(motion::DecodeFeatures(v.data(), t_b, motion::CanonicalSkeleton(), 30.0f),
                                              history.GetSkeleton());
       transition = motion::TransformClip(transition, yaw_h, glm::vec3(ref.x, 0.0f, ref.z));
+      motion::JoinGaps gaps;
+      const motion::Clip before = history.Slice(history.FrameCount() - 2, 2);
+      const motion::Clip after = target_clips[s].Slice(0, 2);
+      const motion::Clip joined = motion::JoinTransition(transition, before, after, &gaps);
+      if (o.correct_joins) transition = joined;
       PredictedSample ps{Concat({&history, &transition, &target_clips[s]}), {}, history.FrameCount(), t_b,
-                         target_clips[s].FrameCount(), turns[s], distances[s], 0.0f, {}};
+                         target_clips[s].FrameCount(), turns[s], distances[s], 0.0f, {}, gaps.start_m, gaps.end_m};
       ps.segments = {{"history", 0, history.FrameCount()},
                      {"transition", history.FrameCount(), t_b},
                      {"target", history.FrameCount() + t_b, target_clips[s].FrameCount()}};
+      // Across the transition: its last frame against the last history frame.
       ps.transition_heading_change_deg =
-          motion::WrapAngle(motion::RootHeadingRad(ps.clip, history.FrameCount() + t_b) - yaw_h) * 57.29578f;
+          motion::WrapAngle(motion::RootHeadingRad(ps.clip, history.FrameCount() + t_b - 1) - yaw_h) * 57.29578f;
       ps.transition_sliding = motion::AnalyzeContacts(ps.clip.Slice(history.FrameCount(), t_b)).stats;
       pred.samples.push_back(std::move(ps));
     }
@@ -200,6 +229,7 @@ class TwoStagePredictor final : public Predictor {
   VaeConfig vae_config_;
   motion::FeatureStats vae_stats_;
   AinbVae vae_;
+  DiversitySampler sampler_;
 };
 
 }  // namespace
@@ -213,8 +243,9 @@ float GaitSpeedMS(motion::Gait g) {
   }
 }
 
-std::unique_ptr<Predictor> Predictor::Load(const std::string& mdm_path, const std::string& vae_path) {
-  return std::make_unique<TwoStagePredictor>(mdm_path, vae_path);
+std::unique_ptr<Predictor> Predictor::Load(const std::string& mdm_path, const std::string& vae_path,
+                                           const std::string& sampler_path) {
+  return std::make_unique<TwoStagePredictor>(mdm_path, vae_path, sampler_path);
 }
 
 Prediction Predictor::PredictChain(const motion::Clip& history, const std::vector<std::pair<std::string, motion::Gait>>& stages,

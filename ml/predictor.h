@@ -29,6 +29,10 @@ struct PredictOptions {
   // metres. NaN: the gait's typical speed x the transition's duration.
   float distance_m = NAN;
   int target_frames = 0;       // 0 = the MDM's window (60)
+  bool use_sampler = true;     // use the diversity sampler when one is loaded
+  // Spread the generated transition's mismatch at both joins over it
+  // (motion::JoinTransition). The raw gaps are reported either way.
+  bool correct_joins = true;
   // Progress: (stage "target" | "transition", step k, of n); return false to
   // cancel (Predict then throws PredictionCancelled).
   std::function<bool(const std::string&, int, int)> progress;
@@ -51,6 +55,7 @@ struct PredictedSample {
   float distance_m = 0.0f;           // the placement's distance
   float transition_heading_change_deg = 0.0f;  // measured across the transition
   motion::SlidingStats transition_sliding;      // feet during the transition
+  float raw_start_gap_m = 0.0f, raw_end_gap_m = 0.0f;  // the model's join mismatch before correction
 };
 
 struct Prediction {
@@ -69,13 +74,16 @@ class Predictor {
  public:
   // Loads both models (safetensors with their metadata). Throws
   // motion::Error naming the file when missing or malformed.
-  static std::unique_ptr<Predictor> Load(const std::string& mdm_path, const std::string& vae_path);
+  // sampler_path may be "" (prior sampling only).
+  static std::unique_ptr<Predictor> Load(const std::string& mdm_path, const std::string& vae_path,
+                                         const std::string& sampler_path = "");
   virtual ~Predictor() = default;
 
   // The MDM's future-action vocabulary.
   virtual const std::vector<std::string>& Actions() const = 0;
   virtual int TransitionFrames() const = 0;
   virtual int ContextFrames() const = 0;  // T_s (= T_e)
+  virtual bool HasSampler() const = 0;
 
   // One stage: history (canonical skeleton, 30 fps, >= ContextFrames frames)
   // -> S futures. Throws motion::Error for an unknown action (listing the

@@ -20,7 +20,8 @@ namespace ainb::cli {
 namespace {
 
 struct PredictArgs {
-  std::string history = "builtin", joint_map, action, transition = "Walk", out, bvh_dir, json, render, models, mdm, vae;
+  std::string history = "builtin", joint_map, action, transition = "Walk", out, bvh_dir, json, render, models, mdm, vae, sampler;
+  bool no_sampler = false, no_join_correction = false;
   std::vector<std::string> then;
   int history_frames = 10, history_end = -1, samples = 10, steps = 50, length = 0, threads = 0;
   uint64_t seed = 0;
@@ -59,7 +60,9 @@ void RunPredict(const PredictArgs& a) {
   const std::string dir = a.models.empty() ? ml::DefaultModelDir() : a.models;
   const std::string mdm = a.mdm.empty() ? dir + "/mdm.safetensors" : a.mdm;
   const std::string vae = a.vae.empty() ? dir + "/ainb_vae_t40.safetensors" : a.vae;
-  const auto predictor = ml::Predictor::Load(mdm, vae);
+  std::string sampler = a.sampler.empty() ? dir + "/ainb_sampler.safetensors" : a.sampler;
+  if (a.no_sampler || (a.sampler.empty() && !std::filesystem::exists(sampler, ec))) sampler.clear();
+  const auto predictor = ml::Predictor::Load(mdm, vae, sampler);
 
   // The history: --history-frames frames ending at --history-end.
   const motion::Clip full = LoadClipArg(a.history, a.joint_map, true).clip;
@@ -85,6 +88,7 @@ void RunPredict(const PredictArgs& a) {
   o.turn_deg = static_cast<float>(a.turn);
   o.distance_m = static_cast<float>(a.distance);
   o.target_frames = a.length;
+  o.correct_joins = !a.no_join_correction;
   int last_pct = -1;
   o.progress = [&](const std::string& stage, int k, int n) {
     const int pct = n ? 100 * k / n : 100;
@@ -114,12 +118,15 @@ void RunPredict(const PredictArgs& a) {
     j["transition"] = a.transition;
     j["seed"] = a.seed;
     j["diffusion_steps"] = a.steps;
+    j["diversity_sampler"] = predictor->HasSampler();
+    j["join_correction"] = !a.no_join_correction;
     j["timings_ms"] = {{"target_mdm", p.mdm_ms}, {"transition_vae", p.vae_ms}, {"total", p.total_ms}};
     for (const auto& s : p.samples) {
       nlohmann::ordered_json js;
       for (const auto& seg : s.segments) js["segments"].push_back({{"name", seg.name}, {"first", seg.first}, {"count", seg.count}});
       js["placement"] = {{"turn_deg", s.turn_deg}, {"distance_m", s.distance_m}};
       js["transition_heading_change_deg"] = s.transition_heading_change_deg;
+      js["raw_join_gap_m"] = {{"start", s.raw_start_gap_m}, {"end", s.raw_end_gap_m}};
       js["transition_sliding"] = {{"mean_sliding_cm_s", s.transition_sliding.mean_sliding_cm_s},
                                   {"skating_ratio", s.transition_sliding.skating_ratio},
                                   {"contact_frames_left", s.transition_sliding.contact_frames_left},
@@ -168,6 +175,10 @@ void AddPredictCommand(CLI::App& app) {
   cmd->add_option("--models", a->models, "Model folder (default assets/models or $AINB_MODEL_DIR)");
   cmd->add_option("--mdm", a->mdm, "MDM weights (default MODELS/mdm.safetensors)");
   cmd->add_option("--vae", a->vae, "AinB-VAE weights (default MODELS/ainb_vae_t40.safetensors)");
+  cmd->add_option("--sampler", a->sampler, "Diversity sampler weights (default MODELS/ainb_sampler.safetensors when present)");
+  cmd->add_flag("--no-join-correction", a->no_join_correction,
+                "Keep the transition exactly as the model decoded it (joins may jump; the report gives the gaps)");
+  cmd->add_flag("--no-sampler", a->no_sampler, "Sample the VAE's prior directly instead of the diversity sampler");
   cmd->add_option("--joint-map", a->joint_map, "JSON joint map for unknown BVH skeletons");
   cmd->add_option("--threads", a->threads, "CPU threads (0 = all cores)");
   cmd->callback([a] { RunPredict(*a); });

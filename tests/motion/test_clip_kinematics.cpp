@@ -124,3 +124,29 @@ TEST(BuiltinClip, DeterministicWalkWithPlantedFeet) {
   EXPECT_GT(lowest, 0.0f);
   EXPECT_LT(lowest, 0.06f);
 }
+
+#include "motion/join.h"
+
+TEST(Join, SpreadsBothGapsOverTheTransition) {
+  const Clip walk = MakeBuiltinWalk();
+  const Clip before = walk.Slice(0, 20), truth = walk.Slice(20, 30), after = walk.Slice(50, 20);
+  // A generated transition that is right but shifted 0.3 m and yawed.
+  const Clip shifted = TransformClip(truth, 0.0f, glm::vec3(0.3f, 0.0f, -0.2f));
+  JoinGaps gaps;
+  const Clip fixed = JoinTransition(shifted, before, after, &gaps);
+  EXPECT_GT(gaps.start_m, 0.3f);
+  EXPECT_GT(gaps.end_m, 0.3f);
+  // Both joins now step like the motion itself.
+  const float step_in = glm::length(fixed.RootTranslation(0) - before.RootTranslation(19));
+  const float step_out = glm::length(after.RootTranslation(0) - fixed.RootTranslation(29));
+  const float own = glm::length(walk.RootTranslation(21) - walk.RootTranslation(20));
+  EXPECT_LT(step_in, 2.0f * own + 1e-3f);
+  EXPECT_LT(step_out, 2.0f * own + 1e-3f);
+  // A transition that already fits is left nearly alone (only the
+  // one-frame extrapolation error of a walk's uneven root speed remains).
+  JoinGaps none;
+  const Clip same = JoinTransition(truth, before, after, &none);
+  EXPECT_LT(none.start_m, 0.05f);
+  EXPECT_LT(glm::length(same.RootTranslation(15) - truth.RootTranslation(15)), 0.08f);
+  EXPECT_THROW(JoinTransition(truth.Slice(0, 1), before, after), Error);
+}
