@@ -9,6 +9,7 @@
 #include "ml/checkpoint.h"
 #include "ml/mdm.h"
 #include "ml/runtime.h"
+#include "ml/train_common.h"
 #include "ml/safetensors.h"
 #include "motion/dataset.h"
 #include "motion/error.h"
@@ -37,13 +38,7 @@ torch::Tensor BuildTargets(const motion::Dataset& d, const std::vector<motion::C
 MdmTrainReport TrainMdm(const MdmTrainOptions& o) {
   using Clock = std::chrono::steady_clock;
   const auto t0 = Clock::now();
-  if (o.out.empty()) throw motion::Error("train mdm: --out FILE is required");
-  const std::filesystem::path out_dir = std::filesystem::path(o.out).parent_path();
-  std::error_code ec;
-  if (!out_dir.empty() && !std::filesystem::is_directory(out_dir, ec))
-    throw motion::FileError(o.out, "cannot write: folder '" + out_dir.string() + "' does not exist");
-  SetThreads(o.threads);
-  torch::manual_seed(o.seed);
+  BeginTraining("train mdm", o.out, o.threads, o.seed);
   std::mt19937_64 rng(o.seed);
   auto log = [&](const std::string& s) {
     if (o.progress) o.progress(s);

@@ -8,6 +8,7 @@
 
 #include "ml/checkpoint.h"
 #include "ml/runtime.h"
+#include "ml/train_common.h"
 #include "ml/safetensors.h"
 #include "ml/sampler.h"
 #include "motion/dataset.h"
@@ -19,9 +20,8 @@ namespace ainb::ml {
 SamplerTrainReport TrainSampler(const SamplerTrainOptions& o) {
   using Clock = std::chrono::steady_clock;
   const auto t0 = Clock::now();
-  if (o.out.empty() || o.vae_path.empty()) throw motion::Error("train sampler: --vae and --out are required");
-  SetThreads(o.threads);
-  torch::manual_seed(o.seed);
+  if (o.vae_path.empty()) throw motion::Error("train sampler: --vae FILE is required");
+  BeginTraining("train sampler", o.out, o.threads, o.seed);
   std::mt19937_64 rng(o.seed);
   const SafetensorsFile vf = ReadSafetensors(o.vae_path);
   const VaeConfig vc = VaeConfig::FromJson(vf.metadata.at("config"), o.vae_path);

@@ -12,6 +12,7 @@
 #include "ml/ainb_vae.h"
 #include "ml/checkpoint.h"
 #include "ml/runtime.h"
+#include "ml/train_common.h"
 #include "ml/safetensors.h"
 #include "motion/error.h"
 #include "motion/file_util.h"
@@ -66,13 +67,7 @@ void SaveVae(AinbVae& model, const std::string& path, const VaeConfig& c, const 
 VaeTrainReport TrainVae(const VaeTrainOptions& o) {
   using Clock = std::chrono::steady_clock;
   const auto t0 = Clock::now();
-  if (o.out.empty()) throw motion::Error("train vae: --out FILE is required");
-  const std::filesystem::path out_dir = std::filesystem::path(o.out).parent_path();
-  std::error_code ec;
-  if (!out_dir.empty() && !std::filesystem::is_directory(out_dir, ec))
-    throw motion::FileError(o.out, "cannot write: folder '" + out_dir.string() + "' does not exist");
-  SetThreads(o.threads);
-  torch::manual_seed(o.seed);
+  BeginTraining("train vae", o.out, o.threads, o.seed);
   std::mt19937_64 rng(o.seed);
   const VaeConfig& c = o.config;
   auto log = [&](const std::string& s) {
@@ -99,6 +94,7 @@ VaeTrainReport TrainVae(const VaeTrainOptions& o) {
   AinbVae model(c);
   int start_epoch = 0;
   const std::string ckpt = o.out + ".ckpt";
+  std::error_code ec;
   if (o.resume && std::filesystem::exists(ckpt, ec)) {
     const SafetensorsFile f = ReadSafetensors(ckpt);
     LoadModuleTensors(*model, f, ckpt);

@@ -22,8 +22,10 @@ struct TrainArgs {
   std::string command_line;
 };
 
-void RunTrainVae(const TrainArgs& a) {
-  ml::VaeTrainOptions o;
+// The options every training command shares (the option structs have the
+// same field names).
+template <typename Options>
+void FillCommon(Options& o, const TrainArgs& a) {
   o.data_dir = a.data;
   o.out = a.out;
   o.epochs = a.epochs;
@@ -32,11 +34,17 @@ void RunTrainVae(const TrainArgs& a) {
   o.threads = a.threads;
   o.seed = a.seed;
   o.stride = a.stride;
-  o.checkpoint_minutes = a.checkpoint_minutes;
   o.max_minutes = a.max_minutes;
-  o.resume = a.resume;
   o.max_windows = a.max_windows;
   o.command_line = a.command_line;
+  o.progress = [](const std::string& line) { std::fprintf(stderr, "%s\n", line.c_str()); };
+}
+
+void RunTrainVae(const TrainArgs& a) {
+  ml::VaeTrainOptions o;
+  FillCommon(o, a);
+  o.checkpoint_minutes = a.checkpoint_minutes;
+  o.resume = a.resume;
   o.config.t_b = a.tb;
   o.config.dim = a.dim;
   o.config.layers = a.layers;
@@ -46,7 +54,6 @@ void RunTrainVae(const TrainArgs& a) {
   if (a.variant == "mhsa") o.config.decoder = ml::VaeDecoder::kSelfAttention;
   else if (a.variant == "no_ofe") o.config.orientation_extractors = false;
   else if (a.variant != "ainb") throw motion::Error("train vae: --variant must be ainb, mhsa or no_ofe");
-  o.progress = [](const std::string& line) { std::fprintf(stderr, "%s\n", line.c_str()); };
   const ml::VaeTrainReport r = ml::TrainVae(o);
   std::printf("wrote %s (+ %s.md): %d epochs, %lld steps, %.1f min, final loss %.4f (mse %.4f, kl %.3f), test mse %.4f\n",
               a.out.c_str(), a.out.c_str(), r.epochs_done, static_cast<long long>(r.steps), r.seconds / 60.0, r.final_loss,
@@ -55,23 +62,12 @@ void RunTrainVae(const TrainArgs& a) {
 
 void RunTrainMdm(const TrainArgs& a, int frames) {
   ml::MdmTrainOptions o;
-  o.data_dir = a.data;
-  o.out = a.out;
+  FillCommon(o, a);
   o.frames = frames;
-  o.epochs = a.epochs;
-  o.batch = a.batch;
-  o.lr = a.lr;
-  o.threads = a.threads;
-  o.seed = a.seed;
-  o.stride = a.stride;
-  o.max_minutes = a.max_minutes;
-  o.max_windows = a.max_windows;
   o.dim = a.dim;
   o.layers = a.layers;
   o.heads = a.heads;
   o.ffn = a.ffn;
-  o.command_line = a.command_line;
-  o.progress = [](const std::string& line) { std::fprintf(stderr, "%s\n", line.c_str()); };
   const ml::MdmTrainReport r = ml::TrainMdm(o);
   std::printf("wrote %s (+ %s.md): %d epochs, %lld steps, %.1f min, final loss %.4f, test loss %.4f\n", a.out.c_str(),
               a.out.c_str(), r.epochs_done, static_cast<long long>(r.steps), r.seconds / 60.0, r.final_loss, r.test_loss);
@@ -79,20 +75,9 @@ void RunTrainMdm(const TrainArgs& a, int frames) {
 
 void RunTrainSampler(const TrainArgs& a, const std::string& vae, int samples) {
   ml::SamplerTrainOptions o;
-  o.data_dir = a.data;
+  FillCommon(o, a);
   o.vae_path = vae;
-  o.out = a.out;
   o.samples = samples;
-  o.epochs = a.epochs;
-  o.batch = a.batch;
-  o.lr = a.lr;
-  o.threads = a.threads;
-  o.seed = a.seed;
-  o.stride = a.stride;
-  o.max_minutes = a.max_minutes;
-  o.max_windows = a.max_windows;
-  o.command_line = a.command_line;
-  o.progress = [](const std::string& line) { std::fprintf(stderr, "%s\n", line.c_str()); };
   const ml::SamplerTrainReport r = ml::TrainSampler(o);
   std::printf("wrote %s (+ %s.md): %d epochs, %.1f min; test min pairwise distance %.3f (sampler) vs %.3f (prior draws)\n",
               a.out.c_str(), a.out.c_str(), r.epochs_done, r.seconds / 60.0, r.test_min_distance_sampler,

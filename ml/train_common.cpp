@@ -1,0 +1,22 @@
+#include "ml/train_common.h"
+
+#include <filesystem>
+
+#include <torch/torch.h>
+
+#include "ml/runtime.h"
+#include "motion/error.h"
+
+namespace ainb::ml {
+
+void BeginTraining(const std::string& command, const std::string& out, int threads, uint64_t seed) {
+  if (out.empty()) throw motion::Error(command + ": --out FILE is required");
+  const std::filesystem::path dir = std::filesystem::path(out).parent_path();
+  std::error_code ec;
+  if (!dir.empty() && !std::filesystem::is_directory(dir, ec))
+    throw motion::FileError(out, "cannot write: folder '" + dir.string() + "' does not exist");
+  SetThreads(threads);
+  torch::manual_seed(seed);
+}
+
+}  // namespace ainb::ml
