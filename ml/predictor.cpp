@@ -153,7 +153,6 @@ class TwoStagePredictor final : public Predictor {
       turns.push_back(turn_deg);
       distances.push_back(dist);
       // VAE input window: start context, T_b placeholder frames, end context.
-      std::vector<motion::Clip> pad;
       const motion::Clip hold = start_ctx.Slice(t_s - 1, 1);
       std::vector<const motion::Clip*> parts = {&start_ctx};
       for (int k = 0; k < t_b; ++k) parts.push_back(&hold);

@@ -9,6 +9,7 @@
 #include "ml/checkpoint.h"
 #include "ml/runtime.h"
 #include "ml/train_common.h"
+#include "ml/windows.h"
 #include "ml/safetensors.h"
 #include "ml/sampler.h"
 #include "motion/dataset.h"
@@ -34,24 +35,16 @@ SamplerTrainReport TrainSampler(const SamplerTrainOptions& o) {
   motion::DatasetOptions dopt;
   dopt.root = o.data_dir;
   const motion::Dataset data = motion::LoadDataset(dopt);
-  auto build = [&](motion::Split split, int stride, size_t cap, torch::Tensor& gait) {
+  auto build = [&](motion::Split split, int stride, size_t cap) {
     std::vector<motion::ClipWindow> w = motion::InbetweenWindows(data, split, vc.t_s, vc.t_b, vc.t_e, stride);
     std::shuffle(w.begin(), w.end(), rng);
     if (cap && w.size() > cap) w.resize(cap);
-    const int64_t N = static_cast<int64_t>(w.size()), L = vc.t_s + vc.t_b + vc.t_e;
-    torch::Tensor x = torch::empty({N, L, vc.feature_dim});
-    gait = torch::zeros({N, vc.gaits});
-    for (int64_t i = 0; i < N; ++i) {
-      std::vector<float> f = motion::EncodeWindow(data.clips[w[i].clip_index].clip, w[i].first, w[i].length, static_cast<int>(vc.t_s - 1));
-      stats.Normalize(f.data(), w[i].length);
-      std::copy(f.begin(), f.end(), x.data_ptr<float>() + i * L * vc.feature_dim);
-      gait[i][static_cast<int>(*data.clips[w[i].clip_index].gait)] = 1.0f;
-    }
-    return x;
+    return BuildInbetweenWindows(data, w, stats, vc);
   };
-  torch::Tensor g_train, g_test;
-  const torch::Tensor x = build(motion::Split::kTrain, o.stride, o.max_windows > 0 ? o.max_windows : 0, g_train);
-  const torch::Tensor tx = build(motion::Split::kTest, 20, 256, g_test);
+  const WindowTensor train_windows = build(motion::Split::kTrain, o.stride, o.max_windows > 0 ? o.max_windows : 0);
+  const WindowTensor test_windows = build(motion::Split::kTest, 20, 256);
+  const torch::Tensor &x = train_windows.x, &g_train = train_windows.gait;
+  const torch::Tensor &tx = test_windows.x, &g_test = test_windows.gait;
   if (x.size(0) == 0) throw motion::Error(data.root + ": no gait windows in the train split");
   SamplerConfig sc;
   sc.samples = o.samples;

@@ -13,37 +13,13 @@
 #include "ml/checkpoint.h"
 #include "ml/runtime.h"
 #include "ml/train_common.h"
+#include "ml/windows.h"
 #include "ml/safetensors.h"
 #include "motion/error.h"
 #include "motion/file_util.h"
 
 namespace ainb::ml {
 namespace {
-
-struct WindowTensor {
-  torch::Tensor x;     // (N, T_s + T_b + T_e, feature_dim), normalised
-  torch::Tensor gait;  // (N, gaits) one-hot
-};
-
-WindowTensor BuildWindows(const motion::Dataset& d, const std::vector<motion::ClipWindow>& windows,
-                          const motion::FeatureStats& stats, const VaeConfig& c) {
-  const int64_t L = c.t_s + c.t_b + c.t_e, N = static_cast<int64_t>(windows.size());
-  WindowTensor w;
-  w.x = torch::empty({N, L, c.feature_dim});
-  w.gait = torch::zeros({N, c.gaits});
-  float* out = w.x.data_ptr<float>();
-  for (int64_t i = 0; i < N; ++i) {
-    const motion::ClipWindow& cw = windows[i];
-    const motion::DatasetClip& clip = d.clips[cw.clip_index];
-    // Canonicalised on the last start frame only: the end keeps its heading
-    // relative to the start (the orientation change the model must learn).
-    std::vector<float> f = motion::EncodeWindow(clip.clip, cw.first, cw.length, static_cast<int>(c.t_s - 1));
-    stats.Normalize(f.data(), cw.length);
-    std::copy(f.begin(), f.end(), out + i * L * c.feature_dim);
-    w.gait[i][static_cast<int>(*clip.gait)] = 1.0f;
-  }
-  return w;
-}
 
 std::string Eta(double seconds) {
   char b[32];
@@ -86,8 +62,8 @@ VaeTrainReport TrainVae(const VaeTrainOptions& o) {
   if (o.max_windows > 0 && static_cast<int>(train.size()) > o.max_windows) train.resize(o.max_windows);
   if (test.size() > 2000) test.resize(2000);
   const motion::FeatureStats stats = motion::FeatureStats::Compute(data, train, static_cast<int>(c.t_s - 1));
-  const WindowTensor tw = BuildWindows(data, train, stats, c);
-  const WindowTensor vw = test.empty() ? WindowTensor{} : BuildWindows(data, test, stats, c);
+  const WindowTensor tw = BuildInbetweenWindows(data, train, stats, c);
+  const WindowTensor vw = test.empty() ? WindowTensor{} : BuildInbetweenWindows(data, test, stats, c);
   log("train vae (" + c.VariantName() + ", T_b=" + std::to_string(c.t_b) + "): " + std::to_string(train.size()) +
       " train windows, " + std::to_string(test.size()) + " test windows from " + std::to_string(data.clips.size()) + " clips");
 

@@ -9,6 +9,7 @@
 
 #include "motion/error.h"
 #include "motion/file_util.h"
+#include "motion/kinematics.h"
 #include "motion/rotation.h"
 
 namespace ainb::motion {
@@ -370,19 +371,12 @@ RetargetResult Retarget(const RawClip& raw, const JointMap& map) {
   float min_foot = 1e9f;
   std::vector<glm::vec3> pos(kCanonicalJointCount);
   for (int f = 0; f < frames; ++f) {
-    const Clip& c = result.clip;
-    // Local FK (avoid depending on kinematics.h here for a small loop).
-    std::array<glm::quat, kCanonicalJointCount> gr;
-    for (int j = 0; j < kCanonicalJointCount; ++j) {
-      const int p = canon.parents[j];
-      if (p < 0) {
-        gr[j] = c.Rotation(f, j);
-        pos[j] = c.RootTranslation(f);
-      } else {
-        gr[j] = gr[p] * c.Rotation(f, j);
-        pos[j] = pos[p] + gr[p] * c.GetSkeleton().rest_offsets_m[j];
-      }
-    }
+    ForwardKinematicsJob fk;
+    fk.skeleton = &result.clip.GetSkeleton();
+    fk.root_translation_m = result.clip.RootTranslation(f);
+    fk.local_rotations = result.clip.FrameRotations(f);
+    fk.global_positions_m = pos;
+    fk.Run();
     for (int j = 0; j < kCanonicalJointCount; ++j) {
       if (rt.src[j] < 0) continue;
       const float e = glm::length(pos[j] - targets[f][j]);

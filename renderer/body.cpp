@@ -12,7 +12,6 @@ namespace ainb::renderer {
 namespace {
 
 using motion::kCanonicalJointCount;
-namespace cj = motion;
 
 float SmoothMin(float a, float b, float k) {
   const float h = std::max(k - std::fabs(a - b), 0.0f) / k;

@@ -257,7 +257,6 @@ float AddFilmstrip(Scene& scene, const PreparedClip& pc, int every_k, const Over
   every_k = std::max(every_k, 1);
   if (spread_m < 0.0f) spread_m = AutoFilmstripSpread(pc, every_k);
   const int last = pc.clip->FrameCount() - 1;
-  const int n = pc.clip->JointCount();
   // The body's right at frame 0 (it faces +Z rotated by its heading).
   const float yaw0 = motion::HeadingOfRotation(pc.rotations[0]);
   const glm::vec3 right(-std::cos(yaw0), 0.0f, std::sin(yaw0));
@@ -291,7 +290,6 @@ float AddFilmstrip(Scene& scene, const PreparedClip& pc, int every_k, const Over
   const glm::vec3 mid = (JointAt(pc, 0, 0) + JointAt(pc, last, 0)) * 0.5f + right * (spread_m * (index - 1) * 0.5f);
   scene.focus = mid;
   scene.captions.push_back(buf);
-  (void)n;
   return spread_m;
 }
 

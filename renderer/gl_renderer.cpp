@@ -10,6 +10,7 @@
 #include "renderer/body.h"
 #include "renderer/clip_view.h"
 #include "renderer/gl.h"
+#include "renderer/surface.h"
 
 #include <imgui.h>
 #include <imgui_impl_opengl3.h>
@@ -317,13 +318,7 @@ std::vector<uint8_t> RenderSceneToPixels(GlRenderer& renderer, OffscreenUi& ui, 
   DrawAnnotations(scene, width, height);
   ui.EndFrame();
   glFinish();
-  std::vector<uint8_t> px(static_cast<size_t>(width) * height * 4);
-  glPixelStorei(GL_PACK_ALIGNMENT, 1);
-  glReadPixels(0, 0, width, height, GL_RGBA, GL_UNSIGNED_BYTE, px.data());
-  std::vector<uint8_t> flipped(px.size());
-  const size_t row = static_cast<size_t>(width) * 4;
-  for (int y = 0; y < height; ++y) std::copy_n(&px[(height - 1 - y) * row], row, &flipped[y * row]);
-  return flipped;
+  return ReadFramebufferRgba(width, height);
 }
 
 }  // namespace ainb::renderer

@@ -9,6 +9,21 @@
 #include "renderer/surface.h"
 
 namespace ainb::renderer {
+namespace {
+// FNV-1a over a clip's motion data: tells clips apart that share an address.
+uint64_t Fingerprint(const motion::Clip& c) {
+  uint64_t h = 1469598103934665603ull;
+  auto mix = [&](const void* p, size_t n) {
+    const unsigned char* b = static_cast<const unsigned char*>(p);
+    for (size_t i = 0; i < n; ++i) h = (h ^ b[i]) * 1099511628211ull;
+  };
+  const auto& d = c.Data();
+  mix(d.root_translation_m.data(), d.root_translation_m.size() * sizeof(glm::vec3));
+  mix(d.local_rotations.data(), d.local_rotations.size() * sizeof(glm::quat));
+  mix(d.skeleton.rest_offsets_m.data(), d.skeleton.rest_offsets_m.size() * sizeof(glm::vec3));
+  return h;
+}
+}  // namespace
 
 Camera FollowCamera(const PreparedClip& pc, int frame) {
   frame = std::clamp(frame, 0, pc.clip->FrameCount() - 1);
@@ -57,9 +72,27 @@ OffscreenRenderer::~OffscreenRenderer() {
 std::vector<uint8_t> OffscreenRenderer::Render(const RenderRequest& r) {
   if (r.clips.empty()) throw std::runtime_error("render: nothing to draw");
   if (r.width != width_ || r.height != height_) throw std::runtime_error("render: size differs from the renderer's");
-  std::vector<PreparedClip> prepared;
-  prepared.reserve(r.clips.size());
-  for (const RenderClip& c : r.clips) prepared.push_back(PreparedClip::Make(*c.clip, c.segments, c.offset_m, c.opacity));
+  auto same = [](const RenderClip& a, const RenderClip& b) {
+    if (a.clip != b.clip || a.offset_m != b.offset_m || a.opacity != b.opacity || a.segments.size() != b.segments.size())
+      return false;
+    for (size_t i = 0; i < a.segments.size(); ++i)
+      if (a.segments[i].kind != b.segments[i].kind || a.segments[i].first != b.segments[i].first ||
+          a.segments[i].count != b.segments[i].count)
+        return false;
+    return true;
+  };
+  std::vector<uint64_t> prints;
+  for (const RenderClip& c : r.clips) prints.push_back(Fingerprint(*c.clip));
+  bool reuse = prepared_for_.size() == r.clips.size() && prints == prepared_fingerprints_;
+  for (size_t i = 0; reuse && i < r.clips.size(); ++i) reuse = same(prepared_for_[i], r.clips[i]);
+  if (!reuse) {
+    prepared_.clear();
+    prepared_.reserve(r.clips.size());
+    for (const RenderClip& c : r.clips) prepared_.push_back(PreparedClip::Make(*c.clip, c.segments, c.offset_m, c.opacity));
+    prepared_for_ = r.clips;
+    prepared_fingerprints_ = prints;
+  }
+  const std::vector<PreparedClip>& prepared = prepared_;
   Scene scene;
   float spread = 0.0f;
   for (const PreparedClip& p : prepared) {

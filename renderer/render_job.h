@@ -54,6 +54,13 @@ class OffscreenRenderer {
   std::unique_ptr<OffscreenUi> ui_;
   std::unique_ptr<SmplModel> smpl_;
   std::unique_ptr<BodyLibrary> bodies_;
+  // FK and contact analysis of the last request's clips, reused while the
+  // same clips are rendered again (frame sequences). Keyed by the request's
+  // clips and a fingerprint of their data, since a clip's address may be
+  // reused by another clip.
+  std::vector<RenderClip> prepared_for_;
+  std::vector<uint64_t> prepared_fingerprints_;
+  std::vector<PreparedClip> prepared_;
   Camera camera_;
   int width_, height_;
 };

@@ -1,5 +1,6 @@
 #include "renderer/surface.h"
 
+#include <algorithm>
 #include <cstdlib>
 #include <stdexcept>
 
@@ -10,22 +11,17 @@
 
 namespace ainb::renderer {
 
-std::vector<uint8_t> Surface::ReadPixelsRgba() const {
-  const int w = Width(), h = Height();
+std::vector<uint8_t> ReadFramebufferRgba(int w, int h) {
   std::vector<uint8_t> px(static_cast<size_t>(w) * h * 4);
   glPixelStorei(GL_PACK_ALIGNMENT, 1);
   glReadPixels(0, 0, w, h, GL_RGBA, GL_UNSIGNED_BYTE, px.data());
   // GL's origin is bottom-left: flip to top row first.
-  std::vector<uint8_t> row(static_cast<size_t>(w) * 4);
-  for (int y = 0; y < h / 2; ++y) {
-    uint8_t* a = &px[static_cast<size_t>(y) * w * 4];
-    uint8_t* b = &px[static_cast<size_t>(h - 1 - y) * w * 4];
-    std::copy(a, a + row.size(), row.begin());
-    std::copy(b, b + row.size(), a);
-    std::copy(row.begin(), row.end(), b);
-  }
+  const size_t row = static_cast<size_t>(w) * 4;
+  for (int y = 0; y < h / 2; ++y) std::swap_ranges(&px[y * row], &px[y * row] + row, &px[(h - 1 - y) * row]);
   return px;
 }
+
+std::vector<uint8_t> Surface::ReadPixelsRgba() const { return ReadFramebufferRgba(Width(), Height()); }
 
 std::string Surface::GlDescription() const {
   const char* v = reinterpret_cast<const char*>(glGetString(GL_VERSION));

@@ -36,6 +36,10 @@ class Surface {
   std::string GlDescription() const;
 };
 
+// Reads the current context's framebuffer (width x height) as tightly
+// packed RGBA8, top row first.
+std::vector<uint8_t> ReadFramebufferRgba(int width, int height);
+
 // An offscreen OSMesa context of width x height pixels. Throws
 // std::runtime_error with a readable reason when unavailable.
 std::unique_ptr<Surface> CreateOffscreenSurface(int width, int height);
