@@ -5,11 +5,14 @@ target_link_libraries(ainb PRIVATE ainb_ml ainb_renderer ainb_motion CLI11::CLI1
 target_compile_options(ainb PRIVATE ${AINB_WARNINGS})
 set_target_properties(ainb PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${PROJECT_BINARY_DIR}/bin)
 
-add_library(ainb_studio_core STATIC studio/playback.cpp)
+# The studio's UI-free parts (playback, worker, session, script): unit-tested.
+add_library(ainb_studio_core STATIC studio/playback.cpp studio/session.cpp studio/script.cpp)
 target_include_directories(ainb_studio_core PUBLIC ${PROJECT_SOURCE_DIR})
+find_package(Threads REQUIRED)
+target_link_libraries(ainb_studio_core PUBLIC ainb_motion Threads::Threads)
 target_compile_options(ainb_studio_core PRIVATE ${AINB_WARNINGS})
 
-add_executable(ainb-studio studio/main.cpp)
-target_link_libraries(ainb-studio PRIVATE ainb_studio_core ainb_renderer ainb_motion CLI11::CLI11)
+add_executable(ainb-studio studio/main.cpp studio/studio_app.cpp)
+target_link_libraries(ainb-studio PRIVATE ainb_studio_core ainb_ml ainb_renderer ainb_motion CLI11::CLI11)
 target_compile_options(ainb-studio PRIVATE ${AINB_WARNINGS})
 set_target_properties(ainb-studio PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${PROJECT_BINARY_DIR}/bin)

@@ -157,9 +157,21 @@ torch::Tensor AinbVaeImpl::Sample(const torch::Tensor& start, const torch::Tenso
   return Decode(mu + noise * (0.5 * logvar).exp(), cond, start, end);
 }
 
-VaeLoss ComputeVaeLoss(const VaeOutput& out, const torch::Tensor& target, double w_mse, double w_kl) {
+VaeLoss ComputeVaeLoss(const VaeOutput& out, const torch::Tensor& target, double w_mse, double w_kl,
+                       double root_weight) {
   VaeLoss l;
-  l.mse = torch::mse_loss(out.transition, target);
+  const torch::Tensor sq = (out.transition - target).pow(2);
+  if (root_weight == 1.0) {
+    l.mse = sq.mean();
+  } else {
+    // Weighted mean over features: the 3 root-translation dims count
+    // root_weight times (normalised by the total weight, so the scale of
+    // the loss stays that of a plain MSE).
+    const int64_t F = target.size(-1);
+    torch::Tensor w = torch::ones({F}, target.options());
+    w.narrow(0, F - 3, 3).fill_(root_weight);
+    l.mse = (sq * w).mean() / w.mean();
+  }
   l.kl = GaussianKl(out.mu, out.logvar, out.prior_mu, out.prior_logvar).mean();
   l.total = w_mse * l.mse + w_kl * l.kl;
   return l;

@@ -59,9 +59,13 @@ struct AinbVaeImpl : torch::nn::Module {
 TORCH_MODULE(AinbVae);
 
 // The loss of the paper: w_mse * MSE + w_kl * KL(posterior || prior).
+// root_weight > 1 weights the 3 root-translation features (the last three)
+// up in the MSE: with 144 rotation features they otherwise barely count, and
+// the transition then misses where the end context stands.
 struct VaeLoss {
   torch::Tensor total, mse, kl;
 };
-VaeLoss ComputeVaeLoss(const VaeOutput& out, const torch::Tensor& target, double w_mse, double w_kl);
+VaeLoss ComputeVaeLoss(const VaeOutput& out, const torch::Tensor& target, double w_mse, double w_kl,
+                       double root_weight = 1.0);
 
 }  // namespace ainb::ml

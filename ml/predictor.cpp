@@ -16,6 +16,7 @@
 #include "motion/join.h"
 #include "motion/kinematics.h"
 #include "motion/rotation.h"
+#include "motion/transitions.h"
 
 namespace ainb::ml {
 namespace {
@@ -29,20 +30,9 @@ std::string Meta(const SafetensorsFile& f, const std::string& key, const std::st
   return it->second;
 }
 
-// Concatenates clips on one skeleton (the first's).
-motion::Clip Concat(const std::vector<const motion::Clip*>& parts) {
-  motion::ClipData d;
-  d.fps = parts[0]->Fps();
-  d.skeleton = parts[0]->GetSkeleton();
-  for (const motion::Clip* c : parts) {
-    const auto& cd = c->Data();
-    d.root_translation_m.insert(d.root_translation_m.end(), cd.root_translation_m.begin(), cd.root_translation_m.end());
-    d.local_rotations.insert(d.local_rotations.end(), cd.local_rotations.begin(), cd.local_rotations.end());
-  }
-  return motion::Clip::Create(std::move(d), "prediction");
-}
+motion::Clip Concat(const std::vector<const motion::Clip*>& parts) { return motion::ConcatClips(parts, "prediction"); }
 
-// Frames [first, first + count) of clip with another skeleton's offsets.
+// The clip on another skeleton (same topology): its offsets are used.
 motion::Clip WithSkeleton(const motion::Clip& c, const motion::Skeleton& s) {
   motion::ClipData d = c.Data();
   d.skeleton = s;
@@ -96,8 +86,7 @@ class TwoStagePredictor final : public Predictor {
     }
     if (!motion::IsCanonicalTopology(history.GetSkeleton()))
       throw motion::Error("history: not on the canonical skeleton");
-    const int t_s = static_cast<int>(vae_config_.t_s), t_b = static_cast<int>(vae_config_.t_b),
-              t_e = static_cast<int>(vae_config_.t_e);
+    const int t_s = static_cast<int>(vae_config_.t_s), t_b = static_cast<int>(vae_config_.t_b);
     if (history.FrameCount() < t_s)
       throw motion::Error("history has " + std::to_string(history.FrameCount()) + " frames; the transition model needs at least " +
                           std::to_string(t_s));
@@ -130,11 +119,9 @@ class TwoStagePredictor final : public Predictor {
     const float yaw_h = motion::RootHeadingRad(history, last);
     const glm::vec3 p_h = history.RootTranslation(last);
     std::uniform_real_distribution<float> turn_dist(-o.max_random_turn_deg, o.max_random_turn_deg);
-    const motion::Clip start_ctx = history.Slice(history.FrameCount() - t_s, t_s);
 
     std::vector<motion::Clip> target_clips;
     std::vector<float> turns, distances;
-    std::vector<float> batch_features;
     for (int s = 0; s < S; ++s) {
       torch::Tensor f = targets[s].contiguous();
       std::vector<float> v(f.data_ptr<float>(), f.data_ptr<float>() + f.numel());
@@ -152,19 +139,39 @@ class TwoStagePredictor final : public Predictor {
       target = motion::TransformClip(motion::Canonicalize(target, 0), yaw_h + turn, start_pos);
       turns.push_back(turn_deg);
       distances.push_back(dist);
+      target_clips.push_back(std::move(target));
+    }
+
+    TransitionsInto(pred, history, target_clips, turns, distances, gait, o.seed, o);
+    pred.total_ms = Ms(t_start);
+    return pred;
+  }
+
+  // Stage 2 for S targets already placed in the world after `history`:
+  // AinB-VAE (batched; through the sampler when asked) with seeded noise,
+  // then assembled history + transition + target per sample.
+  void TransitionsInto(Prediction& pred, const motion::Clip& history, const std::vector<motion::Clip>& target_clips,
+                       const std::vector<float>& turns, const std::vector<float>& distances, motion::Gait gait,
+                       uint64_t seed, const PredictOptions& o) {
+    const int t_s = static_cast<int>(vae_config_.t_s), t_b = static_cast<int>(vae_config_.t_b),
+              t_e = static_cast<int>(vae_config_.t_e);
+    const int S = static_cast<int>(target_clips.size());
+    const int last = history.FrameCount() - 1;
+    const float yaw_h = motion::RootHeadingRad(history, last);
+    const motion::Clip start_ctx = history.Slice(history.FrameCount() - t_s, t_s);
+    std::vector<float> batch_features;
+    for (int s = 0; s < S; ++s) {
       // VAE input window: start context, T_b placeholder frames, end context.
       const motion::Clip hold = start_ctx.Slice(t_s - 1, 1);
       std::vector<const motion::Clip*> parts = {&start_ctx};
       for (int k = 0; k < t_b; ++k) parts.push_back(&hold);
-      const motion::Clip end_ctx = target.Slice(0, t_e);
+      const motion::Clip end_ctx = target_clips[s].Slice(0, t_e);
       parts.push_back(&end_ctx);
       const motion::Clip window = Concat(parts);
       std::vector<float> wf = motion::EncodeWindow(window, 0, window.FrameCount(), t_s - 1);
       vae_stats_.Normalize(wf.data(), window.FrameCount());
       batch_features.insert(batch_features.end(), wf.begin(), wf.end());
-      target_clips.push_back(std::move(target));
     }
-
     // 3. Transitions from AinB-VAE (batched), prior sampling with seeded noise.
     const auto t_vae = Clock::now();
     if (o.progress && !o.progress("transition", 0, 1)) throw PredictionCancelled();
@@ -172,7 +179,7 @@ class TwoStagePredictor final : public Predictor {
     const torch::Tensor x = torch::from_blob(batch_features.data(), {S, L, vae_config_.feature_dim}, torch::kFloat32).clone();
     torch::Tensor gait_hot = torch::zeros({S, vae_config_.gaits});
     gait_hot.select(1, static_cast<int64_t>(gait)).fill_(1.0f);
-    torch::Generator gen = at::detail::createCPUGenerator(o.seed + 0x9e3779b97f4a7c15ull);
+    torch::Generator gen = at::detail::createCPUGenerator(seed + 0x9e3779b97f4a7c15ull);
     const torch::Tensor noise = at::randn({S, vae_config_.latent}, gen, at::TensorOptions().dtype(torch::kFloat32));
     const torch::Tensor start_f = x.narrow(1, 0, t_s), end_f = x.narrow(1, t_s + t_b, t_e);
     torch::Tensor y;
@@ -216,8 +223,33 @@ class TwoStagePredictor final : public Predictor {
       ps.transition_sliding = motion::AnalyzeContacts(ps.clip.Slice(history.FrameCount(), t_b)).stats;
       pred.samples.push_back(std::move(ps));
     }
-    pred.total_ms = Ms(t_start);
-    return pred;
+  }
+
+  PredictedSample Retransition(const PredictedSample& sample, motion::Gait gait, uint64_t seed,
+                               const PredictOptions& o) override {
+    torch::NoGradGuard no_grad;
+    // The last transition/target pair: everything before the transition is
+    // its history.
+    int tr = -1;
+    for (int i = 0; i < static_cast<int>(sample.segments.size()); ++i)
+      if (sample.segments[i].name == "transition") tr = i;
+    if (tr < 1 || tr + 1 >= static_cast<int>(sample.segments.size()) || sample.segments[tr + 1].name != "target")
+      throw motion::Error("retransition: the sample has no transition followed by a target");
+    const PredictedSegment& ts = sample.segments[tr];
+    const PredictedSegment& gs = sample.segments[tr + 1];
+    if (ts.count != vae_config_.t_b)
+      throw motion::Error("retransition: the sample's transition has " + std::to_string(ts.count) +
+                          " frames; this transition model makes " + std::to_string(vae_config_.t_b));
+    const motion::Clip history = sample.clip.Slice(0, ts.first);
+    const motion::Clip target = sample.clip.Slice(gs.first, gs.count);
+    Prediction p;
+    TransitionsInto(p, history, {target}, {sample.turn_deg}, {sample.distance_m}, gait, seed, o);
+    PredictedSample out = std::move(p.samples[0]);
+    // Keep the earlier stages' segments: the clip is the same length.
+    out.segments = sample.segments;
+    out.history_frames = sample.history_frames;
+    out.target_frames = sample.target_frames;
+    return out;
   }
 
  private:
@@ -247,6 +279,20 @@ std::unique_ptr<Predictor> Predictor::Load(const std::string& mdm_path, const st
   return std::make_unique<TwoStagePredictor>(mdm_path, vae_path, sampler_path);
 }
 
+Prediction Predictor::Continue(const PredictedSample& from, const std::string& action, motion::Gait gait,
+                               const PredictOptions& options) {
+  Prediction next = Predict(from.clip, action, gait, options);
+  for (PredictedSample& n : next.samples) {
+    // n.segments = {history (= all of from), transition, target}.
+    std::vector<PredictedSegment> segs = from.segments;
+    segs.push_back(n.segments[1]);
+    segs.push_back(n.segments[2]);
+    n.segments = std::move(segs);
+    n.history_frames = from.history_frames;
+  }
+  return next;
+}
+
 Prediction Predictor::PredictChain(const motion::Clip& history, const std::vector<std::pair<std::string, motion::Gait>>& stages,
                                    const PredictOptions& options) {
   if (stages.empty()) throw motion::Error("predict: no stages");
@@ -256,12 +302,8 @@ Prediction Predictor::PredictChain(const motion::Clip& history, const std::vecto
       PredictOptions o = options;
       o.samples = 1;
       o.seed = options.seed + 1000003ull * k + i;
-      PredictedSample& ps = first.samples[i];
-      const Prediction next = Predict(ps.clip, stages[k].first, stages[k].second, o);
-      const PredictedSample& n = next.samples[0];
-      ps.segments.push_back({"transition", n.segments[1].first, n.segments[1].count});
-      ps.segments.push_back({"target", n.segments[2].first, n.segments[2].count});
-      ps.clip = n.clip;
+      const Prediction next = Continue(first.samples[i], stages[k].first, stages[k].second, o);
+      first.samples[i] = next.samples[0];
       first.mdm_ms += next.mdm_ms;
       first.vae_ms += next.vae_ms;
       first.mdm_flops += next.mdm_flops;

@@ -90,6 +90,15 @@ class Predictor {
   // valid ones) or a short history; PredictionCancelled when cancelled.
   virtual Prediction Predict(const motion::Clip& history, const std::string& future_action, motion::Gait gait,
                              const PredictOptions& options) = 0;
+  // A new transition for a sample's last transition (same target, same
+  // length), with another gait and/or noise seed; the earlier segments are
+  // kept. Throws motion::Error when the sample has no transition + target.
+  virtual PredictedSample Retransition(const PredictedSample& sample, motion::Gait gait, uint64_t seed,
+                                       const PredictOptions& options) = 0;
+  // One more stage after a sample: options.samples continuations of it, with
+  // its segments followed by the new transition and target.
+  Prediction Continue(const PredictedSample& from, const std::string& future_action, motion::Gait gait,
+                      const PredictOptions& options);
   // Several stages in a row: each sample's output is the next stage's
   // history (sample i continues sample i).
   Prediction PredictChain(const motion::Clip& history,

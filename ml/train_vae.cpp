@@ -98,7 +98,7 @@ VaeTrainReport TrainVae(const VaeTrainOptions& o) {
       const torch::Tensor x = tw.x.index_select(0, idx), g = tw.gait.index_select(0, idx);
       const torch::Tensor start = x.narrow(1, 0, c.t_s), mid = x.narrow(1, c.t_s, c.t_b), end = x.narrow(1, c.t_s + c.t_b, c.t_e);
       const VaeOutput out = model->Forward(start, end, mid, g);
-      const VaeLoss loss = ComputeVaeLoss(out, mid, o.w_mse, o.w_kl);
+      const VaeLoss loss = ComputeVaeLoss(out, mid, o.w_mse, o.w_kl, o.w_root);
       opt.zero_grad();
       loss.total.backward();
       torch::nn::utils::clip_grad_norm_(model->parameters(), 1.0);
@@ -162,7 +162,7 @@ VaeTrainReport TrainVae(const VaeTrainOptions& o) {
                 "posterior and learnable-prior MLPs (latent %lld), %s, output T_b x %lld features\n"
                 "- Data: %s, gait clips (Walk/Jog/Run/Step), train split by style (docs/data.md); %d windows of %lld+%lld+%lld "
                 "frames at stride %d, canonicalised on the last start frame\n"
-                "- Training: Adam lr %g, batch %d, loss %g*MSE + %g*KL, seed %llu, %d of %d epoch(s)%s, %lld steps, %.1f min on %d CPU threads\n"
+                "- Training: Adam lr %g, batch %d, loss %g*MSE + %g*KL (root-translation features weighted x%g in the MSE), seed %llu, %d of %d epoch(s)%s, %lld steps, %.1f min on %d CPU threads\n"
                 "- Final (last epoch means): loss %.4f, MSE %.4f, KL %.3f; test-split reconstruction MSE %.4f (normalised features)\n"
                 "- Command: `%s`\n",
                 std::filesystem::path(o.out).filename().c_str(), static_cast<long long>(c.dim), static_cast<long long>(c.heads),
@@ -172,7 +172,7 @@ VaeTrainReport TrainVae(const VaeTrainOptions& o) {
                 : c.orientation_extractors          ? "orientation-warping module + cross-attention decoder"
                                                     : "OWM without orientation feature extractors (ablation w.o. OFE) + cross-attention decoder",
                 static_cast<long long>(c.feature_dim), data.root.c_str(), rep.windows, static_cast<long long>(c.t_s),
-                static_cast<long long>(c.t_b), static_cast<long long>(c.t_e), o.stride, o.lr, o.batch, o.w_mse, o.w_kl,
+                static_cast<long long>(c.t_b), static_cast<long long>(c.t_e), o.stride, o.lr, o.batch, o.w_mse, o.w_kl, o.w_root,
                 static_cast<unsigned long long>(o.seed), rep.epochs_done, o.epochs,
                 rep.epochs_done < o.epochs ? " (stopped by --max-minutes)" : "", static_cast<long long>(rep.steps),
                 rep.seconds / 60.0, Threads(), rep.final_loss, rep.final_mse, rep.final_kl, rep.test_mse, o.command_line.c_str());

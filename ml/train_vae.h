@@ -20,6 +20,7 @@ struct VaeTrainOptions {
   int batch = 64;
   double lr = 1e-3;
   double w_mse = 100.0, w_kl = 0.001;  // the paper's weights
+  double w_root = 1.0;           // weight of the root-translation features in the MSE (1 = plain MSE)
   int threads = 0;               // 0 = all cores
   uint64_t seed = 1;
   int stride = 5;                // frames between training windows

@@ -139,6 +139,22 @@ std::vector<glm::vec3> RestJointPositions(const motion::Skeleton& s) {
   return p;
 }
 
+motion::GltfSkinnedMesh ToGltfMesh(const BodyMesh& mesh) {
+  motion::GltfSkinnedMesh g;
+  g.skeleton = mesh.skeleton;
+  g.positions_m = mesh.rest_positions_m;
+  g.normals = mesh.rest_normals;
+  g.indices = mesh.indices;
+  g.joints.resize(mesh.joints.size());
+  g.weights.resize(mesh.weights.size());
+  for (size_t v = 0; v < mesh.joints.size(); ++v)
+    for (int k = 0; k < 4; ++k) {
+      g.joints[v][k] = k < kMaxInfluences ? mesh.joints[v][k] : 0;
+      g.weights[v][k] = k < kMaxInfluences ? mesh.weights[v][k] : 0.0f;
+    }
+  return g;
+}
+
 std::string BodyMesh::Validate() const {
   const size_t n = rest_positions_m.size();
   if (n == 0 || indices.empty() || indices.size() % 3) return "mesh has no triangles";

@@ -11,6 +11,7 @@
 #include <glm/glm.hpp>
 #include <glm/gtc/quaternion.hpp>
 
+#include "motion/gltf_export.h"
 #include "motion/skeleton.h"
 #include "motion/span.h"
 
@@ -30,6 +31,9 @@ struct BodyMesh {
   // Empty when consistent, else the first problem.
   std::string Validate() const;
 };
+
+// The mesh as the glTF exporter takes it (same rest pose and weights).
+motion::GltfSkinnedMesh ToGltfMesh(const BodyMesh& mesh);
 
 // Resolution of the built-in body: grid cell size of the implicit surface.
 struct BuiltinBodyParams {

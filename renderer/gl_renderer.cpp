@@ -241,21 +241,26 @@ void GlRenderer::Render(const Scene& scene, const Camera& camera, int width, int
 }
 
 void DrawAnnotations(const Scene& scene, int width, int height) {
+  DrawAnnotations(scene, AnnotationArea{0.0f, 0.0f, static_cast<float>(width), static_cast<float>(height)});
+}
+
+void DrawAnnotations(const Scene& scene, const AnnotationArea& area) {
   ImDrawList* dl = ImGui::GetForegroundDrawList();
+  const float ax = area.x, ay = area.y;
   auto col = [](const glm::vec4& c) {
     // Linear tint -> sRGB-ish for the swatch, matching the shaded body.
     auto g = [](float v) { return static_cast<int>(std::pow(std::clamp(v, 0.0f, 1.0f), 1.0f / 2.2f) * 255.0f); };
     return IM_COL32(g(c.r), g(c.g), g(c.b), 255);
   };
   const ImU32 text = IM_COL32(25, 28, 34, 255);
-  float y = 12.0f;
+  float y = ay + 12.0f;
   for (const LegendEntry& e : scene.legend) {
-    dl->AddRectFilled(ImVec2(12, y), ImVec2(30, y + 14), col(e.color), 3.0f);
-    dl->AddText(ImVec2(36, y), text, e.label.c_str());
+    dl->AddRectFilled(ImVec2(ax + 12, y), ImVec2(ax + 30, y + 14), col(e.color), 3.0f);
+    dl->AddText(ImVec2(ax + 36, y), text, e.label.c_str());
     y += 20.0f;
   }
   if (scene.color_bar.visible) {
-    const float x0 = static_cast<float>(width) - 232.0f, y0 = 14.0f, w = 200.0f, h = 12.0f;
+    const float x0 = ax + area.width - 232.0f, y0 = ay + 14.0f, w = 200.0f, h = 12.0f;
     dl->AddText(ImVec2(x0, y0), text, scene.color_bar.title.c_str());
     const int steps = 40;
     for (int i = 0; i < steps; ++i) {
@@ -269,9 +274,9 @@ void DrawAnnotations(const Scene& scene, int width, int height) {
     std::snprintf(buf, sizeof buf, "%.0f+", scene.color_bar.max_value);
     dl->AddText(ImVec2(x0 + w - ImGui::CalcTextSize(buf).x, y0 + 34), text, buf);
   }
-  float cy = static_cast<float>(height) - 8.0f - 16.0f * scene.captions.size();
+  float cy = ay + area.height - 8.0f - 16.0f * scene.captions.size();
   for (const std::string& c : scene.captions) {
-    dl->AddText(ImVec2(12, cy), text, c.c_str());
+    dl->AddText(ImVec2(ax + 12, cy), text, c.c_str());
     cy += 16.0f;
   }
 }

@@ -37,6 +37,12 @@ class GlRenderer {
 // 2D annotations (legend, colour bar, captions) for a Scene, drawn with
 // Dear ImGui into the current frame's foreground draw list.
 void DrawAnnotations(const Scene& scene, int width, int height);
+// The same inside a rectangle of the window (pixels, top-left origin), for
+// a viewport framed by UI panels.
+struct AnnotationArea {
+  float x = 0.0f, y = 0.0f, width = 0.0f, height = 0.0f;
+};
+void DrawAnnotations(const Scene& scene, const AnnotationArea& area);
 
 // A Dear ImGui context with the OpenGL3 backend for offscreen images (the
 // CLI): BeginFrame, draw with ImGui, EndFrame renders into the current

@@ -4,7 +4,7 @@ include(GoogleTest)
 add_executable(motion_tests
   motion/test_rotation.cpp motion/test_clip_kinematics.cpp motion/test_contacts.cpp
   motion/test_bvh.cpp motion/test_retarget.cpp motion/test_npz.cpp motion/test_dataset.cpp
-  motion/test_fuzz_regressions.cpp)
+  motion/test_fuzz_regressions.cpp motion/test_transitions.cpp)
 target_link_libraries(motion_tests PRIVATE ainb_motion GTest::gtest_main)
 
 add_executable(renderer_tests renderer/test_body_camera.cpp renderer/test_golden.cpp)
@@ -15,7 +15,7 @@ find_package(Torch REQUIRED)
 target_include_directories(ml_tests SYSTEM PRIVATE ${TORCH_INCLUDE_DIRS})
 target_link_libraries(ml_tests PRIVATE ainb_ml ${TORCH_LIBRARIES} GTest::gtest_main)
 
-add_executable(app_tests app/test_playback.cpp)
+add_executable(app_tests app/test_playback.cpp app/test_worker.cpp app/test_session.cpp)
 target_link_libraries(app_tests PRIVATE ainb_studio_core GTest::gtest_main)
 
 add_executable(cli_tests cli/test_cli.cpp)
@@ -40,6 +40,27 @@ if(XVFB_RUN)
   add_test(NAME studio.window_smoke_xvfb
     COMMAND ${CMAKE_COMMAND} -DSTUDIO=$<TARGET_FILE:ainb-studio> -DOUT=${PROJECT_BINARY_DIR}/test-scratch/studio-window
             -DSRC=${PROJECT_SOURCE_DIR} -DWINDOW=1 -P ${CMAKE_CURRENT_SOURCE_DIR}/studio_smoke.cmake)
+endif()
+
+# The scripted studio: load -> predict -> scrub -> export -> validator, on
+# the shipped models, offscreen and in a window under Xvfb.
+add_test(NAME studio.script_smoke
+  COMMAND ${CMAKE_COMMAND} -DSTUDIO=$<TARGET_FILE:ainb-studio> -DAINB=$<TARGET_FILE:ainb>
+          -DOUT=${PROJECT_BINARY_DIR}/test-scratch/studio-script -DSRC=${PROJECT_SOURCE_DIR}
+          -P ${CMAKE_CURRENT_SOURCE_DIR}/studio_script_smoke.cmake)
+if(XVFB_RUN)
+  add_test(NAME studio.script_smoke_xvfb
+    COMMAND ${CMAKE_COMMAND} -DSTUDIO=$<TARGET_FILE:ainb-studio> -DAINB=$<TARGET_FILE:ainb>
+            -DOUT=${PROJECT_BINARY_DIR}/test-scratch/studio-script-window -DSRC=${PROJECT_SOURCE_DIR} -DWINDOW=1
+            -P ${CMAKE_CURRENT_SOURCE_DIR}/studio_script_smoke.cmake)
+endif()
+# Blender imports the studio's export (bones, frame range) when it is installed.
+find_program(BLENDER blender)
+if(BLENDER)
+  add_test(NAME studio.blender_import
+    COMMAND ${CMAKE_COMMAND} -DSTUDIO=$<TARGET_FILE:ainb-studio> -DBLENDER=${BLENDER}
+            -DOUT=${PROJECT_BINARY_DIR}/test-scratch/blender -DSRC=${PROJECT_SOURCE_DIR}
+            -P ${CMAKE_CURRENT_SOURCE_DIR}/blender_import.cmake)
 endif()
 
 # `ainb predict` on the shipped models.

@@ -13,6 +13,7 @@
 #include "motion/error.h"
 #include "motion/file_util.h"
 #include "motion/gltf_export.h"
+#include "renderer/clip_view.h"
 #include "renderer/render_job.h"
 #include "renderer/surface.h"
 
@@ -105,7 +106,10 @@ void RunPredict(const PredictArgs& a) {
     for (const auto& s : p.samples[i].segments) an.segments.push_back({s.name, s.first, s.count});
     anims.push_back(an);
   }
-  motion::WriteGlbFile(a.out, anims);
+  // With the built-in body, skinned, so the file shows a person in any viewer.
+  renderer::BodyLibrary bodies;
+  const motion::GltfSkinnedMesh body = renderer::ToGltfMesh(bodies.For(p.samples[0].clip.GetSkeleton()));
+  motion::WriteGlbFile(a.out, anims, {&body});
   if (!a.bvh_dir.empty())
     for (size_t i = 0; i < p.samples.size(); ++i)
       motion::WriteBvhFile(p.samples[i].clip, a.bvh_dir + "/sample_" + std::to_string(i) + ".bvh");

@@ -17,6 +17,7 @@ struct TrainArgs {
   int epochs = 10, batch = 64, threads = 0, stride = 5, tb = 40, max_windows = 0;
   int dim = 128, layers = 2, heads = 4, ffn = 256, latent = 64;
   double lr = 1e-3, checkpoint_minutes = 10.0, max_minutes = 0.0;
+  double w_mse = 100.0, w_kl = 0.001, w_root = 1.0;
   uint64_t seed = 1;
   bool resume = false;
   std::string command_line;
@@ -45,6 +46,9 @@ void RunTrainVae(const TrainArgs& a) {
   FillCommon(o, a);
   o.checkpoint_minutes = a.checkpoint_minutes;
   o.resume = a.resume;
+  o.w_mse = a.w_mse;
+  o.w_kl = a.w_kl;
+  o.w_root = a.w_root;
   o.config.t_b = a.tb;
   o.config.dim = a.dim;
   o.config.layers = a.layers;
@@ -102,6 +106,10 @@ void AddTrainCommand(CLI::App& app, int argc, char** argv) {
   vae->add_option("--seed", a->seed, "Random seed (training is deterministic for a seed and thread count)");
   vae->add_option("--tb", a->tb, "Transition length T_b in frames (40 or 20)")->check(CLI::Range(4, 120));
   vae->add_option("--variant", a->variant, "ainb (full), mhsa (ablation w. MHSA), no_ofe (ablation w.o. OFE)");
+  vae->add_option("--w-mse", a->w_mse, "Weight of the reconstruction MSE (paper: 100)")->check(CLI::NonNegativeNumber);
+  vae->add_option("--w-kl", a->w_kl, "Weight of KL(posterior || learnable prior) (paper: 0.001)")->check(CLI::NonNegativeNumber);
+  vae->add_option("--w-root", a->w_root, "Weight of the 3 root-translation features in the MSE (1 = plain MSE)")
+      ->check(CLI::PositiveNumber);
   vae->add_option("--stride", a->stride, "Frames between training windows")->check(CLI::PositiveNumber);
   vae->add_option("--dim", a->dim, "Model width")->check(CLI::PositiveNumber);
   vae->add_option("--layers", a->layers, "Layers per encoder/decoder")->check(CLI::PositiveNumber);

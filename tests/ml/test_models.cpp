@@ -351,6 +351,24 @@ TEST(Predictor, PipelineShapesPlacementDeterminismAndErrors) {
   const Prediction c = p->PredictChain(history, {{"kick", motion::Gait::kWalk}, {"bow", motion::Gait::kStep}}, o);
   EXPECT_EQ(c.samples[0].clip.FrameCount(), 10 + 2 * (10 + 16));
   EXPECT_EQ(c.samples[0].segments.size(), 5u);
+  // Continue: one more stage after a sample keeps its segments.
+  PredictOptions o2 = o;
+  o2.samples = 2;
+  const Prediction more = p->Continue(c.samples[0], "walk", motion::Gait::kJog, o2);
+  ASSERT_EQ(more.samples.size(), 2u);
+  EXPECT_EQ(more.samples[1].segments.size(), 7u);
+  EXPECT_EQ(more.samples[1].clip.FrameCount(), 10 + 3 * (10 + 16));
+  EXPECT_EQ(more.samples[1].clip.RootTranslation(40), c.samples[0].clip.RootTranslation(40));
+  // Retransition: same target and history, a new transition.
+  const PredictedSample r = p->Retransition(a.samples[0], motion::Gait::kRun, 99, o);
+  ASSERT_EQ(r.clip.FrameCount(), a.samples[0].clip.FrameCount());
+  EXPECT_EQ(r.clip.RootTranslation(25), a.samples[0].clip.RootTranslation(25));  // target frame
+  EXPECT_EQ(r.clip.RootTranslation(3), a.samples[0].clip.RootTranslation(3));    // history frame
+  EXPECT_NE(r.clip.Rotation(15, 4), a.samples[0].clip.Rotation(15, 4));          // transition frame
+  EXPECT_EQ(r.segments.size(), 3u);
+  const PredictedSample r2 = p->Retransition(c.samples[0], motion::Gait::kWalk, 7, o);  // the last stage of a chain
+  EXPECT_EQ(r2.segments.size(), 5u);
+  EXPECT_EQ(r2.clip.RootTranslation(30), c.samples[0].clip.RootTranslation(30));
   // Errors: unknown action lists the vocabulary; short history; cancel.
   try {
     p->Predict(history, "fly", motion::Gait::kWalk, o);

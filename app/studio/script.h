@@ -1,0 +1,37 @@
+// The studio's scripted mode: a text file of commands that drive the real UI
+// (load, predict, scrub, export), one command per line, '#' comments. CI
+// runs it under Xvfb. Parsing is separate from running so it is testable.
+//
+// Commands (arguments are whitespace-separated; paths may not hold spaces):
+//   load PATH|builtin        now FRAME               history FRAMES
+//   set KEY VALUE            (action, gait, samples, seed, steps, turn DEG|random,
+//                             distance M|auto, sampler on|off)
+//   predict                  wait                    cancel
+//   retransition [GAIT]      chain ACTION GAIT
+//   select SAMPLE            show_all on|off         compare none|interp|inertialization
+//   seek FRAME               play                    pause
+//   frames N                 (let N UI frames pass)
+//   export_glb PATH [whole|segments]                 export_bvh PATH
+//   screenshot PATH          filmstrip PATH
+//   save PATH                open PATH               (a session file)
+//   expect_samples N         expect_state idle|done|failed
+//   quit
+#pragma once
+
+#include <string>
+#include <vector>
+
+namespace ainb::studio {
+
+struct ScriptCommand {
+  std::string verb;
+  std::vector<std::string> args;
+  int line = 0;  // 1-based, for messages
+};
+
+// Throws motion::Error("<source>:<line>: <problem>") on an unknown verb or a
+// wrong argument count.
+std::vector<ScriptCommand> ParseScript(const std::string& text, const std::string& source);
+std::vector<ScriptCommand> ReadScriptFile(const std::string& path);
+
+}  // namespace ainb::studio

@@ -1,0 +1,167 @@
+#include "app/studio/session.h"
+
+#include <algorithm>
+#include <cstdlib>
+#include <filesystem>
+
+#include <nlohmann/json.hpp>
+
+#include "motion/error.h"
+#include "motion/file_util.h"
+
+namespace ainb::studio {
+namespace {
+
+using nlohmann::json;
+
+const std::vector<std::string> kGaits = {"Walk", "Jog", "Run", "Step"};
+
+template <typename T>
+void Read(const json& j, const char* key, T& out, const std::string& what) {
+  if (!j.contains(key)) return;
+  try {
+    out = j.at(key).get<T>();
+  } catch (const json::exception&) {
+    throw motion::Error(what + ": '" + key + "' has the wrong type");
+  }
+}
+
+void CheckRange(bool ok, const std::string& what, const std::string& problem) {
+  if (!ok) throw motion::Error(what + ": " + problem);
+}
+
+void CheckGait(const std::string& g, const std::string& what, const char* key) {
+  CheckRange(std::find(kGaits.begin(), kGaits.end(), g) != kGaits.end(), what,
+             std::string("'") + key + "' must be Walk, Jog, Run or Step (got '" + g + "')");
+}
+
+}  // namespace
+
+std::string SessionToJson(const StudioSession& s) {
+  json j = {{"format", "ainb-studio-session"},
+            {"version", 1},
+            {"history_path", s.history_path},
+            {"history_end_frame", s.history_end_frame},
+            {"history_frames", s.history_frames},
+            {"action", s.action},
+            {"gait", s.gait},
+            {"samples", s.samples},
+            {"seed", s.seed},
+            {"diffusion_steps", s.diffusion_steps},
+            {"random_turn", s.random_turn},
+            {"turn_deg", s.turn_deg},
+            {"auto_distance", s.auto_distance},
+            {"distance_m", s.distance_m},
+            {"use_sampler", s.use_sampler},
+            {"transition_seed", s.transition_seed},
+            {"transition_gait", s.transition_gait},
+            {"has_prediction", s.has_prediction},
+            {"chosen_sample", s.chosen_sample},
+            {"show_all_samples", s.show_all_samples},
+            {"compare", s.compare}};
+  j["chain"] = json::array();
+  for (const ChainedStage& c : s.chain)
+    j["chain"].push_back({{"action", c.action}, {"gait", c.gait}, {"seed", c.seed}, {"from_sample", c.from_sample}});
+  return j.dump(2) + "\n";
+}
+
+StudioSession SessionFromJson(const std::string& text, const std::string& what) {
+  json j;
+  try {
+    j = json::parse(text);
+  } catch (const json::exception& e) {
+    throw motion::Error(what + ": not valid JSON (" + std::string(e.what()) + ")");
+  }
+  if (!j.is_object() || j.value("format", "") != "ainb-studio-session")
+    throw motion::Error(what + ": not an AinB Studio session (no \"format\": \"ainb-studio-session\")");
+  StudioSession s;
+  Read(j, "history_path", s.history_path, what);
+  Read(j, "history_end_frame", s.history_end_frame, what);
+  Read(j, "history_frames", s.history_frames, what);
+  Read(j, "action", s.action, what);
+  Read(j, "gait", s.gait, what);
+  Read(j, "samples", s.samples, what);
+  Read(j, "seed", s.seed, what);
+  Read(j, "diffusion_steps", s.diffusion_steps, what);
+  Read(j, "random_turn", s.random_turn, what);
+  Read(j, "turn_deg", s.turn_deg, what);
+  Read(j, "auto_distance", s.auto_distance, what);
+  Read(j, "distance_m", s.distance_m, what);
+  Read(j, "use_sampler", s.use_sampler, what);
+  Read(j, "transition_seed", s.transition_seed, what);
+  Read(j, "transition_gait", s.transition_gait, what);
+  Read(j, "has_prediction", s.has_prediction, what);
+  Read(j, "chosen_sample", s.chosen_sample, what);
+  Read(j, "show_all_samples", s.show_all_samples, what);
+  Read(j, "compare", s.compare, what);
+  if (j.contains("chain")) {
+    if (!j["chain"].is_array()) throw motion::Error(what + ": 'chain' must be an array");
+    for (const json& c : j["chain"]) {
+      ChainedStage st;
+      Read(c, "action", st.action, what);
+      Read(c, "gait", st.gait, what);
+      Read(c, "seed", st.seed, what);
+      Read(c, "from_sample", st.from_sample, what);
+      CheckGait(st.gait, what, "chain gait");
+      CheckRange(st.from_sample >= 0 && st.from_sample < 32, what, "'chain from_sample' must be 0..31");
+      s.chain.push_back(st);
+    }
+  }
+  CheckGait(s.gait, what, "gait");
+  if (!s.transition_gait.empty()) CheckGait(s.transition_gait, what, "transition_gait");
+  CheckRange(s.history_end_frame >= -1, what, "'history_end_frame' must be >= -1");
+  CheckRange(s.history_frames >= 5 && s.history_frames <= 10000, what, "'history_frames' must be 5..10000");
+  CheckRange(s.samples >= 1 && s.samples <= 32, what, "'samples' must be 1..32");
+  CheckRange(s.diffusion_steps >= 1 && s.diffusion_steps <= 1000, what, "'diffusion_steps' must be 1..1000");
+  CheckRange(s.turn_deg >= -180.0f && s.turn_deg <= 180.0f, what, "'turn_deg' must be -180..180");
+  CheckRange(s.distance_m >= 0.0f && s.distance_m <= 20.0f, what, "'distance_m' must be 0..20");
+  CheckRange(s.chosen_sample >= 0 && s.chosen_sample < s.samples, what, "'chosen_sample' must be below 'samples'");
+  CheckRange(s.compare == "none" || s.compare == "interp" || s.compare == "inertialization", what,
+             "'compare' must be none, interp or inertialization");
+  return s;
+}
+
+void SaveSession(const std::string& path, const StudioSession& s) { motion::WriteFileAtomic(path, SessionToJson(s)); }
+
+StudioSession LoadSession(const std::string& path) {
+  return SessionFromJson(motion::ReadFileBytes(path), path);
+}
+
+std::string StateDir() {
+  if (const char* d = std::getenv("AINB_STATE_DIR"); d && *d) return d;
+  if (const char* x = std::getenv("XDG_STATE_HOME"); x && *x) return std::string(x) + "/ainb";
+  if (const char* h = std::getenv("HOME"); h && *h) return std::string(h) + "/.local/state/ainb";
+  return ".ainb-state";
+}
+
+std::string AutosavePath() { return StateDir() + "/autosave.json"; }
+
+std::vector<std::string> LoadRecentFiles() {
+  std::vector<std::string> out;
+  try {
+    const json j = json::parse(motion::ReadFileBytes(StateDir() + "/recent.json"));
+    for (const json& e : j)
+      if (e.is_string() && static_cast<int>(out.size()) < kMaxRecent) out.push_back(e.get<std::string>());
+  } catch (const std::exception&) {
+    out.clear();  // first run or a damaged file: start afresh
+  }
+  return out;
+}
+
+void AddRecentFile(const std::string& path) {
+  if (path.empty() || path == "builtin") return;
+  std::error_code ec;
+  const std::string abs = std::filesystem::absolute(path, ec).lexically_normal().string();
+  std::vector<std::string> r = LoadRecentFiles();
+  r.erase(std::remove(r.begin(), r.end(), abs), r.end());
+  r.insert(r.begin(), abs);
+  if (static_cast<int>(r.size()) > kMaxRecent) r.resize(kMaxRecent);
+  try {
+    std::filesystem::create_directories(StateDir(), ec);
+    motion::WriteFileAtomic(StateDir() + "/recent.json", json(r).dump(2) + "\n");
+  } catch (const std::exception&) {
+    // Recent files are a convenience; a read-only home must not stop the studio.
+  }
+}
+
+}  // namespace ainb::studio

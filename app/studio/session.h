@@ -1,0 +1,63 @@
+// A studio session: what to reload (history file and "now"), the prediction
+// parameters and seeds, the chosen sample and view options. Saved as JSON;
+// predictions are deterministic for a seed, so reopening re-runs them rather
+// than storing motion. Plain data + file IO, no UI.
+#pragma once
+
+#include <cstdint>
+#include <string>
+#include <vector>
+
+namespace ainb::studio {
+
+// A stage chained after the prediction: continues sample `from_sample` of
+// the stage before it.
+struct ChainedStage {
+  std::string action;       // future action (model vocabulary)
+  std::string gait = "Walk";  // Walk / Jog / Run / Step
+  uint64_t seed = 1;
+  int from_sample = 0;
+};
+
+struct StudioSession {
+  std::string history_path = "builtin";  // a BVH / npz / glb path, or "builtin"
+  int history_end_frame = -1;  // "now": last history frame of the loaded clip; -1 = its last frame
+  int history_frames = 30;     // history shown before "now" (the model reads its last 5)
+  std::string action;          // "" = the model's first action
+  std::string gait = "Walk";   // transition gait
+  int samples = 5;             // 1..32
+  uint64_t seed = 1;
+  int diffusion_steps = 50;    // 1..1000
+  bool random_turn = false;    // true: each sample draws its heading change
+  float turn_deg = 0.0f;       // target heading change, -180..180 (when !random_turn)
+  bool auto_distance = true;   // distance from the gait's speed
+  float distance_m = 1.6f;     // when !auto_distance, 0..20
+  bool use_sampler = true;     // the diversity sampler, when one is loaded
+  uint64_t transition_seed = 0;  // > 0: transitions regenerated with this seed (targets kept)
+  std::string transition_gait;   // non-empty: transitions regenerated with this gait
+  std::vector<ChainedStage> chain;
+  bool has_prediction = false; // re-run the prediction on open
+  int chosen_sample = 0;
+  bool show_all_samples = false;
+  std::string compare = "none";  // none / interp / inertialization
+};
+
+std::string SessionToJson(const StudioSession& session);
+// Throws motion::Error("<what>: <problem>") on malformed JSON, wrong types or
+// out-of-range values. Missing keys keep their defaults.
+StudioSession SessionFromJson(const std::string& json, const std::string& what);
+// Atomic write (temp file + rename); throws motion::Error naming the path.
+void SaveSession(const std::string& path, const StudioSession& session);
+StudioSession LoadSession(const std::string& path);
+
+// Where the studio keeps its autosave and recent files:
+// $AINB_STATE_DIR, else $XDG_STATE_HOME/ainb, else ~/.local/state/ainb.
+std::string StateDir();
+std::string AutosavePath();  // StateDir()/autosave.json
+
+// Most recent first, at most kMaxRecent, existing entries moved to the front.
+constexpr int kMaxRecent = 8;
+std::vector<std::string> LoadRecentFiles();  // missing or malformed file: empty
+void AddRecentFile(const std::string& path); // best effort: IO errors ignored
+
+}  // namespace ainb::studio

@@ -1,0 +1,121 @@
+// Studio sessions (JSON round trip, validation, recent files) and scripts.
+#include <gtest/gtest.h>
+
+#include <cstdlib>
+#include <filesystem>
+
+#include "app/studio/script.h"
+#include "app/studio/session.h"
+#include "motion/error.h"
+#include "motion/file_util.h"
+#include "test_support.h"
+
+using namespace ainb::studio;
+
+namespace {
+std::string ErrorOf(const std::string& json) {
+  try {
+    SessionFromJson(json, "s.json");
+  } catch (const ainb::motion::Error& e) {
+    return e.what();
+  }
+  return "";
+}
+}  // namespace
+
+TEST(Session, RoundTripsEveryField) {
+  StudioSession s;
+  s.history_path = "clips/walk.bvh";
+  s.history_end_frame = 77;
+  s.history_frames = 20;
+  s.action = "kick";
+  s.gait = "Jog";
+  s.samples = 7;
+  s.seed = 123456789012ull;
+  s.diffusion_steps = 200;
+  s.random_turn = true;
+  s.turn_deg = -135.0f;
+  s.auto_distance = false;
+  s.distance_m = 2.5f;
+  s.use_sampler = false;
+  s.transition_seed = 9;
+  s.transition_gait = "Step";
+  s.chain = {{"bow", "Walk", 42, 3}};
+  s.has_prediction = true;
+  s.chosen_sample = 6;
+  s.show_all_samples = true;
+  s.compare = "inertialization";
+  const StudioSession r = SessionFromJson(SessionToJson(s), "mem");
+  EXPECT_EQ(SessionToJson(r), SessionToJson(s));
+  EXPECT_EQ(r.seed, 123456789012ull);
+  ASSERT_EQ(r.chain.size(), 1u);
+  EXPECT_EQ(r.chain[0].from_sample, 3);
+}
+
+TEST(Session, ErrorsNameTheFileAndTheProblem) {
+  EXPECT_NE(ErrorOf("{not json").find("s.json: not valid JSON"), std::string::npos);
+  EXPECT_NE(ErrorOf("{\"samples\": 3}").find("not an AinB Studio session"), std::string::npos);
+  const std::string head = "{\"format\": \"ainb-studio-session\", ";
+  EXPECT_NE(ErrorOf(head + "\"samples\": \"many\"}").find("'samples' has the wrong type"), std::string::npos);
+  EXPECT_NE(ErrorOf(head + "\"samples\": 0}").find("'samples' must be 1..32"), std::string::npos);
+  EXPECT_NE(ErrorOf(head + "\"gait\": \"Crawl\"}").find("Walk, Jog, Run or Step"), std::string::npos);
+  EXPECT_NE(ErrorOf(head + "\"turn_deg\": 400}").find("'turn_deg'"), std::string::npos);
+  EXPECT_NE(ErrorOf(head + "\"compare\": \"cubic\"}").find("'compare'"), std::string::npos);
+  EXPECT_NE(ErrorOf(head + "\"chosen_sample\": 5, \"samples\": 5}").find("'chosen_sample'"), std::string::npos);
+  EXPECT_EQ(ErrorOf(head + "\"version\": 1}"), "");  // defaults fill the rest
+}
+
+TEST(Session, SaveIsAtomicAndLoadReadsIt) {
+  const std::string dir = ainb::test::ScratchDir("session");
+  StudioSession s;
+  s.action = "bow";
+  SaveSession(dir + "/a.json", s);
+  EXPECT_EQ(LoadSession(dir + "/a.json").action, "bow");
+  EXPECT_THROW(SaveSession(dir + "/missing-dir/a.json", s), ainb::motion::Error);
+  EXPECT_FALSE(std::filesystem::exists(dir + "/missing-dir"));
+  EXPECT_THROW(LoadSession(dir + "/none.json"), ainb::motion::Error);
+}
+
+TEST(Session, RecentFilesMostRecentFirstAndBounded) {
+  const std::string dir = ainb::test::ScratchDir("state");
+  setenv("AINB_STATE_DIR", dir.c_str(), 1);
+  EXPECT_EQ(StateDir(), dir);
+  EXPECT_EQ(AutosavePath(), dir + "/autosave.json");
+  EXPECT_TRUE(LoadRecentFiles().empty());
+  for (int i = 0; i < kMaxRecent + 3; ++i) AddRecentFile(dir + "/clip" + std::to_string(i) + ".bvh");
+  AddRecentFile(dir + "/clip5.bvh");  // again: moves to the front
+  AddRecentFile("builtin");           // not a file: ignored
+  const auto r = LoadRecentFiles();
+  ASSERT_EQ(static_cast<int>(r.size()), kMaxRecent);
+  EXPECT_EQ(r[0], dir + "/clip5.bvh");
+  EXPECT_EQ(r[1], dir + "/clip" + std::to_string(kMaxRecent + 2) + ".bvh");
+  ainb::motion::WriteFileAtomic(dir + "/recent.json", "garbage");
+  EXPECT_TRUE(LoadRecentFiles().empty());  // a damaged file starts afresh
+  unsetenv("AINB_STATE_DIR");
+}
+
+TEST(Script, ParsesCommandsCommentsAndArguments) {
+  const auto s = ParseScript("# smoke\nload builtin\n\nset samples 3  # three\npredict\nwait\nexport_glb out.glb segments\n", "t.txt");
+  ASSERT_EQ(s.size(), 5u);
+  EXPECT_EQ(s[0].verb, "load");
+  EXPECT_EQ(s[0].args[0], "builtin");
+  EXPECT_EQ(s[1].line, 4);
+  EXPECT_EQ(s[1].args.size(), 2u);
+  EXPECT_EQ(s[4].args[1], "segments");
+}
+
+TEST(Script, ErrorsNameFileAndLine) {
+  try {
+    ParseScript("load builtin\nfly away\n", "t.txt");
+    FAIL();
+  } catch (const ainb::motion::Error& e) {
+    EXPECT_STREQ(e.what(), "t.txt:2: unknown command 'fly'");
+  }
+  try {
+    ParseScript("seek\n", "t.txt");
+    FAIL();
+  } catch (const ainb::motion::Error& e) {
+    EXPECT_STREQ(e.what(), "t.txt:1: 'seek' takes 1 argument(s), got 0");
+  }
+  EXPECT_THROW(ReadScriptFile("/nonexistent/script.txt"), ainb::motion::Error);
+}

@@ -1,0 +1,105 @@
+# The studio's scripted mode drives the real UI: load -> predict -> scrub ->
+# compare -> export (glb whole and per segment, BVH, screenshot, filmstrip,
+# session) -> validator; then the saved session reopens and re-predicts the
+# same samples; then bad scripts fail with a message naming the line.
+# WINDOW=1 runs in a GLFW window under Xvfb instead of OSMesa.
+file(REMOVE_RECURSE ${OUT})
+file(MAKE_DIRECTORY ${OUT})
+set(ENV{AINB_STATE_DIR} ${OUT}/state)
+if(WINDOW)
+  set(run xvfb-run -a -s "-screen 0 1280x720x24" ${STUDIO})
+else()
+  set(run ${STUDIO} --headless)
+endif()
+file(WRITE ${OUT}/smoke.txt "
+load builtin
+now 120
+history 30
+set action kick
+set gait Walk
+set samples 3
+set steps 10
+set turn 90
+predict
+frames 3
+wait
+expect_samples 3
+select 1
+compare inertialization
+seek 75
+frames 2
+screenshot ${OUT}/studio.png
+export_glb ${OUT}/sample.glb
+export_glb ${OUT}/segments.glb segments
+export_bvh ${OUT}/sample.bvh
+filmstrip ${OUT}/filmstrip.png
+save ${OUT}/session.json
+retransition Jog
+wait
+chain bow Step
+wait
+expect_samples 3
+export_glb ${OUT}/chain.glb
+")
+execute_process(COMMAND ${run} --script ${OUT}/smoke.txt --stats ${OUT}/stats.json
+                RESULT_VARIABLE rc OUTPUT_VARIABLE out ERROR_VARIABLE err TIMEOUT 300)
+if(NOT rc EQUAL 0)
+  message(FATAL_ERROR "ainb-studio --script failed (${rc}): ${out} ${err}\nreproduce: ${STUDIO} --headless --script ${OUT}/smoke.txt")
+endif()
+foreach(f studio.png sample.glb segments.glb chain.glb sample.bvh filmstrip.png session.json stats.json)
+  if(NOT EXISTS ${OUT}/${f})
+    message(FATAL_ERROR "the scripted studio run did not write ${f}: ${out}")
+  endif()
+endforeach()
+file(SIZE ${OUT}/studio.png png_size)
+if(png_size LESS 50000)
+  message(FATAL_ERROR "studio.png is suspiciously small (${png_size} bytes)")
+endif()
+file(READ ${OUT}/session.json session)
+string(JSON has_pred GET "${session}" has_prediction)
+string(JSON chosen GET "${session}" chosen_sample)
+if(NOT has_pred OR NOT chosen EQUAL 1)
+  message(FATAL_ERROR "session.json does not record the prediction and chosen sample: ${session}")
+endif()
+if(EXISTS ${SRC}/tools/gltf-validator/node_modules/gltf-validator)
+  foreach(f sample.glb segments.glb chain.glb)
+    execute_process(COMMAND node ${SRC}/tools/gltf-validator/validate.js ${OUT}/${f} RESULT_VARIABLE vrc OUTPUT_VARIABLE vout)
+    if(NOT vrc EQUAL 0)
+      message(FATAL_ERROR "${f} fails the glTF validator: ${vout}")
+    endif()
+  endforeach()
+elseif(DEFINED ENV{CI})
+  message(FATAL_ERROR "gltf-validator not installed")
+endif()
+# The exported glb reads back: source frames 0..120 (history), 40 transition
+# and 60 target frames.
+execute_process(COMMAND ${AINB} info ${OUT}/sample.glb RESULT_VARIABLE irc OUTPUT_VARIABLE iout ERROR_VARIABLE ierr)
+if(NOT irc EQUAL 0 OR NOT iout MATCHES "frames +221 at 30 fps")
+  message(FATAL_ERROR "ainb info cannot read the studio's glb (${irc}): ${iout} ${ierr}")
+endif()
+
+# Reopening the session re-runs the prediction with its seeds.
+file(WRITE ${OUT}/reopen.txt "wait\nexpect_samples 3\nexpect_state done\nexport_glb ${OUT}/reopened.glb\n")
+execute_process(COMMAND ${run} --session ${OUT}/session.json --script ${OUT}/reopen.txt
+                RESULT_VARIABLE rc OUTPUT_VARIABLE out ERROR_VARIABLE err TIMEOUT 300)
+if(NOT rc EQUAL 0)
+  message(FATAL_ERROR "reopening the session failed (${rc}): ${out} ${err}")
+endif()
+file(SHA256 ${OUT}/sample.glb h1)
+file(SHA256 ${OUT}/reopened.glb h2)
+if(NOT h1 STREQUAL h2)
+  message(FATAL_ERROR "the reopened session's sample differs from the saved one (not deterministic)")
+endif()
+
+# Bad scripts: a message naming the file and line, exit code 1, no crash.
+file(WRITE ${OUT}/bad.txt "load builtin\nset gait Crawl\n")
+execute_process(COMMAND ${run} --script ${OUT}/bad.txt RESULT_VARIABLE rc OUTPUT_VARIABLE out ERROR_VARIABLE err TIMEOUT 120)
+if(NOT rc EQUAL 1 OR NOT err MATCHES "unknown gait 'Crawl'")
+  message(FATAL_ERROR "a bad script should fail cleanly (${rc}): ${out} ${err}")
+endif()
+file(WRITE ${OUT}/missing.txt "load ${OUT}/no-such-clip.bvh\n")
+execute_process(COMMAND ${run} --script ${OUT}/missing.txt RESULT_VARIABLE rc OUTPUT_VARIABLE out ERROR_VARIABLE err TIMEOUT 120)
+if(NOT rc EQUAL 1 OR NOT err MATCHES "no-such-clip.bvh")
+  message(FATAL_ERROR "a missing clip should fail cleanly naming the file (${rc}): ${out} ${err}")
+endif()
+message(STATUS "studio script smoke ok: ${out}")
