@@ -1,7 +1,9 @@
 # app/: the `ainb` CLI and the `ainb-studio` GUI.
 find_package(CLI11 REQUIRED)
-add_executable(ainb cli/main.cpp cli/cmd_info.cpp cli/cmd_convert.cpp cli/cmd_render.cpp cli/cmd_bench.cpp cli/cmd_train.cpp cli/cmd_predict.cpp)
-target_link_libraries(ainb PRIVATE ainb_ml ainb_renderer ainb_motion CLI11::CLI11)
+add_executable(ainb cli/main.cpp cli/cmd_info.cpp cli/cmd_convert.cpp cli/cmd_render.cpp cli/cmd_bench.cpp cli/cmd_train.cpp cli/cmd_predict.cpp cli/cmd_eval.cpp)
+find_package(PkgConfig REQUIRED)
+pkg_check_modules(CAIRO REQUIRED IMPORTED_TARGET cairo)
+target_link_libraries(ainb PRIVATE ainb_ml ainb_renderer ainb_motion CLI11::CLI11 PkgConfig::CAIRO)
 target_compile_options(ainb PRIVATE ${AINB_WARNINGS})
 set_target_properties(ainb PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${PROJECT_BINARY_DIR}/bin)
 

@@ -16,7 +16,8 @@ std::string VaeConfig::ToJson() const {
                               {"dim", dim}, {"heads", heads}, {"layers", layers}, {"ffn", ffn},
                               {"latent", latent}, {"period", period}, {"gaits", gaits}, {"dropout", dropout},
                               {"decoder", decoder == VaeDecoder::kSelfAttention ? "mhsa" : "owm_cross"},
-                              {"orientation_extractors", orientation_extractors}};
+                              {"orientation_extractors", orientation_extractors},
+                              {"root_residual", root_residual}};
   return j.dump();
 }
 
@@ -38,6 +39,7 @@ VaeConfig VaeConfig::FromJson(const std::string& text, const std::string& what) 
     c.dropout = j.at("dropout");
     c.decoder = j.at("decoder").get<std::string>() == "mhsa" ? VaeDecoder::kSelfAttention : VaeDecoder::kOwmCrossAttention;
     c.orientation_extractors = j.at("orientation_extractors");
+    c.root_residual = j.value("root_residual", false);  // absent in the first shipped models
   } catch (const std::exception& e) {
     throw motion::Error(what + ": bad VAE config (" + e.what() + ")");
   }
@@ -133,7 +135,21 @@ torch::Tensor AinbVaeImpl::Decode(const torch::Tensor& z, const torch::Tensor& c
     for (const auto& m : *decoder) x = m->as<EncoderBlock>()->forward(x);
     y = x.narrow(1, 4, config.t_b);
   }
-  return output(out_norm(y));
+  torch::Tensor out = output(out_norm(y));
+  if (config.root_residual) {
+    // The root translation is decoded as an offset from the straight line
+    // between the last start and the first end frame (normalisation is one
+    // affine map per feature, so the line is the same in normalised units):
+    // the joins are met by construction and the network spends itself on
+    // the path's shape, speed and the legs.
+    const int64_t F = out.size(-1), T = config.t_b;
+    const torch::Tensor a = start.select(1, start.size(1) - 1).narrow(-1, F - 3, 3).unsqueeze(1);
+    const torch::Tensor b = end.select(1, 0).narrow(-1, F - 3, 3).unsqueeze(1);
+    const torch::Tensor u = torch::arange(1, T + 1, out.options()).div(static_cast<double>(T + 1)).view({1, T, 1});
+    const torch::Tensor line = a + (b - a) * u;
+    out = torch::cat({out.narrow(-1, 0, F - 3), out.narrow(-1, F - 3, 3) + line}, -1);
+  }
+  return out;
 }
 
 VaeOutput AinbVaeImpl::Forward(const torch::Tensor& start, const torch::Tensor& end, const torch::Tensor& transition,

@@ -7,11 +7,10 @@
 
 #include <torch/torch.h>
 
-#include "ml/ainb_vae.h"
 #include "ml/checkpoint.h"
 #include "ml/mdm.h"
 #include "ml/safetensors.h"
-#include "ml/sampler.h"
+#include "ml/transition_model.h"
 #include "motion/error.h"
 #include "motion/join.h"
 #include "motion/kinematics.h"
@@ -42,7 +41,7 @@ motion::Clip WithSkeleton(const motion::Clip& c, const motion::Skeleton& s) {
 class TwoStagePredictor final : public Predictor {
  public:
   TwoStagePredictor(const std::string& mdm_path, const std::string& vae_path, const std::string& sampler_path)
-      : mdm_(nullptr), vae_(nullptr), sampler_(nullptr) {
+      : mdm_(nullptr) {
     const SafetensorsFile mf = ReadSafetensors(mdm_path);
     if (Meta(mf, "model", mdm_path) != "mdm") throw motion::Error(mdm_path + ": not an MDM model file");
     mdm_config_ = MdmConfig::FromJson(Meta(mf, "config", mdm_path), mdm_path);
@@ -52,26 +51,17 @@ class TwoStagePredictor final : public Predictor {
     mdm_->eval();
     schedule_ = DiffusionSchedule::Cosine(mdm_config_.diffusion_steps);
 
-    const SafetensorsFile vf = ReadSafetensors(vae_path);
-    if (Meta(vf, "model", vae_path) != "ainb_vae") throw motion::Error(vae_path + ": not an AinB-VAE model file");
-    vae_config_ = VaeConfig::FromJson(Meta(vf, "config", vae_path), vae_path);
-    vae_stats_ = motion::FeatureStats::FromJson(Meta(vf, "feature_stats", vae_path), vae_path);
-    vae_ = AinbVae(vae_config_);
-    LoadModuleTensors(*vae_, vf, vae_path);
-    vae_->eval();
-    if (!sampler_path.empty()) {
-      const SafetensorsFile sf = ReadSafetensors(sampler_path);
-      if (Meta(sf, "model", sampler_path) != "ainb_sampler") throw motion::Error(sampler_path + ": not a diversity sampler file");
-      sampler_ = DiversitySampler(SamplerConfig::FromJson(Meta(sf, "config", sampler_path), sampler_path), vae_config_);
-      LoadModuleTensors(*sampler_, sf, sampler_path);
-      sampler_->eval();
-    }
+    transitions_ = TransitionModel::Load(vae_path, sampler_path);
   }
-  bool HasSampler() const override { return !sampler_.is_empty(); }
+  bool HasSampler() const override { return transitions_->HasSampler(); }
+  float DefaultTurnRangeDeg() const override {
+    const float r = transitions_->TrainingTurnRangeDeg();
+    return std::isnan(r) ? 90.0f : std::clamp(r, 10.0f, 180.0f);
+  }
 
   const std::vector<std::string>& Actions() const override { return mdm_config_.actions; }
-  int TransitionFrames() const override { return static_cast<int>(vae_config_.t_b); }
-  int ContextFrames() const override { return static_cast<int>(vae_config_.t_s); }
+  int TransitionFrames() const override { return transitions_->TransitionFrames(); }
+  int ContextFrames() const override { return transitions_->ContextFrames(); }
 
   Prediction Predict(const motion::Clip& history, const std::string& action, motion::Gait gait,
                      const PredictOptions& o) override {
@@ -86,7 +76,7 @@ class TwoStagePredictor final : public Predictor {
     }
     if (!motion::IsCanonicalTopology(history.GetSkeleton()))
       throw motion::Error("history: not on the canonical skeleton");
-    const int t_s = static_cast<int>(vae_config_.t_s), t_b = static_cast<int>(vae_config_.t_b);
+    const int t_s = transitions_->ContextFrames(), t_b = transitions_->TransitionFrames();
     if (history.FrameCount() < t_s)
       throw motion::Error("history has " + std::to_string(history.FrameCount()) + " frames; the transition model needs at least " +
                           std::to_string(t_s));
@@ -118,7 +108,8 @@ class TwoStagePredictor final : public Predictor {
     const int last = history.FrameCount() - 1;
     const float yaw_h = motion::RootHeadingRad(history, last);
     const glm::vec3 p_h = history.RootTranslation(last);
-    std::uniform_real_distribution<float> turn_dist(-o.max_random_turn_deg, o.max_random_turn_deg);
+    const float range = std::isnan(o.max_random_turn_deg) ? DefaultTurnRangeDeg() : o.max_random_turn_deg;
+    std::uniform_real_distribution<float> turn_dist(-range, range);
 
     std::vector<motion::Clip> target_clips;
     std::vector<float> turns, distances;
@@ -153,65 +144,18 @@ class TwoStagePredictor final : public Predictor {
   void TransitionsInto(Prediction& pred, const motion::Clip& history, const std::vector<motion::Clip>& target_clips,
                        const std::vector<float>& turns, const std::vector<float>& distances, motion::Gait gait,
                        uint64_t seed, const PredictOptions& o) {
-    const int t_s = static_cast<int>(vae_config_.t_s), t_b = static_cast<int>(vae_config_.t_b),
-              t_e = static_cast<int>(vae_config_.t_e);
+    const int t_b = transitions_->TransitionFrames();
     const int S = static_cast<int>(target_clips.size());
-    const int last = history.FrameCount() - 1;
-    const float yaw_h = motion::RootHeadingRad(history, last);
-    const motion::Clip start_ctx = history.Slice(history.FrameCount() - t_s, t_s);
-    std::vector<float> batch_features;
-    for (int s = 0; s < S; ++s) {
-      // VAE input window: start context, T_b placeholder frames, end context.
-      const motion::Clip hold = start_ctx.Slice(t_s - 1, 1);
-      std::vector<const motion::Clip*> parts = {&start_ctx};
-      for (int k = 0; k < t_b; ++k) parts.push_back(&hold);
-      const motion::Clip end_ctx = target_clips[s].Slice(0, t_e);
-      parts.push_back(&end_ctx);
-      const motion::Clip window = Concat(parts);
-      std::vector<float> wf = motion::EncodeWindow(window, 0, window.FrameCount(), t_s - 1);
-      vae_stats_.Normalize(wf.data(), window.FrameCount());
-      batch_features.insert(batch_features.end(), wf.begin(), wf.end());
-    }
-    // 3. Transitions from AinB-VAE (batched), prior sampling with seeded noise.
+    const float yaw_h = motion::RootHeadingRad(history, history.FrameCount() - 1);
     const auto t_vae = Clock::now();
     if (o.progress && !o.progress("transition", 0, 1)) throw PredictionCancelled();
-    const int64_t L = t_s + t_b + t_e;
-    const torch::Tensor x = torch::from_blob(batch_features.data(), {S, L, vae_config_.feature_dim}, torch::kFloat32).clone();
-    torch::Tensor gait_hot = torch::zeros({S, vae_config_.gaits});
-    gait_hot.select(1, static_cast<int64_t>(gait)).fill_(1.0f);
-    torch::Generator gen = at::detail::createCPUGenerator(seed + 0x9e3779b97f4a7c15ull);
-    const torch::Tensor noise = at::randn({S, vae_config_.latent}, gen, at::TensorOptions().dtype(torch::kFloat32));
-    const torch::Tensor start_f = x.narrow(1, 0, t_s), end_f = x.narrow(1, t_s + t_b, t_e);
-    torch::Tensor y;
-    if (o.use_sampler && HasSampler()) {
-      // DLow: one noise for all samples; sample s takes latent slot s mod L
-      // of the sampler's L (each sample has its own condition: its target).
-      const torch::Tensor cond = vae_->Condition(start_f, end_f, gait_hot);
-      const int64_t slots = sampler_->config.samples;
-      const torch::Tensor z_all = sampler_(cond, noise.narrow(0, 0, 1).expand({S, vae_config_.latent}));  // (S, L, latent)
-      std::vector<torch::Tensor> zs;
-      for (int s = 0; s < S; ++s) zs.push_back(z_all[s][s % slots]);
-      y = vae_->Decode(torch::stack(zs), cond, start_f, end_f).contiguous();
-    } else {
-      y = vae_->Sample(start_f, end_f, gait_hot, noise).contiguous();
-    }
+    const GeneratedTransitions g = transitions_->Generate(history, target_clips, gait, seed, o.use_sampler, o.correct_joins);
     if (o.progress && !o.progress("transition", 1, 1)) throw PredictionCancelled();
     pred.vae_ms = Ms(t_vae);
-
-    // 4. Back to the world frame and assembled: history + transition + target.
-    const glm::vec3 ref = history.RootTranslation(last);
+    // Assembled: history + transition + target.
     for (int s = 0; s < S; ++s) {
-      std::vector<float> v(y[s].data_ptr<float>(), y[s].data_ptr<float>() + y[s].numel());
-      // Denormalise with the VAE stats of the transition frames (per-frame stats are shared).
-      vae_stats_.Denormalize(v.data(), t_b);
-      motion::Clip transition = WithSkeleton(motion::DecodeFeatures(v.data(), t_b, motion::CanonicalSkeleton(), 30.0f),
-                                             history.GetSkeleton());
-      transition = motion::TransformClip(transition, yaw_h, glm::vec3(ref.x, 0.0f, ref.z));
-      motion::JoinGaps gaps;
-      const motion::Clip before = history.Slice(history.FrameCount() - 2, 2);
-      const motion::Clip after = target_clips[s].Slice(0, 2);
-      const motion::Clip joined = motion::JoinTransition(transition, before, after, &gaps);
-      if (o.correct_joins) transition = joined;
+      const motion::Clip& transition = g.transitions[s];
+      const motion::JoinGaps& gaps = g.raw_gaps[s];
       PredictedSample ps{Concat({&history, &transition, &target_clips[s]}), {}, history.FrameCount(), t_b,
                          target_clips[s].FrameCount(), turns[s], distances[s], 0.0f, {}, gaps.start_m, gaps.end_m};
       ps.segments = {{"history", 0, history.FrameCount()},
@@ -237,9 +181,9 @@ class TwoStagePredictor final : public Predictor {
       throw motion::Error("retransition: the sample has no transition followed by a target");
     const PredictedSegment& ts = sample.segments[tr];
     const PredictedSegment& gs = sample.segments[tr + 1];
-    if (ts.count != vae_config_.t_b)
+    if (ts.count != transitions_->TransitionFrames())
       throw motion::Error("retransition: the sample's transition has " + std::to_string(ts.count) +
-                          " frames; this transition model makes " + std::to_string(vae_config_.t_b));
+                          " frames; this transition model makes " + std::to_string(transitions_->TransitionFrames()));
     const motion::Clip history = sample.clip.Slice(0, ts.first);
     const motion::Clip target = sample.clip.Slice(gs.first, gs.count);
     Prediction p;
@@ -257,10 +201,7 @@ class TwoStagePredictor final : public Predictor {
   motion::FeatureStats mdm_stats_;
   MdmDenoiser mdm_;
   DiffusionSchedule schedule_;
-  VaeConfig vae_config_;
-  motion::FeatureStats vae_stats_;
-  AinbVae vae_;
-  DiversitySampler sampler_;
+  std::unique_ptr<TransitionModel> transitions_;
 };
 
 }  // namespace

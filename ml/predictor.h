@@ -24,7 +24,9 @@ struct PredictOptions {
   // degrees (+ = left). NaN: each sample draws one uniformly from
   // [-max_random_turn_deg, max_random_turn_deg].
   float turn_deg = NAN;
-  float max_random_turn_deg = 90.0f;
+  // NaN: the range seen in the transition model's training windows (95th
+  // percentile of |heading change|, stored with the weights), else 90.
+  float max_random_turn_deg = NAN;
   // Distance from the last history root to the target's first root,
   // metres. NaN: the gait's typical speed x the transition's duration.
   float distance_m = NAN;
@@ -84,6 +86,8 @@ class Predictor {
   virtual int TransitionFrames() const = 0;
   virtual int ContextFrames() const = 0;  // T_s (= T_e)
   virtual bool HasSampler() const = 0;
+  // The default turn range (degrees) PredictOptions::max_random_turn_deg = NaN uses.
+  virtual float DefaultTurnRangeDeg() const = 0;
 
   // One stage: history (canonical skeleton, 30 fps, >= ContextFrames frames)
   // -> S futures. Throws motion::Error for an unknown action (listing the

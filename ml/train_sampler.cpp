@@ -47,6 +47,7 @@ SamplerTrainReport TrainSampler(const SamplerTrainOptions& o) {
   const torch::Tensor &tx = test_windows.x, &g_test = test_windows.gait;
   if (x.size(0) == 0) throw motion::Error(data.root + ": no gait windows in the train split");
   SamplerConfig sc;
+  sc.min_distance_scale = o.sigma;
   sc.samples = o.samples;
   DiversitySampler sampler(sc, vc);
   torch::optim::Adam opt(sampler->parameters(), torch::optim::AdamOptions(o.lr));

@@ -14,6 +14,7 @@ struct SamplerTrainOptions {
   int batch = 32;
   double lr = 0.01;        // the paper's
   double w_div = 200.0, w_kl = 1.0;  // the paper's
+  double sigma = 20.0;     // scale of exp(-d_min / sigma), normalised-feature units (d_min ~ 3-10 here)
   int threads = 0;
   uint64_t seed = 1;
   int stride = 10;

@@ -1,5 +1,6 @@
 #include "ml/train_vae.h"
 
+#include <algorithm>
 #include <chrono>
 #include <cmath>
 #include <cstdio>
@@ -16,6 +17,8 @@
 #include "ml/windows.h"
 #include "ml/safetensors.h"
 #include "motion/error.h"
+#include "motion/kinematics.h"
+#include "motion/rotation.h"
 #include "motion/file_util.h"
 
 namespace ainb::ml {
@@ -62,6 +65,17 @@ VaeTrainReport TrainVae(const VaeTrainOptions& o) {
   if (o.max_windows > 0 && static_cast<int>(train.size()) > o.max_windows) train.resize(o.max_windows);
   if (test.size() > 2000) test.resize(2000);
   const motion::FeatureStats stats = motion::FeatureStats::Compute(data, train, static_cast<int>(c.t_s - 1));
+  // The heading changes the training windows span (last start frame to
+  // first end frame): the predictor draws its default turns from this range.
+  std::vector<float> turns;
+  for (const motion::ClipWindow& w : train) {
+    const motion::Clip& clip = data.clips[w.clip_index].clip;
+    turns.push_back(std::fabs(motion::WrapAngle(motion::RootHeadingRad(clip, w.first + static_cast<int>(c.t_s + c.t_b)) -
+                                                motion::RootHeadingRad(clip, w.first + static_cast<int>(c.t_s) - 1))) *
+                    57.29578f);
+  }
+  std::sort(turns.begin(), turns.end());
+  const float turn_p95_deg = turns[std::min(turns.size() - 1, static_cast<size_t>(0.95 * turns.size()))];
   const WindowTensor tw = BuildInbetweenWindows(data, train, stats, c);
   const WindowTensor vw = test.empty() ? WindowTensor{} : BuildInbetweenWindows(data, test, stats, c);
   log("train vae (" + c.VariantName() + ", T_b=" + std::to_string(c.t_b) + "): " + std::to_string(train.size()) +
@@ -148,6 +162,8 @@ VaeTrainReport TrainVae(const VaeTrainOptions& o) {
                                              {"train_windows", std::to_string(rep.windows)},
                                              {"seed", std::to_string(o.seed)},
                                              {"command", o.command_line}};
+  std::snprintf(num, sizeof num, "%.1f", turn_p95_deg);
+  meta["turn_range_deg"] = num;
   std::snprintf(num, sizeof num, "%.6f", rep.final_loss);
   meta["final_loss"] = num;
   SaveVae(model, o.out, c, stats, meta, true);
@@ -159,14 +175,17 @@ VaeTrainReport TrainVae(const VaeTrainOptions& o) {
                 "- Weights: `%s` (safetensors, F16; metadata holds the config and feature statistics)\n"
                 "- Architecture: start/end/in-betweening Transformer encoders (dim %lld, %lld heads, %lld layers, FFN %lld, "
                 "periodic positional encoding, period %lld; periodic causal bias in the in-betweening encoder), action MLP, "
+                "root translation decoded as an offset from the line between the contexts: %s, "
                 "posterior and learnable-prior MLPs (latent %lld), %s, output T_b x %lld features\n"
                 "- Data: %s, gait clips (Walk/Jog/Run/Step), train split by style (docs/data.md); %d windows of %lld+%lld+%lld "
                 "frames at stride %d, canonicalised on the last start frame\n"
                 "- Training: Adam lr %g, batch %d, loss %g*MSE + %g*KL (root-translation features weighted x%g in the MSE), seed %llu, %d of %d epoch(s)%s, %lld steps, %.1f min on %d CPU threads\n"
+                "- Heading change across the training windows: 95th percentile %.0f deg (the predictor's default turn range)\n"
                 "- Final (last epoch means): loss %.4f, MSE %.4f, KL %.3f; test-split reconstruction MSE %.4f (normalised features)\n"
                 "- Command: `%s`\n",
                 std::filesystem::path(o.out).filename().c_str(), static_cast<long long>(c.dim), static_cast<long long>(c.heads),
                 static_cast<long long>(c.layers), static_cast<long long>(c.ffn), static_cast<long long>(c.period),
+                c.root_residual ? "yes" : "no",
                 static_cast<long long>(c.latent),
                 c.decoder == VaeDecoder::kSelfAttention ? "self-attention decoder (ablation w. MHSA)"
                 : c.orientation_extractors          ? "orientation-warping module + cross-attention decoder"
@@ -175,7 +194,7 @@ VaeTrainReport TrainVae(const VaeTrainOptions& o) {
                 static_cast<long long>(c.t_b), static_cast<long long>(c.t_e), o.stride, o.lr, o.batch, o.w_mse, o.w_kl, o.w_root,
                 static_cast<unsigned long long>(o.seed), rep.epochs_done, o.epochs,
                 rep.epochs_done < o.epochs ? " (stopped by --max-minutes)" : "", static_cast<long long>(rep.steps),
-                rep.seconds / 60.0, Threads(), rep.final_loss, rep.final_mse, rep.final_kl, rep.test_mse, o.command_line.c_str());
+                rep.seconds / 60.0, Threads(), turn_p95_deg, rep.final_loss, rep.final_mse, rep.final_kl, rep.test_mse, o.command_line.c_str());
   card += buf;
   card += "\nData: Bandai-Namco Research Motion Dataset (Kobayashi et al. 2023), CC BY-NC 4.0: the weights are "
           "derived from it and inherit its non-commercial terms.\n";

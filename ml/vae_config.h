@@ -22,6 +22,9 @@ struct VaeConfig {
   double dropout = 0.1;
   VaeDecoder decoder = VaeDecoder::kOwmCrossAttention;
   bool orientation_extractors = true;  // false: ablation "w.o. OFE"
+  // Root translation decoded as an offset from the straight line between
+  // the contexts (see AinbVaeImpl::Decode); false in the first models.
+  bool root_residual = true;
 
   // "ainb" / "ainb_mhsa" / "ainb_no_ofe".
   std::string VariantName() const;

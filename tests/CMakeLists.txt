@@ -10,7 +10,7 @@ target_link_libraries(motion_tests PRIVATE ainb_motion GTest::gtest_main)
 add_executable(renderer_tests renderer/test_body_camera.cpp renderer/test_golden.cpp)
 target_link_libraries(renderer_tests PRIVATE ainb_renderer ainb_motion GTest::gtest_main)
 
-add_executable(ml_tests ml/test_models.cpp)
+add_executable(ml_tests ml/test_models.cpp ml/test_metrics.cpp)
 find_package(Torch REQUIRED)
 target_include_directories(ml_tests SYSTEM PRIVATE ${TORCH_INCLUDE_DIRS})
 target_link_libraries(ml_tests PRIVATE ainb_ml ${TORCH_LIBRARIES} GTest::gtest_main)
@@ -67,6 +67,12 @@ endif()
 add_test(NAME cli.predict
   COMMAND ${CMAKE_COMMAND} -DAINB=$<TARGET_FILE:ainb> -DOUT=${PROJECT_BINARY_DIR}/test-scratch/predict
           -DSRC=${PROJECT_SOURCE_DIR} -P ${CMAKE_CURRENT_SOURCE_DIR}/predict_cli.cmake)
+
+# `ainb eval` end to end on a few conditions.
+add_test(NAME cli.eval
+  COMMAND ${CMAKE_COMMAND} -DAINB=$<TARGET_FILE:ainb> -DOUT=${PROJECT_BINARY_DIR}/test-scratch/eval
+          -DSRC=${PROJECT_SOURCE_DIR} -P ${CMAKE_CURRENT_SOURCE_DIR}/eval_cli.cmake)
+set_tests_properties(cli.eval PROPERTIES SKIP_REGULAR_EXPRESSION "SKIPPED:" TIMEOUT 900)
 
 # `ainb render` on the built-in clip and a shared clip, in each mode.
 add_test(NAME cli.render_modes

@@ -4,9 +4,11 @@
 #include <CLI/CLI.hpp>
 
 #include "app/cli/commands.h"
+#include "ml/recognizer.h"
 #include "ml/train_mdm.h"
 #include "ml/train_sampler.h"
 #include "ml/train_vae.h"
+#include "ml/wat.h"
 #include "motion/error.h"
 
 namespace ainb::cli {
@@ -18,6 +20,7 @@ struct TrainArgs {
   int dim = 128, layers = 2, heads = 4, ffn = 256, latent = 64;
   double lr = 1e-3, checkpoint_minutes = 10.0, max_minutes = 0.0;
   double w_mse = 100.0, w_kl = 0.001, w_root = 1.0;
+  double w_div = 200.0, sigma = 20.0;  // sampler
   uint64_t seed = 1;
   bool resume = false;
   std::string command_line;
@@ -80,6 +83,9 @@ void RunTrainMdm(const TrainArgs& a, int frames) {
 void RunTrainSampler(const TrainArgs& a, const std::string& vae, int samples) {
   ml::SamplerTrainOptions o;
   FillCommon(o, a);
+  o.w_div = a.w_div;
+  o.w_kl = a.w_kl;
+  o.sigma = a.sigma;
   o.vae_path = vae;
   o.samples = samples;
   const ml::SamplerTrainReport r = ml::TrainSampler(o);
@@ -155,6 +161,7 @@ void AddTrainCommand(CLI::App& app, int argc, char** argv) {
   sa->lr = 0.01;
   sa->batch = 32;
   sa->stride = 10;
+  sa->w_kl = 1.0;  // the paper's sampler KL weight
   auto vae_path = std::make_shared<std::string>();
   auto samples = std::make_shared<int>(10);
   CLI::App* smp = train->add_subcommand("sampler", "DLow-style diversity sampler on a frozen AinB-VAE");
@@ -167,10 +174,72 @@ void AddTrainCommand(CLI::App& app, int argc, char** argv) {
   smp->add_option("--lr", sa->lr, "Adam learning rate (the paper: 0.01)")->check(CLI::PositiveNumber);
   smp->add_option("--threads", sa->threads, "CPU threads (0 = all cores)");
   smp->add_option("--seed", sa->seed, "Random seed");
+  smp->add_option("--w-div", sa->w_div, "Weight of the diversity term (the paper: 200)")->check(CLI::NonNegativeNumber);
+  smp->add_option("--w-kl", sa->w_kl, "Weight of the summed KL to the VAE prior (the paper: 1)")->check(CLI::NonNegativeNumber);
+  smp->add_option("--sigma", sa->sigma, "Scale of exp(-d_min / sigma) in normalised units")->check(CLI::PositiveNumber);
   smp->add_option("--stride", sa->stride, "Frames between training windows")->check(CLI::PositiveNumber);
   smp->add_option("--max-minutes", sa->max_minutes, "Stop after this much time (0 = no limit)");
   smp->add_option("--max-windows", sa->max_windows, "Use at most this many training windows (0 = all)");
   smp->callback([sa, vae_path, samples] { RunTrainSampler(*sa, *vae_path, *samples); });
+
+  auto ra = std::make_shared<TrainArgs>(*a);
+  ra->epochs = 20;
+  ra->stride = 10;
+  ra->dim = 128;  // GRU hidden size
+  auto kind = std::make_shared<std::string>("action");
+  CLI::App* rec = train->add_subcommand("recognizer", "GRU action recogniser for FID and action faithfulness (ainb eval)");
+  rec->add_option("--data", ra->data, "Data folder (default ../shared/data/bandai-namco)");
+  rec->add_option("--out", ra->out, "Weights file (.safetensors); a model card OUT.md is written beside it")->required();
+  rec->add_option("--kind", *kind, "action (future-action vocabulary, on targets) or gait (Walk/Jog/Run/Step, on transitions)")
+      ->check(CLI::IsMember({"action", "gait"}));
+  rec->add_option("--epochs", ra->epochs, "Epochs")->check(CLI::PositiveNumber);
+  rec->add_option("--batch", ra->batch, "Batch size")->check(CLI::PositiveNumber);
+  rec->add_option("--lr", ra->lr, "Adam learning rate")->check(CLI::PositiveNumber);
+  rec->add_option("--hidden", ra->dim, "GRU hidden size")->check(CLI::PositiveNumber);
+  rec->add_option("--threads", ra->threads, "CPU threads (0 = all cores)");
+  rec->add_option("--seed", ra->seed, "Random seed");
+  rec->add_option("--stride", ra->stride, "Frames between training windows")->check(CLI::PositiveNumber);
+  rec->add_option("--max-minutes", ra->max_minutes, "Stop after this much time (0 = no limit)");
+  rec->add_option("--max-windows", ra->max_windows, "Use at most this many training windows per length (0 = all)");
+  auto wa = std::make_shared<TrainArgs>(*a);
+  wa->epochs = 20;
+  wa->stride = 10;
+  wa->dim = 256;
+  wa->latent = 32;
+  CLI::App* wat = train->add_subcommand("wat", "WAT-style transition learning baseline (GRU CVAE, re-paired windows)");
+  wat->add_option("--data", wa->data, "Data folder (default ../shared/data/bandai-namco)");
+  wat->add_option("--out", wa->out, "Weights file (.safetensors); a model card OUT.md is written beside it")->required();
+  wat->add_option("--epochs", wa->epochs, "Epochs")->check(CLI::PositiveNumber);
+  wat->add_option("--batch", wa->batch, "Batch size")->check(CLI::PositiveNumber);
+  wat->add_option("--lr", wa->lr, "Adam learning rate")->check(CLI::PositiveNumber);
+  wat->add_option("--hidden", wa->dim, "GRU hidden size")->check(CLI::PositiveNumber);
+  wat->add_option("--latent", wa->latent, "Latent size")->check(CLI::PositiveNumber);
+  wat->add_option("--tb", wa->tb, "Transition frames (unsupervised in re-paired windows)")->check(CLI::Range(4, 120));
+  wat->add_option("--threads", wa->threads, "CPU threads (0 = all cores)");
+  wat->add_option("--seed", wa->seed, "Random seed");
+  wat->add_option("--stride", wa->stride, "Frames between training windows")->check(CLI::PositiveNumber);
+  wat->add_option("--max-minutes", wa->max_minutes, "Stop after this much time (0 = no limit)");
+  wat->add_option("--max-windows", wa->max_windows, "Use at most this many training windows (0 = all)");
+  wat->callback([wa] {
+    ml::WatTrainOptions o;
+    FillCommon(o, *wa);
+    o.hidden = wa->dim;
+    o.latent = wa->latent;
+    o.transition_frames = wa->tb;
+    const ml::WatTrainReport r = ml::TrainWat(o);
+    std::printf("wrote %s (+ %s.md): %d epochs, %.1f min, loss %.4f, test reconstruction %.4f\n", wa->out.c_str(),
+                wa->out.c_str(), r.epochs_done, r.seconds / 60.0, r.final_loss, r.test_rec);
+  });
+
+  rec->callback([ra, kind] {
+    ml::RecognizerTrainOptions o;
+    FillCommon(o, *ra);
+    o.kind = *kind == "gait" ? ml::RecognizerKind::kGait : ml::RecognizerKind::kAction;
+    o.hidden = ra->dim;
+    const ml::RecognizerTrainReport r = ml::TrainRecognizer(o);
+    std::printf("wrote %s (+ %s.md): %d epochs, %.1f min, loss %.4f, accuracy train %.1f%% test %.1f%%\n", ra->out.c_str(),
+                ra->out.c_str(), r.epochs_done, r.seconds / 60.0, r.final_loss, 100.0 * r.train_accuracy, 100.0 * r.test_accuracy);
+  });
 }
 
 }  // namespace ainb::cli

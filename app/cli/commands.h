@@ -23,5 +23,6 @@ void AddBenchCommand(CLI::App& app);
 void AddRenderCommand(CLI::App& app);
 void AddPredictCommand(CLI::App& app);
 void AddTrainCommand(CLI::App& app, int argc, char** argv);
+void AddEvalCommand(CLI::App& app, int argc, char** argv);
 
 }  // namespace ainb::cli

@@ -34,6 +34,7 @@ int main(int argc, char** argv) {
   ainb::cli::AddPredictCommand(app);
   ainb::cli::AddRenderCommand(app);
   ainb::cli::AddTrainCommand(app, argc, argv);
+  ainb::cli::AddEvalCommand(app, argc, argv);
   ainb::cli::AddBenchCommand(app);
   try {
     app.parse(argc, argv);

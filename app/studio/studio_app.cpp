@@ -241,7 +241,6 @@ void Studio::LoadSource(const std::string& path) {
 
 void Studio::OpenSession(const std::string& path) {
   const StudioSession s = LoadSession(path);
-  const StudioSession keep = session_;
   LoadSource(s.history_path);  // throws (keeping the old state) when the history is gone
   session_ = s;
   session_path_ = path;
@@ -249,7 +248,6 @@ void Studio::OpenSession(const std::string& path) {
     session_.has_prediction = false;
     StartPredict();  // re-run: deterministic for the stored seeds; chain + retransition follow in ApplyResult
   }
-  (void)keep;
   dirty_ = false;
 }
 
@@ -308,7 +306,8 @@ void Studio::RebuildDisplay() {
                             first_history ? seg.count + prefix_frames_ : seg.count});
     }
     d.prepared = std::make_unique<renderer::PreparedClip>(renderer::PreparedClip::Make(*d.clip, d.segments));
-    d.ghost = std::make_unique<renderer::PreparedClip>(renderer::PreparedClip::Make(*d.clip, d.segments, glm::vec3(0.0f), 0.3f));
+    d.ghost = std::make_unique<renderer::PreparedClip>(*d.prepared);  // same FK and contacts, translucent
+    d.ghost->opacity = 0.3f;
     display_.push_back(std::move(d));
   }
   session_.chosen_sample = std::clamp(session_.chosen_sample, 0, static_cast<int>(display_.size()) - 1);
@@ -836,7 +835,7 @@ void Studio::DrawTimeline() {
   // History bracket: the frames the model reads before "now".
   {
     const int first = display_.empty() ? HistoryRange().first : prefix_frames_;
-    const int count = display_.empty() ? HistoryRange().second : HistoryRange().second;
+    const int count = display_.empty() ? HistoryRange().second : prediction_->samples[0].history_frames;
     const float xa = x_of(first), xb = x_of(first + count - 1);
     const ImU32 col = IM_COL32(20, 40, 110, 255);
     dl->AddLine(ImVec2(xa, y0 - 3), ImVec2(xb, y0 - 3), col, 2.0f);

@@ -1,0 +1,301 @@
+// `ainb eval`: runs the evaluation (ml/evaluate.h) and writes report.md,
+// metrics.json and PNG plots (cairo) into --out.
+#include <cairo.h>
+
+#include <chrono>
+#include <cmath>
+#include <cstdio>
+#include <ctime>
+#include <filesystem>
+#include <map>
+#include <sstream>
+
+#include <CLI/CLI.hpp>
+#include <nlohmann/json.hpp>
+
+#include "app/cli/commands.h"
+#include "ml/evaluate.h"
+#include "ml/metrics.h"
+#include "ml/runtime.h"
+#include "motion/error.h"
+#include "motion/file_util.h"
+
+namespace ainb::cli {
+namespace {
+
+using nlohmann::json;
+
+struct EvalArgs {
+  ml::EvalOptions o;
+  std::string out;
+  std::string methods;
+  int threads = 0;
+  bool no_prediction = false;
+  std::string command_line;
+};
+
+// Method order in tables and plots.
+const std::vector<std::string> kMethodOrder = {"ainb", "ainb_sampler", "ainb_mhsa", "ainb_no_ofe", "rmi", "wat",
+                                               "interp", "inertialization", "hard_cut", "hold", "real"};
+const std::vector<std::pair<std::string, std::string>> kMetrics = {
+    {"fid_tr", "FID_tr"}, {"fid_te", "FID_te"}, {"af", "AF"}, {"ade", "ADE (m)"}, {"apd", "APD (m)"},
+    {"skating_ratio", "skating"}, {"sliding_cm_s", "sliding (cm/s)"}, {"conditions", "conditions"}};
+
+std::string Cell(const json& m, const std::string& key) {
+  if (!m.contains(key)) return "–";
+  char b[32];
+  const double v = m[key].get<double>();
+  if (key == "conditions") std::snprintf(b, sizeof b, "%d", static_cast<int>(v));
+  else if (key == "af" || key == "skating_ratio") std::snprintf(b, sizeof b, "%.1f%%", 100.0 * v);
+  else std::snprintf(b, sizeof b, "%.3f", v);
+  return b;
+}
+
+std::string MarkdownTable(const json& setting) {
+  std::ostringstream s;
+  s << "| method |";
+  for (const auto& [k, name] : kMetrics) s << " " << name << " |";
+  s << "\n|---|";
+  for (size_t i = 0; i < kMetrics.size(); ++i) s << "---:|";
+  s << "\n";
+  for (const std::string& m : kMethodOrder) {
+    if (!setting.contains(m)) continue;
+    s << "| " << m << " |";
+    for (const auto& [k, name] : kMetrics) s << " " << Cell(setting[m], k) << " |";
+    s << "\n";
+  }
+  return s.str();
+}
+
+// A grouped bar chart: groups (x) x series (colours) of values, PNG.
+void BarChart(const std::string& path, const std::string& title, const std::string& y_label,
+              const std::vector<std::string>& groups, const std::vector<std::string>& series,
+              const std::vector<std::vector<double>>& values /* [series][group], NaN = missing */) {
+  const int W = 900, H = 480, left = 70, right = 170, top = 50, bottom = 60;
+  cairo_surface_t* surf = cairo_image_surface_create(CAIRO_FORMAT_ARGB32, W, H);
+  cairo_t* cr = cairo_create(surf);
+  cairo_set_source_rgb(cr, 1, 1, 1);
+  cairo_paint(cr);
+  double vmax = 1e-9;
+  for (const auto& s : values)
+    for (double v : s)
+      if (std::isfinite(v)) vmax = std::max(vmax, v);
+  vmax *= 1.1;
+  const double pw = W - left - right, ph = H - top - bottom;
+  cairo_select_font_face(cr, "sans-serif", CAIRO_FONT_SLANT_NORMAL, CAIRO_FONT_WEIGHT_BOLD);
+  cairo_set_font_size(cr, 16);
+  cairo_set_source_rgb(cr, 0.1, 0.1, 0.1);
+  cairo_move_to(cr, left, 30);
+  cairo_show_text(cr, title.c_str());
+  cairo_select_font_face(cr, "sans-serif", CAIRO_FONT_SLANT_NORMAL, CAIRO_FONT_WEIGHT_NORMAL);
+  cairo_set_font_size(cr, 12);
+  // Axes and grid.
+  for (int i = 0; i <= 5; ++i) {
+    const double y = top + ph - ph * i / 5.0;
+    cairo_set_source_rgb(cr, 0.88, 0.88, 0.88);
+    cairo_move_to(cr, left, y);
+    cairo_line_to(cr, left + pw, y);
+    cairo_stroke(cr);
+    char b[32];
+    std::snprintf(b, sizeof b, "%.3g", vmax * i / 5.0);
+    cairo_set_source_rgb(cr, 0.2, 0.2, 0.2);
+    cairo_move_to(cr, 8, y + 4);
+    cairo_show_text(cr, b);
+  }
+  cairo_save(cr);
+  cairo_move_to(cr, 20, top + ph / 2 + 40);
+  cairo_rotate(cr, -M_PI / 2);
+  cairo_show_text(cr, y_label.c_str());
+  cairo_restore(cr);
+  static const double palette[][3] = {{0.20, 0.40, 0.75}, {0.85, 0.45, 0.10}, {0.30, 0.65, 0.30}, {0.60, 0.35, 0.70},
+                                      {0.55, 0.55, 0.55}, {0.80, 0.25, 0.30}, {0.20, 0.65, 0.70}, {0.75, 0.70, 0.20},
+                                      {0.45, 0.30, 0.20}, {0.10, 0.10, 0.10}, {0.95, 0.60, 0.75}};
+  const double gw = pw / std::max<size_t>(groups.size(), 1), bw = gw * 0.8 / std::max<size_t>(series.size(), 1);
+  for (size_t g = 0; g < groups.size(); ++g) {
+    for (size_t s = 0; s < series.size(); ++s) {
+      const double v = values[s][g];
+      if (!std::isfinite(v)) continue;
+      const double x = left + g * gw + gw * 0.1 + s * bw, h = ph * v / vmax;
+      const double* c = palette[s % 11];
+      cairo_set_source_rgb(cr, c[0], c[1], c[2]);
+      cairo_rectangle(cr, x, top + ph - h, bw * 0.9, h);
+      cairo_fill(cr);
+    }
+    cairo_set_source_rgb(cr, 0.1, 0.1, 0.1);
+    cairo_text_extents_t e;
+    cairo_text_extents(cr, groups[g].c_str(), &e);
+    cairo_move_to(cr, left + g * gw + gw / 2 - e.width / 2, top + ph + 20);
+    cairo_show_text(cr, groups[g].c_str());
+  }
+  for (size_t s = 0; s < series.size(); ++s) {
+    const double* c = palette[s % 11];
+    cairo_set_source_rgb(cr, c[0], c[1], c[2]);
+    cairo_rectangle(cr, W - right + 15, top + 20 * s, 14, 14);
+    cairo_fill(cr);
+    cairo_set_source_rgb(cr, 0.1, 0.1, 0.1);
+    cairo_move_to(cr, W - right + 35, top + 20 * s + 12);
+    cairo_show_text(cr, series[s].c_str());
+  }
+  cairo_destroy(cr);
+  const std::string tmp = path + ".tmp.png";
+  const cairo_status_t st = cairo_surface_write_to_png(surf, tmp.c_str());
+  cairo_surface_destroy(surf);
+  if (st != CAIRO_STATUS_SUCCESS) throw motion::Error(path + ": cannot write the plot (" + cairo_status_to_string(st) + ")");
+  std::filesystem::rename(tmp, path);
+}
+
+// Sliding by heading bin for the methods of a table's setting prefix.
+void SlidingPlot(const json& table, const std::string& prefix, const std::string& path, const std::string& title) {
+  std::vector<std::string> series;
+  std::vector<std::vector<double>> values;
+  const auto& bins = ml::HeadingBinNames();
+  for (const std::string& m : kMethodOrder) {
+    std::vector<double> v;
+    bool any = false;
+    for (const std::string& b : bins) {
+      const std::string key = prefix + "_" + b;
+      if (table.contains(key) && table[key].contains(m) && table[key][m].contains("sliding_cm_s")) {
+        v.push_back(table[key][m]["sliding_cm_s"].get<double>());
+        any = true;
+      } else {
+        v.push_back(NAN);
+      }
+    }
+    if (any) {
+      series.push_back(m);
+      values.push_back(v);
+    }
+  }
+  BarChart(path, title, "foot sliding in contact (cm/s)", {"0-45 deg", "45-90 deg", "90-180 deg"}, series, values);
+}
+
+std::string Report(const json& r, const EvalArgs& a, double seconds) {
+  std::ostringstream s;
+  const json& meta = r["meta"];
+  const std::time_t now = std::time(nullptr);
+  char date[64];
+  std::strftime(date, sizeof date, "%Y-%m-%d %H:%M UTC", std::gmtime(&now));
+  s << "# AinB Studio evaluation\n\n"
+    << "Generated by `" << a.command_line << "` on " << date << " in " << static_cast<int>(seconds) << " s ("
+    << ml::Threads() << " CPU threads). Every number below comes from running the models in this run.\n\n"
+    << "- Data: `" << meta["data"].get<std::string>() << "`, split **" << meta["split"].get<std::string>()
+    << "** (by style, docs/data.md)\n"
+    << "- Seed " << meta["seed"] << ", " << meta["samples"] << " samples per condition for stochastic methods, "
+    << meta["diffusion_steps"] << " DDIM steps for the MDM, in-betweening conditions every " << meta["stride"]
+    << " frames" << (meta["max_conditions"].get<int>() > 0 ? " (at most " + std::to_string(meta["max_conditions"].get<int>()) + " per setting, evenly spread)" : "")
+    << "\n- Models (`" << meta["model_dir"].get<std::string>() << "`):";
+  for (const auto& [k, v] : meta["models"].items()) s << " " << k << " = `" << v.get<std::string>() << "`;";
+  s << "\n- Recognisers: `recognizer_gait.safetensors` (transitions), `recognizer_action.safetensors` (targets); "
+       "their test accuracy on real clips is in their model cards.\n\n"
+       "Metrics: FID_tr / FID_te = Fréchet distance of recogniser features to real train / evaluated-split motions; "
+       "AF = recogniser accuracy for the requested label; ADE = min over samples of the mean per-frame joint-vector "
+       "L2 error to the ground truth (m); APD = mean pairwise L2 distance among samples (m); skating = GMD skating "
+       "ratio; sliding = mean foot speed in contact (cm/s). `real` is the ground truth itself: its sliding is the "
+       "floor a model should approach.\n\n";
+  if (r.contains("inbetweening")) {
+    for (const std::string T : {"T40", "T20"}) {
+      if (!r["inbetweening"].contains(T)) continue;
+      s << "## Table 1: in-betweening, " << T << " (" << T.substr(1) << " transition frames between 5 + 5 context frames)\n\n"
+        << MarkdownTable(r["inbetweening"][T]) << "\n";
+    }
+    s << "## Table 3: in-betweening by heading change across the transition\n\n";
+    for (const std::string T : {"T40", "T20"})
+      for (const std::string& b : ml::HeadingBinNames()) {
+        const std::string key = T + "_" + b;
+        if (!r["inbetweening"].contains(key)) continue;
+        s << "### " << key << "\n\n" << MarkdownTable(r["inbetweening"][key]) << "\n";
+      }
+    s << "![sliding by heading change, T40](sliding_vs_heading_T40.png)\n\n";
+  }
+  if (r.contains("prediction")) {
+    s << "## Table 2: action-driven prediction (10 history frames -> transition + target)\n\n"
+         "ainb, interp, inertialization and hard_cut share the same MDM targets with each method's transition: FID / AF "
+         "/ ADE are on the target part (hence equal among them); wat is WAT-style transition learning, which predicts "
+         "its own transition and target from the history and the action. APD is on transition + target, sliding and "
+         "skating on the transition. ADE here is to the "
+         "closest real test motion of the requested action (a re-paired condition has no single true future). "
+      << meta.value("prediction_conditions", 0) << " conditions; future actions cycle through the vocabulary and "
+      << "heading changes through all bins.\n\n";
+    for (const auto& [key, v] : r["prediction"].items()) s << "### " << key << "\n\n" << MarkdownTable(v) << "\n";
+    s << "![sliding by heading change, prediction](sliding_vs_heading_prediction.png)\n\n"
+         "![per-action AF](per_action_af.png)\n\n";
+  }
+  if (!meta["missing"].empty()) {
+    s << "## Not evaluated\n\n";
+    for (const auto& m : meta["missing"]) s << "- " << m.get<std::string>() << "\n";
+    s << "\n";
+  }
+  return s.str();
+}
+
+void RunEval(EvalArgs& a) {
+  ml::SetThreads(a.threads);
+  std::error_code ec;
+  std::filesystem::create_directories(a.out, ec);
+  if (ec) throw motion::Error(a.out + ": cannot create the output folder (" + ec.message() + ")");
+  if (!a.methods.empty()) {
+    std::stringstream ss(a.methods);
+    for (std::string m; std::getline(ss, m, ',');) {
+      if (std::find(kMethodOrder.begin(), kMethodOrder.end(), m) == kMethodOrder.end())
+        throw motion::Error("eval: unknown method '" + m + "' (valid: ainb, ainb_sampler, ainb_mhsa, ainb_no_ofe, rmi, wat, "
+                            "interp, inertialization, hard_cut, hold, real)");
+      a.o.methods.push_back(m);
+    }
+  }
+  a.o.prediction_table = !a.no_prediction;
+  std::string last_stage;
+  a.o.progress = [&](const std::string& stage, int k, int n) {
+    if (stage != last_stage && !last_stage.empty()) std::fprintf(stderr, "\n");
+    last_stage = stage;
+    const int width = 30, filled = n > 0 ? width * (k + 1) / n : width;
+    std::fprintf(stderr, "\r%-22s [%s%s] %d/%d", stage.c_str(), std::string(filled, '#').c_str(),
+                 std::string(width - filled, '.').c_str(), k + 1, n);
+  };
+  const auto t0 = std::chrono::steady_clock::now();
+  const json r = ml::RunEvaluation(a.o);
+  std::fprintf(stderr, "\n");
+  const double seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+  json metrics = r;
+  metrics.erase("per_action_af");
+  metrics["per_action_af"] = r.value("per_action_af", json::object());
+  motion::WriteFileAtomic(a.out + "/metrics.json", metrics.dump(2) + "\n");
+  if (r.contains("inbetweening"))
+    SlidingPlot(r["inbetweening"], "T40", a.out + "/sliding_vs_heading_T40.png", "In-betweening T40: foot sliding by heading change");
+  if (r.contains("prediction")) {
+    SlidingPlot(r["prediction"], "T40", a.out + "/sliding_vs_heading_prediction.png",
+                "Prediction: transition foot sliding by heading change");
+    std::vector<std::string> acts;
+    std::vector<double> af;
+    for (const auto& [k, v] : r["per_action_af"].items()) {
+      acts.push_back(k.size() > 7 ? k.substr(0, 7) : k);
+      af.push_back(100.0 * v.get<double>());
+    }
+    BarChart(a.out + "/per_action_af.png", "Action faithfulness of MDM targets (action recogniser)", "AF (%)", acts, {"two-stage"}, {af});
+  }
+  motion::WriteFileAtomic(a.out + "/report.md", Report(r, a, seconds));
+  std::printf("wrote %s/report.md, metrics.json and plots (%.0f s)\n", a.out.c_str(), seconds);
+}
+
+}  // namespace
+
+void AddEvalCommand(CLI::App& app, int argc, char** argv) {
+  auto a = std::make_shared<EvalArgs>();
+  a->command_line = "ainb";
+  for (int i = 1; i < argc; ++i) a->command_line += " " + std::string(argv[i]);
+  CLI::App* cmd = app.add_subcommand("eval", "Evaluate every method on a split: report.md, metrics.json and plots");
+  cmd->add_option("--data", a->o.data_dir, "Data folder laid out like ../shared/data/bandai-namco (default: that)");
+  cmd->add_option("--split", a->o.split, "train, test or all")->check(CLI::IsMember({"train", "test", "all"}));
+  cmd->add_option("--samples", a->o.samples, "Samples per condition (stochastic methods)")->check(CLI::Range(1, 64));
+  cmd->add_option("--seed", a->o.seed, "Random seed");
+  cmd->add_option("--out", a->out, "Output folder")->required();
+  cmd->add_option("--methods", a->methods, "Comma-separated subset (default: all available)");
+  cmd->add_option("--max-conditions", a->o.max_conditions, "At most N conditions per setting (0 = all)")->check(CLI::NonNegativeNumber);
+  cmd->add_option("--stride", a->o.stride, "Frames between in-betweening conditions")->check(CLI::PositiveNumber);
+  cmd->add_option("--steps", a->o.diffusion_steps, "MDM sampling steps in the prediction table")->check(CLI::Range(1, 1000));
+  cmd->add_option("--models", a->o.model_dir, "Model folder (default assets/models)");
+  cmd->add_option("--threads", a->threads, "CPU threads (0 = all cores)");
+  cmd->add_flag("--no-prediction", a->no_prediction, "Skip the prediction table (MDM)");
+  cmd->callback([a] { RunEval(*a); });
+}
+
+}  // namespace ainb::cli

@@ -1,0 +1,40 @@
+// `ainb eval`: runs every method on conditions of a split and measures them
+// (ml/metrics.h), in the paper's layout. Returns the numbers as JSON
+// {table: {setting: {method: {metric: value}}}} plus per-condition details
+// the report and plots use. Torch-free header.
+#pragma once
+
+#include <cstdint>
+#include <functional>
+#include <string>
+#include <vector>
+
+#include <nlohmann/json.hpp>
+
+namespace ainb::ml {
+
+struct EvalOptions {
+  std::string data_dir;            // "" = motion::DefaultDataRoot()
+  std::string model_dir;           // "" = DefaultModelDir()
+  std::string split = "test";      // "train", "test" or "all"
+  int samples = 10;                // S per condition for stochastic methods
+  uint64_t seed = 1;
+  int max_conditions = 0;          // > 0: at most this many per setting (evenly spread)
+  int stride = 20;                 // frames between in-betweening conditions
+  int diffusion_steps = 50;        // MDM sampling steps (prediction table)
+  std::vector<std::string> methods;  // empty = every available one
+  bool prediction_table = true;
+  std::function<void(const std::string& stage, int done, int total)> progress;
+};
+
+// Method keys: ainb, ainb_sampler, ainb_mhsa, ainb_no_ofe, interp,
+// inertialization, hard_cut, hold, real (in-betweening); ainb, interp,
+// inertialization, hard_cut (prediction: the same MDM targets with each
+// transition). Metric keys: fid_tr, fid_te, af, ade, apd, skating_ratio,
+// sliding_cm_s, conditions. Settings: T40, T20 and T40_turn0_45 etc.
+// Also fills "meta" (data, split, seed, samples, models, missing methods)
+// and "per_action_af" (prediction: action -> af). Throws motion::Error for
+// missing data or models.
+nlohmann::json RunEvaluation(const EvalOptions& options);
+
+}  // namespace ainb::ml

@@ -1,0 +1,138 @@
+#include "ml/transition_model.h"
+
+#include <cmath>
+
+#include <torch/torch.h>
+
+#include "ml/ainb_vae.h"
+#include "ml/checkpoint.h"
+#include "ml/safetensors.h"
+#include "ml/sampler.h"
+#include "motion/error.h"
+#include "motion/kinematics.h"
+#include "motion/transitions.h"
+
+namespace ainb::ml {
+namespace {
+
+std::string Meta(const SafetensorsFile& f, const std::string& key, const std::string& path) {
+  auto it = f.metadata.find(key);
+  if (it == f.metadata.end()) throw motion::Error(path + ": model file lacks '" + key + "' metadata (not an AinB model?)");
+  return it->second;
+}
+
+// The clip on another skeleton (same topology): its offsets are used.
+motion::Clip WithSkeleton(const motion::Clip& c, const motion::Skeleton& s) {
+  motion::ClipData d = c.Data();
+  d.skeleton = s;
+  return motion::Clip::Create(std::move(d), "transition");
+}
+
+}  // namespace
+
+struct TransitionModel::Impl {
+  VaeConfig config;
+  motion::FeatureStats stats;
+  AinbVae vae{nullptr};
+  DiversitySampler sampler{nullptr};
+  float turn_range_deg = NAN;
+};
+
+TransitionModel::TransitionModel() : impl_(std::make_unique<Impl>()) {}
+TransitionModel::~TransitionModel() = default;
+
+std::unique_ptr<TransitionModel> TransitionModel::Load(const std::string& vae_path, const std::string& sampler_path) {
+  std::unique_ptr<TransitionModel> m(new TransitionModel());
+  Impl& d = *m->impl_;
+  const SafetensorsFile vf = ReadSafetensors(vae_path);
+  if (Meta(vf, "model", vae_path) != "ainb_vae") throw motion::Error(vae_path + ": not an AinB-VAE model file");
+  d.config = VaeConfig::FromJson(Meta(vf, "config", vae_path), vae_path);
+  d.stats = motion::FeatureStats::FromJson(Meta(vf, "feature_stats", vae_path), vae_path);
+  d.vae = AinbVae(d.config);
+  LoadModuleTensors(*d.vae, vf, vae_path);
+  d.vae->eval();
+  if (auto it = vf.metadata.find("turn_range_deg"); it != vf.metadata.end()) d.turn_range_deg = std::stof(it->second);
+  if (!sampler_path.empty()) {
+    const SafetensorsFile sf = ReadSafetensors(sampler_path);
+    if (Meta(sf, "model", sampler_path) != "ainb_sampler") throw motion::Error(sampler_path + ": not a diversity sampler file");
+    d.sampler = DiversitySampler(SamplerConfig::FromJson(Meta(sf, "config", sampler_path), sampler_path), d.config);
+    LoadModuleTensors(*d.sampler, sf, sampler_path);
+    d.sampler->eval();
+  }
+  return m;
+}
+
+int TransitionModel::TransitionFrames() const { return static_cast<int>(impl_->config.t_b); }
+int TransitionModel::ContextFrames() const { return static_cast<int>(impl_->config.t_s); }
+bool TransitionModel::HasSampler() const { return !impl_->sampler.is_empty(); }
+std::string TransitionModel::Variant() const { return impl_->config.VariantName(); }
+float TransitionModel::TrainingTurnRangeDeg() const { return impl_->turn_range_deg; }
+
+GeneratedTransitions TransitionModel::Generate(const motion::Clip& history, const std::vector<motion::Clip>& targets,
+                                               motion::Gait gait, uint64_t seed, bool use_sampler, bool correct_joins) const {
+  torch::NoGradGuard no_grad;
+  Impl& d = *impl_;  // torch modules' forward is non-const; inference does not change them
+  const int t_s = static_cast<int>(d.config.t_s), t_b = static_cast<int>(d.config.t_b), t_e = static_cast<int>(d.config.t_e);
+  const int S = static_cast<int>(targets.size());
+  if (S == 0) return {};
+  if (history.FrameCount() < std::max(t_s, 2))
+    throw motion::Error("transition: the history has " + std::to_string(history.FrameCount()) + " frames; the model needs " +
+                        std::to_string(std::max(t_s, 2)));
+  for (const motion::Clip& t : targets)
+    if (t.FrameCount() < std::max(t_e, 2)) throw motion::Error("transition: a target is shorter than the end context");
+  const int last = history.FrameCount() - 1;
+  const float yaw_h = motion::RootHeadingRad(history, last);
+  const motion::Clip start_ctx = history.Slice(history.FrameCount() - t_s, t_s);
+  std::vector<float> batch_features;
+  for (int s = 0; s < S; ++s) {
+    // VAE input window: start context, T_b placeholder frames, end context,
+    // canonicalised on the last start frame.
+    const motion::Clip hold = start_ctx.Slice(t_s - 1, 1);
+    std::vector<const motion::Clip*> parts = {&start_ctx};
+    for (int k = 0; k < t_b; ++k) parts.push_back(&hold);
+    const motion::Clip end_ctx = targets[s].Slice(0, t_e);
+    parts.push_back(&end_ctx);
+    const motion::Clip window = motion::ConcatClips(parts, "transition window");
+    std::vector<float> wf = motion::EncodeWindow(window, 0, window.FrameCount(), t_s - 1);
+    d.stats.Normalize(wf.data(), window.FrameCount());
+    batch_features.insert(batch_features.end(), wf.begin(), wf.end());
+  }
+  const int64_t L = t_s + t_b + t_e;
+  const torch::Tensor x = torch::from_blob(batch_features.data(), {S, L, d.config.feature_dim}, torch::kFloat32).clone();
+  torch::Tensor gait_hot = torch::zeros({S, d.config.gaits});
+  gait_hot.select(1, static_cast<int64_t>(gait)).fill_(1.0f);
+  torch::Generator gen = at::detail::createCPUGenerator(seed + 0x9e3779b97f4a7c15ull);
+  const torch::Tensor noise = at::randn({S, d.config.latent}, gen, at::TensorOptions().dtype(torch::kFloat32));
+  const torch::Tensor start_f = x.narrow(1, 0, t_s), end_f = x.narrow(1, t_s + t_b, t_e);
+  torch::Tensor y;
+  if (use_sampler && HasSampler()) {
+    // DLow: one noise for all samples; sample s takes latent slot s mod L
+    // of the sampler's L (each sample has its own condition: its target).
+    const torch::Tensor cond = d.vae->Condition(start_f, end_f, gait_hot);
+    const int64_t slots = d.sampler->config.samples;
+    const torch::Tensor z_all = d.sampler(cond, noise.narrow(0, 0, 1).expand({S, d.config.latent}));  // (S, L, latent)
+    std::vector<torch::Tensor> zs;
+    for (int s = 0; s < S; ++s) zs.push_back(z_all[s][s % slots]);
+    y = d.vae->Decode(torch::stack(zs), cond, start_f, end_f).contiguous();
+  } else {
+    y = d.vae->Sample(start_f, end_f, gait_hot, noise).contiguous();
+  }
+  // Back to the world frame.
+  GeneratedTransitions out;
+  const glm::vec3 ref = history.RootTranslation(last);
+  const motion::Clip before = history.Slice(history.FrameCount() - 2, 2);
+  for (int s = 0; s < S; ++s) {
+    std::vector<float> v(y[s].data_ptr<float>(), y[s].data_ptr<float>() + y[s].numel());
+    d.stats.Denormalize(v.data(), t_b);  // per-frame stats are shared by every frame
+    motion::Clip transition =
+        WithSkeleton(motion::DecodeFeatures(v.data(), t_b, motion::CanonicalSkeleton(), 30.0f), history.GetSkeleton());
+    transition = motion::TransformClip(transition, yaw_h, glm::vec3(ref.x, 0.0f, ref.z));
+    motion::JoinGaps gaps;
+    const motion::Clip joined = motion::JoinTransition(transition, before, targets[s].Slice(0, 2), &gaps);
+    out.transitions.push_back(correct_joins ? joined : transition);
+    out.raw_gaps.push_back(gaps);
+  }
+  return out;
+}
+
+}  // namespace ainb::ml
