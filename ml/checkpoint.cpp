@@ -1,5 +1,7 @@
 #include "ml/checkpoint.h"
 
+#include <filesystem>
+
 #include "motion/error.h"
 
 namespace ainb::ml {
@@ -40,6 +42,26 @@ void LoadModuleTensors(torch::nn::Module& module, const SafetensorsFile& file, c
   };
   for (auto& p : module.named_parameters(true)) load(p.key(), p.value());
   for (auto& b : module.named_buffers(true)) load(b.key(), b.value());
+}
+
+int Checkpointer::Resume() {
+  std::error_code ec;
+  if (!std::filesystem::exists(path_, ec)) return 0;
+  const SafetensorsFile f = ReadSafetensors(path_);
+  LoadModuleTensors(module_, f, path_);
+  const auto it = f.metadata.find("epochs_done");
+  return it == f.metadata.end() ? 0 : std::stoi(it->second);
+}
+
+void Checkpointer::MaybeSave(int epochs_done) {
+  if (std::chrono::duration<double>(std::chrono::steady_clock::now() - last_).count() >= every_s_) Save(epochs_done);
+}
+
+void Checkpointer::Save(int epochs_done) {
+  SafetensorsFile f = ModuleToSafetensors(module_, false);
+  f.metadata["epochs_done"] = std::to_string(epochs_done);
+  WriteSafetensors(path_, f);
+  last_ = std::chrono::steady_clock::now();
 }
 
 }  // namespace ainb::ml

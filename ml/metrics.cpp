@@ -51,16 +51,7 @@ double FrechetDistance(const FeatureGaussian& a, const FeatureGaussian& b) {
   return std::max(0.0, mean_term + s1.trace().item<double>() + s2.trace().item<double>() - 2.0 * tr_sqrt);
 }
 
-std::vector<float> JointVectors(const motion::Clip& clip) {
-  const std::vector<glm::vec3> p = motion::GlobalPositions(clip);
-  std::vector<float> v(p.size() * 3);
-  for (size_t i = 0; i < p.size(); ++i) {
-    v[3 * i] = p[i].x;
-    v[3 * i + 1] = p[i].y;
-    v[3 * i + 2] = p[i].z;
-  }
-  return v;
-}
+std::vector<float> JointVectors(const motion::Clip& clip) { return motion::FlattenPoints(motion::GlobalPositions(clip)); }
 
 double AverageDisplacementError(const std::vector<const motion::Clip*>& samples, const motion::Clip& truth) {
   if (samples.empty()) throw motion::Error("ADE: no samples");

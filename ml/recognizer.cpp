@@ -11,6 +11,7 @@
 #include <torch/torch.h>
 
 #include "ml/checkpoint.h"
+#include "ml/metrics.h"
 #include "ml/runtime.h"
 #include "ml/safetensors.h"
 #include "ml/train_common.h"
@@ -170,31 +171,14 @@ class LoadedRecognizer final : public Recognizer {
 
 }  // namespace
 
-std::vector<float> RecognizerInput(const motion::Clip& clip) {
-  const motion::Clip c = motion::Canonicalize(clip, 0);
-  const std::vector<glm::vec3> p = motion::GlobalPositions(c);
-  std::vector<float> v(p.size() * 3);
-  for (size_t i = 0; i < p.size(); ++i) {
-    v[3 * i] = p[i].x;
-    v[3 * i + 1] = p[i].y;
-    v[3 * i + 2] = p[i].z;
-  }
-  return v;
-}
+std::vector<float> RecognizerInput(const motion::Clip& clip) { return JointVectors(motion::Canonicalize(clip, 0)); }
 
 std::unique_ptr<Recognizer> Recognizer::Load(const std::string& path) { return std::make_unique<LoadedRecognizer>(path); }
 
 RecognizerTrainReport TrainRecognizer(const RecognizerTrainOptions& o) {
-  using Clock = std::chrono::steady_clock;
-  const auto t0 = Clock::now();
-  BeginTraining("train recognizer", o.out, o.threads, o.seed);
-  std::mt19937_64 rng(o.seed);
-  auto log = [&](const std::string& s) {
-    if (o.progress) o.progress(s);
-  };
-  motion::DatasetOptions dopt;
-  dopt.root = o.data_dir;
-  const motion::Dataset data = motion::LoadDataset(dopt);
+  TrainingRun run = StartTraining("train recognizer", o.out, o.threads, o.seed, o.data_dir, o.progress);
+  const motion::Dataset& data = run.data;
+  std::mt19937_64& rng = run.rng;
   RecognizerConfig c;
   c.kind = o.kind;
   c.hidden = o.hidden;
@@ -224,7 +208,7 @@ RecognizerTrainReport TrainRecognizer(const RecognizerTrainOptions& o) {
     train_sets.push_back(BuildWindows(data, tr, label));
     test_sets.push_back(BuildWindows(data, te, label));
   }
-  log(std::string("train recognizer (") + (gait ? "gait" : "action") + ", " + std::to_string(c.labels.size()) +
+  run.Log(std::string("train recognizer (") + (gait ? "gait" : "action") + ", " + std::to_string(c.labels.size()) +
       " labels): " + std::to_string(rep.windows) + " training windows");
   RecognizerNet net(c);
   torch::optim::Adam opt(net->parameters(), torch::optim::AdamOptions(o.lr));
@@ -255,7 +239,7 @@ RecognizerTrainReport TrainRecognizer(const RecognizerTrainOptions& o) {
       opt.step();
       sum += loss.item<double>();
       ++steps;
-      if (o.max_minutes > 0 && std::chrono::duration<double>(Clock::now() - t0).count() > o.max_minutes * 60.0) {
+      if (run.OutOfTime(o.max_minutes)) {
         out_of_time = true;
         break;
       }
@@ -264,12 +248,12 @@ RecognizerTrainReport TrainRecognizer(const RecognizerTrainOptions& o) {
     rep.epochs_done = epoch + 1;
     char line[160];
     std::snprintf(line, sizeof line, "epoch %d/%d loss %.4f (%lld steps, %.0f s)", epoch + 1, o.epochs, rep.final_loss,
-                  static_cast<long long>(steps), std::chrono::duration<double>(Clock::now() - t0).count());
-    log(line);
+                  static_cast<long long>(steps), run.Seconds());
+    run.Log(line);
   }
   rep.train_accuracy = Accuracy(net, train_sets);
   rep.test_accuracy = Accuracy(net, test_sets);
-  rep.seconds = std::chrono::duration<double>(Clock::now() - t0).count();
+  rep.seconds = run.Seconds();
   SafetensorsFile f = ModuleToSafetensors(*net, true);
   char acc[64];
   std::snprintf(acc, sizeof acc, "%.4f", rep.test_accuracy);

@@ -19,4 +19,16 @@ void BeginTraining(const std::string& command, const std::string& out, int threa
   torch::manual_seed(seed);
 }
 
+TrainingRun StartTraining(const std::string& command, const std::string& out, int threads, uint64_t seed,
+                          const std::string& data_dir, std::function<void(const std::string&)> progress) {
+  BeginTraining(command, out, threads, seed);
+  TrainingRun run;
+  run.rng.seed(seed);
+  run.progress = std::move(progress);
+  motion::DatasetOptions dopt;
+  dopt.root = data_dir;
+  run.data = motion::LoadDataset(dopt);
+  return run;
+}
+
 }  // namespace ainb::ml

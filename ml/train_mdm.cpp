@@ -36,16 +36,9 @@ torch::Tensor BuildTargets(const motion::Dataset& d, const std::vector<motion::C
 }  // namespace
 
 MdmTrainReport TrainMdm(const MdmTrainOptions& o) {
-  using Clock = std::chrono::steady_clock;
-  const auto t0 = Clock::now();
-  BeginTraining("train mdm", o.out, o.threads, o.seed);
-  std::mt19937_64 rng(o.seed);
-  auto log = [&](const std::string& s) {
-    if (o.progress) o.progress(s);
-  };
-  motion::DatasetOptions dopt;
-  dopt.root = o.data_dir;
-  const motion::Dataset data = motion::LoadDataset(dopt);
+  TrainingRun run = StartTraining("train mdm", o.out, o.threads, o.seed, o.data_dir, o.progress);
+  const motion::Dataset& data = run.data;
+  std::mt19937_64& rng = run.rng;
   MdmConfig c;
   c.frames = o.frames;
   c.dim = o.dim;
@@ -63,7 +56,7 @@ MdmTrainReport TrainMdm(const MdmTrainOptions& o) {
   torch::Tensor labels, test_labels;
   const torch::Tensor x = BuildTargets(data, train, stats, c.actions, labels);
   const torch::Tensor tx = test.empty() ? torch::Tensor() : BuildTargets(data, test, stats, c.actions, test_labels);
-  log("train mdm: " + std::to_string(train.size()) + " train windows of " + std::to_string(o.frames) + " frames, " +
+  run.Log("train mdm: " + std::to_string(train.size()) + " train windows of " + std::to_string(o.frames) + " frames, " +
       std::to_string(c.actions.size()) + " actions");
 
   const DiffusionSchedule sched = DiffusionSchedule::Cosine(c.diffusion_steps);
@@ -78,7 +71,10 @@ MdmTrainReport TrainMdm(const MdmTrainOptions& o) {
     const torch::Tensor noise = torch::randn_like(x0);
     return torch::mse_loss(model->forward(sched.QSample(x0, t, noise), t, a), x0);
   };
-  for (int epoch = 0; epoch < o.epochs && !out_of_time; ++epoch) {
+  Checkpointer ckpt(*model, o.out + ".ckpt", o.checkpoint_minutes);
+  const int start_epoch = o.resume ? ckpt.Resume() : 0;
+  if (start_epoch > 0) run.Log("resumed from " + ckpt.Path() + " after epoch " + std::to_string(start_epoch));
+  for (int epoch = start_epoch; epoch < o.epochs && !out_of_time; ++epoch) {
     model->train();
     std::vector<int64_t> order(N);
     std::iota(order.begin(), order.end(), 0);
@@ -86,7 +82,7 @@ MdmTrainReport TrainMdm(const MdmTrainOptions& o) {
     const torch::Tensor perm = torch::tensor(order, torch::kLong);
     double sum = 0;
     int64_t steps = 0;
-    const auto es = Clock::now();
+    const auto es = std::chrono::steady_clock::now();
     for (int64_t s = 0; s < steps_per_epoch; ++s) {
       const torch::Tensor idx = perm.narrow(0, s * o.batch, std::min<int64_t>(o.batch, N - s * o.batch));
       const torch::Tensor loss = train_step_loss(x.index_select(0, idx), labels.index_select(0, idx));
@@ -98,22 +94,24 @@ MdmTrainReport TrainMdm(const MdmTrainOptions& o) {
       ++steps;
       ++rep.steps;
       if (s % 20 == 0 || s + 1 == steps_per_epoch) {
-        const double el = std::chrono::duration<double>(Clock::now() - es).count();
+        const double el = std::chrono::duration<double>(std::chrono::steady_clock::now() - es).count();
         const double its = steps / std::max(el, 1e-9);
         const double eta = ((o.epochs - epoch - 1) * steps_per_epoch + (steps_per_epoch - s - 1)) / std::max(its, 1e-9);
         char line[200];
         std::snprintf(line, sizeof line, "epoch %d/%d step %lld/%lld loss %.4f %.1f it/s ETA %dm%02ds", epoch + 1, o.epochs,
                       static_cast<long long>(s + 1), static_cast<long long>(steps_per_epoch), sum / steps, its,
                       static_cast<int>(eta) / 60, static_cast<int>(eta) % 60);
-        log(line);
+        run.Log(line);
       }
-      if (o.max_minutes > 0 && std::chrono::duration<double>(Clock::now() - t0).count() > o.max_minutes * 60.0) {
+      ckpt.MaybeSave(epoch);
+      if (run.OutOfTime(o.max_minutes)) {
         out_of_time = true;
         break;
       }
     }
     rep.final_loss = sum / std::max<int64_t>(steps, 1);
     rep.epochs_done = epoch + 1;
+    if (!out_of_time) ckpt.Save(epoch + 1);
   }
   if (tx.defined() && tx.size(0) > 0) {
     torch::NoGradGuard ng;
@@ -121,7 +119,7 @@ MdmTrainReport TrainMdm(const MdmTrainOptions& o) {
     torch::manual_seed(o.seed + 7);
     rep.test_loss = train_step_loss(tx, test_labels).item<double>();
   }
-  rep.seconds = std::chrono::duration<double>(Clock::now() - t0).count();
+  rep.seconds = run.Seconds();
   SafetensorsFile f = ModuleToSafetensors(*model, true);
   f.metadata = {{"model", "mdm"}, {"config", c.ToJson()}, {"feature_stats", stats.ToJson()},
                 {"epochs_done", std::to_string(rep.epochs_done)}, {"command", o.command_line}};

@@ -57,7 +57,11 @@ SamplerTrainReport TrainSampler(const SamplerTrainOptions& o) {
     return std::make_tuple(w.narrow(1, 0, vc.t_s), w.narrow(1, vc.t_s + vc.t_b, vc.t_e));
   };
   bool out_of_time = false;
-  for (int epoch = 0; epoch < o.epochs && !out_of_time; ++epoch) {
+  Checkpointer ckpt(*sampler, o.out + ".ckpt", o.checkpoint_minutes);
+  const int start_epoch = o.resume ? ckpt.Resume() : 0;
+  if (start_epoch > 0 && o.progress) o.progress("resumed from " + ckpt.Path() + " after epoch " + std::to_string(start_epoch));
+  for (int epoch = start_epoch; epoch < o.epochs && !out_of_time; ++epoch) {
+    const auto epoch_start = Clock::now();
     std::vector<int64_t> order(N);
     std::iota(order.begin(), order.end(), 0);
     std::shuffle(order.begin(), order.end(), rng);
@@ -77,12 +81,15 @@ SamplerTrainReport TrainSampler(const SamplerTrainOptions& o) {
       ++steps;
       ++rep.steps;
       if (o.progress && (s % 20 == 0 || s + 1 == steps_per_epoch)) {
-        char line[200];
-        std::snprintf(line, sizeof line, "epoch %d/%d step %lld/%lld loss %.4f (div %.4f kl %.2f, min dist %.2f)", epoch + 1,
-                      o.epochs, static_cast<long long>(s + 1), static_cast<long long>(steps_per_epoch), sum / steps,
-                      l.diversity.item<double>(), l.kl.item<double>(), l.min_distance.mean().item<double>());
+        const double its = steps / std::max(std::chrono::duration<double>(Clock::now() - epoch_start).count(), 1e-9);
+        const int eta = static_cast<int>(((o.epochs - epoch - 1) * steps_per_epoch + (steps_per_epoch - s - 1)) / std::max(its, 1e-9));
+        char line[240];
+        std::snprintf(line, sizeof line, "epoch %d/%d step %lld/%lld loss %.4f (div %.4f kl %.2f, min dist %.2f) %.1f it/s ETA %dm%02ds",
+                      epoch + 1, o.epochs, static_cast<long long>(s + 1), static_cast<long long>(steps_per_epoch), sum / steps,
+                      l.diversity.item<double>(), l.kl.item<double>(), l.min_distance.mean().item<double>(), its, eta / 60, eta % 60);
         o.progress(line);
       }
+      ckpt.MaybeSave(epoch);
       if (o.max_minutes > 0 && std::chrono::duration<double>(Clock::now() - t0).count() > o.max_minutes * 60.0) {
         out_of_time = true;
         break;
@@ -90,6 +97,7 @@ SamplerTrainReport TrainSampler(const SamplerTrainOptions& o) {
     }
     rep.final_loss = sum / std::max<int64_t>(steps, 1);
     rep.epochs_done = epoch + 1;
+    if (!out_of_time) ckpt.Save(epoch + 1);
   }
   // Held-out check: minimum pairwise distance with the sampler vs. L
   // independent draws from the VAE's prior, on the same conditions.

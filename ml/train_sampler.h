@@ -19,6 +19,8 @@ struct SamplerTrainOptions {
   uint64_t seed = 1;
   int stride = 10;
   double max_minutes = 0.0;
+  double checkpoint_minutes = 10.0;  // OUT.ckpt every so often (and at each epoch end)
+  bool resume = false;               // continue from OUT.ckpt when it exists
   int max_windows = 0;
   std::string command_line;
   std::function<void(const std::string&)> progress;

@@ -171,16 +171,9 @@ class LoadedWat final : public WatModel {
 std::unique_ptr<WatModel> WatModel::Load(const std::string& path) { return std::make_unique<LoadedWat>(path); }
 
 WatTrainReport TrainWat(const WatTrainOptions& o) {
-  using Clock = std::chrono::steady_clock;
-  const auto t0 = Clock::now();
-  BeginTraining("train wat", o.out, o.threads, o.seed);
-  std::mt19937_64 rng(o.seed);
-  auto log = [&](const std::string& s) {
-    if (o.progress) o.progress(s);
-  };
-  motion::DatasetOptions dopt;
-  dopt.root = o.data_dir;
-  const motion::Dataset data = motion::LoadDataset(dopt);
+  TrainingRun run = StartTraining("train wat", o.out, o.threads, o.seed, o.data_dir, o.progress);
+  const motion::Dataset& data = run.data;
+  std::mt19937_64& rng = run.rng;
   WatConfig c;
   c.history = o.history_frames;
   c.transition = o.transition_frames;
@@ -227,7 +220,7 @@ WatTrainReport TrainWat(const WatTrainOptions& o) {
     encode(train[i], train[i], x.data_ptr<float>() + i * L * Fd);
     labels[i] = label_of(train[i].clip_index);
   }
-  log("train wat: " + std::to_string(N) + " windows of " + std::to_string(th) + " + " + std::to_string(T) + " frames, " +
+  run.Log("train wat: " + std::to_string(N) + " windows of " + std::to_string(th) + " + " + std::to_string(T) + " frames, " +
       std::to_string(c.actions.size()) + " actions, " + std::to_string(static_cast<int>(100 * o.repair_fraction)) +
       "% re-paired per batch");
   WatNet net(c);
@@ -286,7 +279,7 @@ WatTrainReport TrainWat(const WatTrainOptions& o) {
       opt.step();
       sum += loss.item<double>();
       ++steps;
-      if (o.max_minutes > 0 && std::chrono::duration<double>(Clock::now() - t0).count() > o.max_minutes * 60.0) {
+      if (run.OutOfTime(o.max_minutes)) {
         out_of_time = true;
         break;
       }
@@ -295,8 +288,8 @@ WatTrainReport TrainWat(const WatTrainOptions& o) {
     rep.epochs_done = epoch + 1;
     char line[160];
     std::snprintf(line, sizeof line, "epoch %d/%d loss %.4f (%lld steps, %.0f s)", epoch + 1, o.epochs, rep.final_loss,
-                  static_cast<long long>(steps), std::chrono::duration<double>(Clock::now() - t0).count());
-    log(line);
+                  static_cast<long long>(steps), run.Seconds());
+    run.Log(line);
   }
   if (!test.empty()) {
     torch::NoGradGuard ng;
@@ -309,7 +302,7 @@ WatTrainReport TrainWat(const WatTrainOptions& o) {
     }
     loss_of(tx, tl, torch::ones({M, T, 1}), &rep.test_rec);
   }
-  rep.seconds = std::chrono::duration<double>(Clock::now() - t0).count();
+  rep.seconds = run.Seconds();
   SafetensorsFile f = ModuleToSafetensors(*net, true);
   f.metadata = {{"model", "ainb_wat"}, {"config", c.ToJson()}, {"feature_stats", stats.ToJson()},
                 {"epochs_done", std::to_string(rep.epochs_done)}, {"command", o.command_line}};

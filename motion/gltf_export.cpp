@@ -7,6 +7,7 @@
 
 #include "motion/error.h"
 #include "motion/file_util.h"
+#include "motion/kinematics.h"
 
 namespace ainb::motion {
 namespace {
@@ -47,16 +48,6 @@ int AddAccessor(tinygltf::Model& m, const std::vector<float>& values, int type, 
   return static_cast<int>(m.accessors.size()) - 1;
 }
 
-std::vector<float> Flatten(const std::vector<glm::vec3>& v) {
-  std::vector<float> f(v.size() * 3);
-  for (size_t i = 0; i < v.size(); ++i) {
-    f[3 * i] = v[i].x;
-    f[3 * i + 1] = v[i].y;
-    f[3 * i + 2] = v[i].z;
-  }
-  return f;
-}
-
 void CheckMesh(const GltfSkinnedMesh& mesh, const Skeleton& skel) {
   const size_t n = mesh.positions_m.size();
   if (mesh.skeleton.names != skel.names || mesh.skeleton.parents != skel.parents)
@@ -78,9 +69,9 @@ void AddSkinnedMesh(tinygltf::Model& m, const GltfSkinnedMesh& mesh, tinygltf::S
   const int n = mesh.skeleton.JointCount();
   tinygltf::Primitive prim;
   prim.mode = TINYGLTF_MODE_TRIANGLES;
-  prim.attributes["POSITION"] = AddAccessor(m, Flatten(mesh.positions_m), TINYGLTF_TYPE_VEC3, 3, true,
+  prim.attributes["POSITION"] = AddAccessor(m, FlattenPoints(mesh.positions_m), TINYGLTF_TYPE_VEC3, 3, true,
                                             TINYGLTF_TARGET_ARRAY_BUFFER);
-  prim.attributes["NORMAL"] = AddAccessor(m, Flatten(mesh.normals), TINYGLTF_TYPE_VEC3, 3, false,
+  prim.attributes["NORMAL"] = AddAccessor(m, FlattenPoints(mesh.normals), TINYGLTF_TYPE_VEC3, 3, false,
                                           TINYGLTF_TARGET_ARRAY_BUFFER);
   // Unused influence slots: weight 0 and a joint index not used elsewhere
   // in the vertex would be ideal; glTF only requires the weights to sum to

@@ -131,4 +131,14 @@ Clip Resample(const Clip& clip, float target_fps) {
   return Clip::Create(std::move(d));
 }
 
+std::vector<float> FlattenPoints(const std::vector<glm::vec3>& points) {
+  std::vector<float> f(points.size() * 3);
+  for (size_t i = 0; i < points.size(); ++i) {
+    f[3 * i] = points[i].x;
+    f[3 * i + 1] = points[i].y;
+    f[3 * i + 2] = points[i].z;
+  }
+  return f;
+}
+
 }  // namespace ainb::motion

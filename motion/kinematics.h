@@ -49,4 +49,8 @@ Clip TransformClip(const Clip& clip, float yaw_rad, const glm::vec3& offset_m);
 // slerp. Keeps the duration: frames = floor(duration * fps) + 1.
 Clip Resample(const Clip& clip, float target_fps);
 
+// Points as x, y, z floats in a row (3 per point), e.g. for tensors and
+// glTF buffers.
+std::vector<float> FlattenPoints(const std::vector<glm::vec3>& points);
+
 }  // namespace ainb::motion

@@ -70,6 +70,8 @@ void RunTrainVae(const TrainArgs& a) {
 void RunTrainMdm(const TrainArgs& a, int frames) {
   ml::MdmTrainOptions o;
   FillCommon(o, a);
+  o.checkpoint_minutes = a.checkpoint_minutes;
+  o.resume = a.resume;
   o.frames = frames;
   o.dim = a.dim;
   o.layers = a.layers;
@@ -83,6 +85,8 @@ void RunTrainMdm(const TrainArgs& a, int frames) {
 void RunTrainSampler(const TrainArgs& a, const std::string& vae, int samples) {
   ml::SamplerTrainOptions o;
   FillCommon(o, a);
+  o.checkpoint_minutes = a.checkpoint_minutes;
+  o.resume = a.resume;
   o.w_div = a.w_div;
   o.w_kl = a.w_kl;
   o.sigma = a.sigma;
@@ -154,6 +158,8 @@ void AddTrainCommand(CLI::App& app, int argc, char** argv) {
   mdm->add_option("--ffn", m->ffn, "Feed-forward width")->check(CLI::PositiveNumber);
   mdm->add_option("--max-minutes", m->max_minutes, "Stop after this much time (0 = no limit)");
   mdm->add_option("--max-windows", m->max_windows, "Use at most this many training windows (0 = all)");
+  mdm->add_option("--checkpoint-minutes", m->checkpoint_minutes, "Write OUT.ckpt this often");
+  mdm->add_flag("--resume", m->resume, "Continue from OUT.ckpt");
   mdm->callback([m, frames] { RunTrainMdm(*m, *frames); });
 
   auto sa = std::make_shared<TrainArgs>(*a);
@@ -180,6 +186,8 @@ void AddTrainCommand(CLI::App& app, int argc, char** argv) {
   smp->add_option("--stride", sa->stride, "Frames between training windows")->check(CLI::PositiveNumber);
   smp->add_option("--max-minutes", sa->max_minutes, "Stop after this much time (0 = no limit)");
   smp->add_option("--max-windows", sa->max_windows, "Use at most this many training windows (0 = all)");
+  smp->add_option("--checkpoint-minutes", sa->checkpoint_minutes, "Write OUT.ckpt this often");
+  smp->add_flag("--resume", sa->resume, "Continue from OUT.ckpt");
   smp->callback([sa, vae_path, samples] { RunTrainSampler(*sa, *vae_path, *samples); });
 
   auto ra = std::make_shared<TrainArgs>(*a);
