@@ -133,8 +133,8 @@ void InbetweeningTable(const EvalOptions& o, const motion::Dataset& data, const 
   try_load("ainb_sampler", base + ".safetensors", "ainb_sampler" + std::string(t_b == 40 ? "" : "_t20") + ".safetensors");
   try_load("ainb_mhsa", base + "_mhsa.safetensors", "");
   try_load("ainb_no_ofe", base + "_no_ofe.safetensors", "");
-  for (const char* k : {"rmi", "wat"})
-    if (Wanted(o, k)) meta["missing"].push_back(T + "/" + std::string(k) + " (not implemented yet)");
+  if (Wanted(o, "rmi")) meta["missing"].push_back(T + "/rmi (not implemented yet)");
+  if (Wanted(o, "wat")) meta["missing"].push_back(T + "/wat (WAT-style predicts from the history alone, without an end context: evaluated in the prediction table)");
   std::vector<motion::TransitionMethod> baselines;
   for (auto m : {motion::TransitionMethod::kInterpolation, motion::TransitionMethod::kInertialization,
                  motion::TransitionMethod::kHardCut, motion::TransitionMethod::kHold})
@@ -147,7 +147,31 @@ void InbetweeningTable(const EvalOptions& o, const motion::Dataset& data, const 
     conds.insert(conds.end(), w.begin(), w.end());
   }
   const std::vector<motion::ClipWindow> test_ref = Spread(conds, kRealFeatureCap);
-  conds = Spread(conds, o.max_conditions);
+  // The overall setting: conditions evenly spread over the split (its
+  // natural mix of turns). Each heading bin: its own spread over the
+  // windows of that bin, so rare large turns are not down to a handful.
+  auto bin_of = [&](const motion::ClipWindow& w) {
+    return HeadingBin(HeadingChangeDeg(data.clips[w.clip_index].clip, w.first + kContext - 1, w.first + kContext + t_b - 1));
+  };
+  std::vector<std::vector<motion::ClipWindow>> by_bin(HeadingBinNames().size());
+  for (const auto& w : conds) by_bin[bin_of(w)].push_back(w);
+  struct Condition {
+    motion::ClipWindow w;
+    bool overall = false, in_bin = false;
+  };
+  std::map<std::pair<int, int>, Condition> chosen;
+  for (const auto& w : Spread(conds, o.max_conditions)) chosen[{w.clip_index, w.first}] = {w, true, false};
+  const int per_bin = o.max_conditions > 0 ? std::max(o.max_conditions / 3, 1) : 0;
+  for (const auto& bin : by_bin)
+    for (const auto& w : Spread(bin, per_bin)) {
+      Condition& c = chosen[{w.clip_index, w.first}];
+      c.w = w;
+      c.in_bin = true;
+    }
+  std::vector<Condition> cond_list;
+  for (const auto& [key, c] : chosen) cond_list.push_back(c);
+  conds.clear();
+  for (const auto& c : cond_list) conds.push_back(c.w);
   train_w = Spread(motion::InbetweenWindows(data, motion::Split::kTrain, kContext, t_b, kContext, 10), kRealFeatureCap);
   if (conds.empty()) throw motion::Error(data.root + ": no " + T + " in-betweening windows in the " + o.split + " split");
   auto truth_of = [&](const motion::ClipWindow& w) { return data.clips[w.clip_index].clip.Slice(w.first + kContext, t_b); };
@@ -165,11 +189,14 @@ void InbetweeningTable(const EvalOptions& o, const motion::Dataset& data, const 
     const motion::Clip before = win.Slice(0, kContext), truth = win.Slice(kContext, t_b), after = win.Slice(kContext + t_b, kContext);
     const int label = static_cast<int>(*dc.gait);
     const std::string bin = T + "_" + HeadingBinNames()[HeadingBin(HeadingChangeDeg(win, kContext - 1, kContext + t_b - 1))];
+    std::vector<std::string> settings;
+    if (cond_list[ci].overall) settings.push_back(T);
+    if (cond_list[ci].in_bin) settings.push_back(bin);
     auto record = [&](const std::string& method, const std::vector<motion::Clip>& samples) {
       std::vector<std::vector<float>> f;
       const std::vector<int> pred = gait_rec.Classify(Pointers(samples), &f);
       const double ade = AverageDisplacementError(Pointers(samples), truth), apd = AveragePairwiseDistance(Pointers(samples));
-      for (const std::string& setting : {T, bin}) {
+      for (const std::string& setting : settings) {
         Accumulator& a = table[setting][method];
         a.AddSamples(samples, f, pred, label);
         a.AddSliding(samples);

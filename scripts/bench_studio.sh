@@ -23,5 +23,5 @@ frames 240
 cancel
 wait
 SCRIPT
-"$ROOT/build/bin/ainb-studio" --script "$OUT/bench.txt" --stats "$OUT/stats.json" "$@" >/dev/null
+"${AINB_BUILD:-$ROOT/build}/bin/ainb-studio" --script "$OUT/bench.txt" --stats "$OUT/stats.json" "$@" >/dev/null
 cat "$OUT/stats.json"

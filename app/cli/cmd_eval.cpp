@@ -182,7 +182,11 @@ std::string Report(const json& r, const EvalArgs& a, double seconds) {
     << "** (by style, docs/data.md)\n"
     << "- Seed " << meta["seed"] << ", " << meta["samples"] << " samples per condition for stochastic methods, "
     << meta["diffusion_steps"] << " DDIM steps for the MDM, in-betweening conditions every " << meta["stride"]
-    << " frames" << (meta["max_conditions"].get<int>() > 0 ? " (at most " + std::to_string(meta["max_conditions"].get<int>()) + " per setting, evenly spread)" : "")
+    << " frames" << (meta["max_conditions"].get<int>() > 0
+           ? " (overall: at most " + std::to_string(meta["max_conditions"].get<int>()) +
+                 " evenly spread over the split, its natural mix of turns; each heading bin: at most " +
+                 std::to_string(std::max(meta["max_conditions"].get<int>() / 3, 1)) + " spread over that bin's windows)"
+           : "")
     << "\n- Models (`" << meta["model_dir"].get<std::string>() << "`):";
   for (const auto& [k, v] : meta["models"].items()) s << " " << k << " = `" << v.get<std::string>() << "`;";
   s << "\n- Recognisers: `recognizer_gait.safetensors` (transitions), `recognizer_action.safetensors` (targets); "

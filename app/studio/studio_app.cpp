@@ -1094,8 +1094,10 @@ void Studio::BuildScene(renderer::Scene& scene) {
     drawn.push_back(display_[chosen].prepared.get());
     if (session_.show_all_samples) {
       renderer::OverlayOptions plain;
+      const size_t captions = scene.captions.size();
       for (int i = 0; i < static_cast<int>(display_.size()); ++i)
         if (i != chosen) renderer::AddFrame(scene, *display_[i].ghost, frame, plain, bodies_);
+      scene.captions.resize(captions);  // the chosen sample's caption only
     }
     if (compare_.prepared) {
       renderer::OverlayOptions ov = overlays_;

@@ -18,6 +18,12 @@
 #include <string>
 #include <thread>
 
+#ifdef __linux__
+#include <sys/resource.h>
+#include <sys/syscall.h>
+#include <unistd.h>
+#endif
+
 namespace ainb::studio {
 
 enum class JobState { kIdle, kRunning, kCancelling, kDone, kFailed };
@@ -151,6 +157,12 @@ class JobWorker {
   };
 
   void Loop() {
+#ifdef __linux__
+    // Below the UI thread and the rasteriser: on few cores the frame rate
+    // matters more than the prediction's latency (nice applies per thread
+    // on Linux; failure just leaves the default priority).
+    setpriority(PRIO_PROCESS, static_cast<id_t>(syscall(SYS_gettid)), 10);
+#endif
     std::unique_lock<std::mutex> lock(mutex_);
     for (;;) {
       wake_.wait(lock, [this] { return quit_ || pending_ != nullptr; });

@@ -149,3 +149,19 @@ TEST(Cli, BenchReportsItsKeys) {
   EXPECT_GT(j["bvh_parse_mb_s"]["median"].get<double>(), 0.0);
   EXPECT_LE(j["bvh_parse_mb_s"]["min"].get<double>(), j["bvh_parse_mb_s"]["max"].get<double>());
 }
+
+// Checkpoints: a run stopped after one epoch continues from OUT.ckpt.
+TEST(Cli, TrainingResumesFromItsCheckpoint) {
+  AINB_REQUIRE_SHARED_DATA(root);
+  const std::string dir = ainb::test::ScratchDir("resume");
+  const std::string data = " --data " + root + " --max-windows 64 --threads 2 --seed 3";
+  for (const std::string& kind : {std::string("mdm --dim 32 --layers 1 --ffn 64"), std::string("vae --dim 32 --layers 1 --ffn 64 --latent 8")}) {
+    const std::string out = dir + "/" + kind.substr(0, 3) + ".safetensors";
+    const CliRun first = Ainb("train " + kind + data + " --epochs 1 --out " + out);
+    ASSERT_EQ(first.code, 0) << first.out;
+    const CliRun second = Ainb("train " + kind + data + " --epochs 2 --resume --out " + out);
+    ASSERT_EQ(second.code, 0) << second.out;
+    EXPECT_NE(second.out.find("resumed from " + out + ".ckpt after epoch 1"), std::string::npos) << second.out;
+    EXPECT_NE(second.out.find("2 epochs"), std::string::npos) << second.out;
+  }
+}
