@@ -108,4 +108,12 @@ torch::Tensor GaussianKl(const torch::Tensor& mu_q, const torch::Tensor& logvar_
   return 0.5 * (logvar_p - logvar_q + (logvar_q.exp() + (mu_q - mu_p).pow(2)) / logvar_p.exp() - 1.0).sum(-1);
 }
 
+double TrainStep(torch::optim::Optimizer& optimizer, torch::nn::Module& module, const torch::Tensor& loss, double max_norm) {
+  optimizer.zero_grad();
+  loss.backward();
+  torch::nn::utils::clip_grad_norm_(module.parameters(), max_norm);
+  optimizer.step();
+  return loss.item<double>();
+}
+
 }  // namespace ainb::ml

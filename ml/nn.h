@@ -70,4 +70,9 @@ TORCH_MODULE(CrossBlock);
 torch::Tensor GaussianKl(const torch::Tensor& mu_q, const torch::Tensor& logvar_q, const torch::Tensor& mu_p,
                          const torch::Tensor& logvar_p);
 
+// One optimisation step: zero the gradients, back-propagate `loss`, clip
+// the gradient norm of `module` to max_norm, step. Returns the loss value.
+double TrainStep(torch::optim::Optimizer& optimizer, torch::nn::Module& module, const torch::Tensor& loss,
+                 double max_norm = 1.0);
+
 }  // namespace ainb::ml

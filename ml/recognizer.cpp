@@ -11,6 +11,7 @@
 #include <torch/torch.h>
 
 #include "ml/checkpoint.h"
+#include "ml/nn.h"
 #include "ml/metrics.h"
 #include "ml/runtime.h"
 #include "ml/safetensors.h"
@@ -233,11 +234,7 @@ RecognizerTrainReport TrainRecognizer(const RecognizerTrainOptions& o) {
       const torch::Tensor idx = perms[s].narrow(0, b * o.batch, std::min<int64_t>(o.batch, N - b * o.batch));
       const auto [f, logits] = net->Forward(train_sets[s].x.index_select(0, idx));
       const torch::Tensor loss = torch::nn::functional::cross_entropy(logits, train_sets[s].labels.index_select(0, idx));
-      opt.zero_grad();
-      loss.backward();
-      torch::nn::utils::clip_grad_norm_(net->parameters(), 1.0);
-      opt.step();
-      sum += loss.item<double>();
+      sum += TrainStep(opt, *net, loss);
       ++steps;
       if (run.OutOfTime(o.max_minutes)) {
         out_of_time = true;
@@ -246,10 +243,7 @@ RecognizerTrainReport TrainRecognizer(const RecognizerTrainOptions& o) {
     }
     rep.final_loss = sum / std::max<int64_t>(steps, 1);
     rep.epochs_done = epoch + 1;
-    char line[160];
-    std::snprintf(line, sizeof line, "epoch %d/%d loss %.4f (%lld steps, %.0f s)", epoch + 1, o.epochs, rep.final_loss,
-                  static_cast<long long>(steps), run.Seconds());
-    run.Log(line);
+    run.LogEpoch(epoch + 1, o.epochs, rep.final_loss, steps);
   }
   rep.train_accuracy = Accuracy(net, train_sets);
   rep.test_accuracy = Accuracy(net, test_sets);

@@ -1,5 +1,6 @@
 #include "ml/train_common.h"
 
+#include <cstdio>
 #include <filesystem>
 
 #include <torch/torch.h>
@@ -17,6 +18,13 @@ void BeginTraining(const std::string& command, const std::string& out, int threa
     throw motion::FileError(out, "cannot write: folder '" + dir.string() + "' does not exist");
   SetThreads(threads);
   torch::manual_seed(seed);
+}
+
+void TrainingRun::LogEpoch(int epoch_done, int epochs, double loss, int64_t steps) const {
+  char line[160];
+  std::snprintf(line, sizeof line, "epoch %d/%d loss %.4f (%lld steps, %.0f s)", epoch_done, epochs, loss,
+                static_cast<long long>(steps), Seconds());
+  Log(line);
 }
 
 TrainingRun StartTraining(const std::string& command, const std::string& out, int threads, uint64_t seed,

@@ -27,6 +27,8 @@ struct TrainingRun {
     if (progress) progress(line);
   }
   double Seconds() const { return std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count(); }
+  // "epoch k/n loss L (S steps, T s)".
+  void LogEpoch(int epoch_done, int epochs, double loss, int64_t steps) const;
   // max_minutes <= 0: never.
   bool OutOfTime(double max_minutes) const { return max_minutes > 0 && Seconds() > max_minutes * 60.0; }
 };

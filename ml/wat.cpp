@@ -273,11 +273,7 @@ WatTrainReport TrainWat(const WatTrainOptions& o) {
         mask[r].copy_(repaired_mask[0]);
       }
       const torch::Tensor loss = loss_of(xb, ab, mask, nullptr);
-      opt.zero_grad();
-      loss.backward();
-      torch::nn::utils::clip_grad_norm_(net->parameters(), 1.0);
-      opt.step();
-      sum += loss.item<double>();
+      sum += TrainStep(opt, *net, loss);
       ++steps;
       if (run.OutOfTime(o.max_minutes)) {
         out_of_time = true;
@@ -286,10 +282,7 @@ WatTrainReport TrainWat(const WatTrainOptions& o) {
     }
     rep.final_loss = sum / std::max<int64_t>(steps, 1);
     rep.epochs_done = epoch + 1;
-    char line[160];
-    std::snprintf(line, sizeof line, "epoch %d/%d loss %.4f (%lld steps, %.0f s)", epoch + 1, o.epochs, rep.final_loss,
-                  static_cast<long long>(steps), run.Seconds());
-    run.Log(line);
+    run.LogEpoch(epoch + 1, o.epochs, rep.final_loss, steps);
   }
   if (!test.empty()) {
     torch::NoGradGuard ng;
