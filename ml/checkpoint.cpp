@@ -53,6 +53,12 @@ int Checkpointer::Resume() {
   return it == f.metadata.end() ? 0 : std::stoi(it->second);
 }
 
+int Checkpointer::ResumeIf(bool resume, const std::function<void(const std::string&)>& log) {
+  const int done = resume ? Resume() : 0;
+  if (done > 0 && log) log("resumed from " + path_ + " after epoch " + std::to_string(done));
+  return done;
+}
+
 void Checkpointer::MaybeSave(int epochs_done) {
   if (std::chrono::duration<double>(std::chrono::steady_clock::now() - last_).count() >= every_s_) Save(epochs_done);
 }

@@ -2,6 +2,7 @@
 #pragma once
 
 #include <chrono>
+#include <functional>
 #include <map>
 #include <string>
 
@@ -28,6 +29,8 @@ class Checkpointer {
   // Loads the checkpoint when present; returns the epochs it had done (0
   // when there is none). Throws motion::Error when it does not fit.
   int Resume();
+  // Resume() when asked (0 otherwise), logging where it continues from.
+  int ResumeIf(bool resume, const std::function<void(const std::string&)>& log);
   // Saves when every_minutes have passed since the last save.
   void MaybeSave(int epochs_done);
   void Save(int epochs_done);

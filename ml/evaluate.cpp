@@ -310,9 +310,9 @@ void PredictionTable(const EvalOptions& o, const motion::Dataset& data, const st
     if (wat) {
       const std::vector<motion::Clip> fut = wat->Predict(history, action, o.samples, po.seed);
       std::vector<motion::Clip> tr, tg, tg_canon;
-      for (const auto& f : fut) {
-        tr.push_back(f.Slice(0, t_b));
-        tg.push_back(f.Slice(t_b, f.FrameCount() - t_b));
+      for (const auto& future : fut) {
+        tr.push_back(future.Slice(0, t_b));
+        tg.push_back(future.Slice(t_b, future.FrameCount() - t_b));
         tg_canon.push_back(motion::Canonicalize(tg.back(), 0));
       }
       std::vector<std::vector<float>> wf;

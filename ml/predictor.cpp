@@ -23,29 +23,15 @@ namespace {
 using Clock = std::chrono::steady_clock;
 double Ms(Clock::time_point a) { return std::chrono::duration<double, std::milli>(Clock::now() - a).count(); }
 
-std::string Meta(const SafetensorsFile& f, const std::string& key, const std::string& path) {
-  auto it = f.metadata.find(key);
-  if (it == f.metadata.end()) throw motion::Error(path + ": model file lacks '" + key + "' metadata (not an AinB model?)");
-  return it->second;
-}
-
 motion::Clip Concat(const std::vector<const motion::Clip*>& parts) { return motion::ConcatClips(parts, "prediction"); }
-
-// The clip on another skeleton (same topology): its offsets are used.
-motion::Clip WithSkeleton(const motion::Clip& c, const motion::Skeleton& s) {
-  motion::ClipData d = c.Data();
-  d.skeleton = s;
-  return motion::Clip::Create(std::move(d), "prediction");
-}
 
 class TwoStagePredictor final : public Predictor {
  public:
   TwoStagePredictor(const std::string& mdm_path, const std::string& vae_path, const std::string& sampler_path)
       : mdm_(nullptr) {
-    const SafetensorsFile mf = ReadSafetensors(mdm_path);
-    if (Meta(mf, "model", mdm_path) != "mdm") throw motion::Error(mdm_path + ": not an MDM model file");
-    mdm_config_ = MdmConfig::FromJson(Meta(mf, "config", mdm_path), mdm_path);
-    mdm_stats_ = motion::FeatureStats::FromJson(Meta(mf, "feature_stats", mdm_path), mdm_path);
+    const SafetensorsFile mf = ReadModelFile(mdm_path, "mdm", "an MDM model file");
+    mdm_config_ = MdmConfig::FromJson(RequiredMetadata(mf, "config", mdm_path), mdm_path);
+    mdm_stats_ = motion::FeatureStats::FromJson(RequiredMetadata(mf, "feature_stats", mdm_path), mdm_path);
     mdm_ = MdmDenoiser(mdm_config_);
     LoadModuleTensors(*mdm_, mf, mdm_path);
     mdm_->eval();
@@ -117,8 +103,9 @@ class TwoStagePredictor final : public Predictor {
       torch::Tensor f = targets[s].contiguous();
       std::vector<float> v(f.data_ptr<float>(), f.data_ptr<float>() + f.numel());
       mdm_stats_.Denormalize(v.data(), mdm_config_.frames);
-      motion::Clip target = WithSkeleton(motion::DecodeFeatures(v.data(), mdm_config_.frames, motion::CanonicalSkeleton(), 30.0f),
-                                         history.GetSkeleton()).Slice(0, target_len);
+      motion::Clip target = motion::DecodeFeatures(v.data(), mdm_config_.frames, motion::CanonicalSkeleton(), 30.0f)
+                                .WithSkeleton(history.GetSkeleton())
+                                .Slice(0, target_len);
       const float turn_deg = std::isnan(o.turn_deg) ? turn_dist(rng) : o.turn_deg;
       const float dist = std::isnan(o.distance_m) ? GaitSpeedMS(gait) * (t_b + 1) / 30.0f : o.distance_m;
       const float turn = turn_deg * 3.14159265f / 180.0f;

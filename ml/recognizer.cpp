@@ -124,12 +124,8 @@ double Accuracy(RecognizerNet& net, const std::vector<LabelledWindows>& sets) {
 class LoadedRecognizer final : public Recognizer {
  public:
   explicit LoadedRecognizer(const std::string& path) : net_(nullptr) {
-    const SafetensorsFile f = ReadSafetensors(path);
-    auto it = f.metadata.find("model");
-    if (it == f.metadata.end() || it->second != "ainb_recognizer") throw motion::Error(path + ": not a recogniser file");
-    auto ct = f.metadata.find("config");
-    if (ct == f.metadata.end()) throw motion::Error(path + ": recogniser file lacks its config");
-    config_ = RecognizerConfig::FromJson(ct->second, path);
+    const SafetensorsFile f = ReadModelFile(path, "ainb_recognizer", "a recogniser file");
+    config_ = RecognizerConfig::FromJson(RequiredMetadata(f, "config", path), path);
     net_ = RecognizerNet(config_);
     LoadModuleTensors(*net_, f, path);
     net_->eval();

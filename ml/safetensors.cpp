@@ -167,4 +167,16 @@ SafetensorsFile ReadSafetensors(const std::string& path) {
   return ParseSafetensors(motion::ReadFileBytes(path), path);
 }
 
+std::string RequiredMetadata(const SafetensorsFile& f, const std::string& key, const std::string& path) {
+  const auto it = f.metadata.find(key);
+  if (it == f.metadata.end()) throw motion::Error(path + ": model file lacks '" + key + "' metadata (not an AinB model?)");
+  return it->second;
+}
+
+SafetensorsFile ReadModelFile(const std::string& path, const std::string& kind, const std::string& description) {
+  SafetensorsFile f = ReadSafetensors(path);
+  if (RequiredMetadata(f, "model", path) != kind) throw motion::Error(path + ": not " + description);
+  return f;
+}
+
 }  // namespace ainb::ml

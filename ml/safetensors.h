@@ -29,6 +29,11 @@ void WriteSafetensors(const std::string& path, const SafetensorsFile& file);
 // out-of-range offsets, sizes that disagree with shapes, non-finite values.
 // Throws motion::Error("PATH: ...").
 SafetensorsFile ReadSafetensors(const std::string& path);
+// A metadata value; throws motion::Error naming the file when it is absent.
+std::string RequiredMetadata(const SafetensorsFile& file, const std::string& key, const std::string& path);
+// Reads a model file whose "model" metadata must be `kind`; throws
+// motion::Error("<path>: not <description>") otherwise.
+SafetensorsFile ReadModelFile(const std::string& path, const std::string& kind, const std::string& description);
 SafetensorsFile ParseSafetensors(const std::string& bytes, const std::string& what);
 
 }  // namespace ainb::ml

@@ -72,8 +72,7 @@ MdmTrainReport TrainMdm(const MdmTrainOptions& o) {
     return torch::mse_loss(model->forward(sched.QSample(x0, t, noise), t, a), x0);
   };
   Checkpointer ckpt(*model, o.out + ".ckpt", o.checkpoint_minutes);
-  const int start_epoch = o.resume ? ckpt.Resume() : 0;
-  if (start_epoch > 0) run.Log("resumed from " + ckpt.Path() + " after epoch " + std::to_string(start_epoch));
+  const int start_epoch = ckpt.ResumeIf(o.resume, o.progress);
   for (int epoch = start_epoch; epoch < o.epochs && !out_of_time; ++epoch) {
     model->train();
     std::vector<int64_t> order(N);

@@ -58,8 +58,7 @@ SamplerTrainReport TrainSampler(const SamplerTrainOptions& o) {
   };
   bool out_of_time = false;
   Checkpointer ckpt(*sampler, o.out + ".ckpt", o.checkpoint_minutes);
-  const int start_epoch = o.resume ? ckpt.Resume() : 0;
-  if (start_epoch > 0 && o.progress) o.progress("resumed from " + ckpt.Path() + " after epoch " + std::to_string(start_epoch));
+  const int start_epoch = ckpt.ResumeIf(o.resume, o.progress);
   for (int epoch = start_epoch; epoch < o.epochs && !out_of_time; ++epoch) {
     const auto epoch_start = Clock::now();
     std::vector<int64_t> order(N);

@@ -13,23 +13,6 @@
 #include "motion/transitions.h"
 
 namespace ainb::ml {
-namespace {
-
-std::string Meta(const SafetensorsFile& f, const std::string& key, const std::string& path) {
-  auto it = f.metadata.find(key);
-  if (it == f.metadata.end()) throw motion::Error(path + ": model file lacks '" + key + "' metadata (not an AinB model?)");
-  return it->second;
-}
-
-// The clip on another skeleton (same topology): its offsets are used.
-motion::Clip WithSkeleton(const motion::Clip& c, const motion::Skeleton& s) {
-  motion::ClipData d = c.Data();
-  d.skeleton = s;
-  return motion::Clip::Create(std::move(d), "transition");
-}
-
-}  // namespace
-
 struct TransitionModel::Impl {
   VaeConfig config;
   motion::FeatureStats stats;
@@ -44,18 +27,16 @@ TransitionModel::~TransitionModel() = default;
 std::unique_ptr<TransitionModel> TransitionModel::Load(const std::string& vae_path, const std::string& sampler_path) {
   std::unique_ptr<TransitionModel> m(new TransitionModel());
   Impl& d = *m->impl_;
-  const SafetensorsFile vf = ReadSafetensors(vae_path);
-  if (Meta(vf, "model", vae_path) != "ainb_vae") throw motion::Error(vae_path + ": not an AinB-VAE model file");
-  d.config = VaeConfig::FromJson(Meta(vf, "config", vae_path), vae_path);
-  d.stats = motion::FeatureStats::FromJson(Meta(vf, "feature_stats", vae_path), vae_path);
+  const SafetensorsFile vf = ReadModelFile(vae_path, "ainb_vae", "an AinB-VAE model file");
+  d.config = VaeConfig::FromJson(RequiredMetadata(vf, "config", vae_path), vae_path);
+  d.stats = motion::FeatureStats::FromJson(RequiredMetadata(vf, "feature_stats", vae_path), vae_path);
   d.vae = AinbVae(d.config);
   LoadModuleTensors(*d.vae, vf, vae_path);
   d.vae->eval();
   if (auto it = vf.metadata.find("turn_range_deg"); it != vf.metadata.end()) d.turn_range_deg = std::stof(it->second);
   if (!sampler_path.empty()) {
-    const SafetensorsFile sf = ReadSafetensors(sampler_path);
-    if (Meta(sf, "model", sampler_path) != "ainb_sampler") throw motion::Error(sampler_path + ": not a diversity sampler file");
-    d.sampler = DiversitySampler(SamplerConfig::FromJson(Meta(sf, "config", sampler_path), sampler_path), d.config);
+    const SafetensorsFile sf = ReadModelFile(sampler_path, "ainb_sampler", "a diversity sampler file");
+    d.sampler = DiversitySampler(SamplerConfig::FromJson(RequiredMetadata(sf, "config", sampler_path), sampler_path), d.config);
     LoadModuleTensors(*d.sampler, sf, sampler_path);
     d.sampler->eval();
   }
@@ -125,7 +106,7 @@ GeneratedTransitions TransitionModel::Generate(const motion::Clip& history, cons
     std::vector<float> v(y[s].data_ptr<float>(), y[s].data_ptr<float>() + y[s].numel());
     d.stats.Denormalize(v.data(), t_b);  // per-frame stats are shared by every frame
     motion::Clip transition =
-        WithSkeleton(motion::DecodeFeatures(v.data(), t_b, motion::CanonicalSkeleton(), 30.0f), history.GetSkeleton());
+        motion::DecodeFeatures(v.data(), t_b, motion::CanonicalSkeleton(), 30.0f).WithSkeleton(history.GetSkeleton());
     transition = motion::TransformClip(transition, yaw_h, glm::vec3(ref.x, 0.0f, ref.z));
     motion::JoinGaps gaps;
     const motion::Clip joined = motion::JoinTransition(transition, before, targets[s].Slice(0, 2), &gaps);

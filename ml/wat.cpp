@@ -115,13 +115,9 @@ torch::Tensor HighDct(int64_t T, int keep) {
 class LoadedWat final : public WatModel {
  public:
   explicit LoadedWat(const std::string& path) : net_(nullptr) {
-    const SafetensorsFile f = ReadSafetensors(path);
-    auto m = f.metadata.find("model");
-    if (m == f.metadata.end() || m->second != "ainb_wat") throw motion::Error(path + ": not a WAT-style model file");
-    auto c = f.metadata.find("config"), st = f.metadata.find("feature_stats");
-    if (c == f.metadata.end() || st == f.metadata.end()) throw motion::Error(path + ": WAT file lacks its config or statistics");
-    config_ = WatConfig::FromJson(c->second, path);
-    stats_ = motion::FeatureStats::FromJson(st->second, path);
+    const SafetensorsFile f = ReadModelFile(path, "ainb_wat", "a WAT-style model file");
+    config_ = WatConfig::FromJson(RequiredMetadata(f, "config", path), path);
+    stats_ = motion::FeatureStats::FromJson(RequiredMetadata(f, "feature_stats", path), path);
     net_ = WatNet(config_);
     LoadModuleTensors(*net_, f, path);
     net_->eval();
@@ -153,9 +149,9 @@ class LoadedWat final : public WatModel {
     for (int s = 0; s < samples; ++s) {
       std::vector<float> v(y[s].data_ptr<float>(), y[s].data_ptr<float>() + y[s].numel());
       stats_.Denormalize(v.data(), T);
-      motion::ClipData d = motion::DecodeFeatures(v.data(), T, motion::CanonicalSkeleton(), 30.0f).Data();
-      d.skeleton = history.GetSkeleton();
-      out.push_back(motion::TransformClip(motion::Clip::Create(std::move(d), "wat"), yaw, glm::vec3(ref.x, 0.0f, ref.z)));
+      out.push_back(motion::TransformClip(
+          motion::DecodeFeatures(v.data(), T, motion::CanonicalSkeleton(), 30.0f).WithSkeleton(history.GetSkeleton()), yaw,
+          glm::vec3(ref.x, 0.0f, ref.z)));
     }
     return out;
   }

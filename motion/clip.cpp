@@ -36,6 +36,12 @@ Clip Clip::Create(ClipData data, const std::string& source) {
   return Clip(std::move(data));
 }
 
+Clip Clip::WithSkeleton(const Skeleton& skeleton) const {
+  ClipData d = data_;
+  d.skeleton = skeleton;
+  return Create(std::move(d), "clip on another skeleton");
+}
+
 Clip Clip::Slice(int first, int count) const {
   if (first < 0 || count <= 0 || first + count > FrameCount())
     throw Error("clip: slice [" + std::to_string(first) + ", " + std::to_string(first + count) +

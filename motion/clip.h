@@ -57,6 +57,9 @@ class Clip {
 
   // Frames [first, first + count) as a new clip. Requires a valid range.
   Clip Slice(int first, int count) const;
+  // The same motion on another skeleton of the same topology (its offsets
+  // are used). Throws Error when the joint count differs.
+  Clip WithSkeleton(const Skeleton& skeleton) const;
 
  private:
   explicit Clip(ClipData data) : data_(std::move(data)) {}

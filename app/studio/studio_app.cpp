@@ -489,7 +489,6 @@ void Studio::ExportGlb(const std::string& path, bool per_segment) {
   } else {
     which.push_back(session_.chosen_sample);
   }
-  keep.reserve(64);
   for (int i : which) {
     const motion::Clip& c = i < 0 ? *source_ : *display_[i].clip;
     std::vector<renderer::ClipSegment> segs =
