@@ -121,6 +121,11 @@ TEST(Recognizer, TrainsOnSharedDataAndClassifiesDeterministically) {
   const auto p1 = rec->Classify({&w, &w}, &f1), p2 = rec->Classify({&w}, &f2);
   EXPECT_EQ(p1[0], p2[0]);
   ASSERT_EQ(f1[0].size(), 16u);
-  EXPECT_EQ(f1[0], f2[0]);  // batch composition does not change features
+  // Batch composition does not change features beyond float rounding: BLAS
+  // picks other kernels for other batch sizes, so bitwise equality is not promised.
+  for (size_t i = 0; i < f1[0].size(); ++i) EXPECT_NEAR(f1[0][i], f2[0][i], 1e-5f) << "feature " << i;
+  std::vector<std::vector<float>> f3;
+  rec->Classify({&w}, &f3);
+  EXPECT_EQ(f2[0], f3[0]);  // same batch twice: bitwise identical
   EXPECT_THROW(Recognizer::Load(dir + "/missing.safetensors"), motion::Error);
 }
