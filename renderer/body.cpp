@@ -1,6 +1,7 @@
 #include "renderer/body.h"
 
 #include <algorithm>
+#include <atomic>
 #include <cmath>
 #include <functional>
 #include <unordered_map>
@@ -172,6 +173,11 @@ std::string BodyMesh::Validate() const {
   return {};
 }
 
+uint64_t NewTopologyId() {
+  static std::atomic<uint64_t> next{1};
+  return next.fetch_add(1);
+}
+
 BodyMesh MakeBuiltinBody(const motion::Skeleton& skeleton, const BuiltinBodyParams& params) {
   if (!motion::IsCanonicalTopology(skeleton)) throw motion::Error("built-in body: needs the canonical 24-joint skeleton");
   const std::vector<glm::vec3> P = RestJointPositions(skeleton);
@@ -310,6 +316,7 @@ BodyMesh MakeBuiltinBody(const motion::Skeleton& skeleton, const BuiltinBodyPara
     mesh.joints[v] = ji;
     mesh.weights[v] = w;
   }
+  mesh.topology_id = NewTopologyId();
   return mesh;
 }
 
@@ -439,6 +446,7 @@ BodyMesh SmplModel::ShapedMesh(const std::vector<float>& betas) const {
     for (int k = 0; k < 3; ++k) mesh.rest_normals[faces[t + k]] += n;
   }
   for (glm::vec3& n : mesh.rest_normals) n = glm::length(n) > 0.0f ? glm::normalize(n) : glm::vec3(0, 1, 0);
+  mesh.topology_id = NewTopologyId();
   return mesh;
 }
 

@@ -27,10 +27,17 @@ struct BodyMesh {
   std::vector<uint32_t> indices;             // 3 per triangle, counter-clockwise seen from outside
   std::vector<std::array<uint8_t, kMaxInfluences>> joints;  // per vertex joint indices
   std::vector<std::array<float, kMaxInfluences>> weights;   // per vertex, sum to 1
+  // Identifies this topology for GPU caching: unique per generated mesh
+  // (NewTopologyId), 0 = unknown (the renderer then uploads indices on every
+  // draw). Whoever changes `indices` after generation must reset it to 0.
+  uint64_t topology_id = 0;
   int TriangleCount() const { return static_cast<int>(indices.size() / 3); }
   // Empty when consistent, else the first problem.
   std::string Validate() const;
 };
+
+// A process-wide unique, non-zero topology id. Thread-safe.
+uint64_t NewTopologyId();
 
 // The mesh as the glTF exporter takes it (same rest pose and weights).
 motion::GltfSkinnedMesh ToGltfMesh(const BodyMesh& mesh);

@@ -25,9 +25,9 @@ void AddDisc(std::vector<ColoredVertex>& tris, const glm::vec3& c, float rx, flo
   }
 }
 
-void Pose(PosedBody& body, const PreparedClip& pc, int frame, BodyLibrary& lib) {
+void Pose(PosedBody& body, const PreparedClip& pc, int frame, BodyLibrary& lib, BodyDetail detail) {
   const motion::Clip& clip = *pc.clip;
-  const BodyMesh& mesh = lib.For(clip.GetSkeleton());
+  const BodyMesh& mesh = lib.For(clip.GetSkeleton(), detail);
   const int n = clip.JointCount();
   std::vector<glm::vec3> rest = RestJointPositions(mesh.skeleton);
   std::vector<glm::vec3> joints(n);
@@ -173,7 +173,7 @@ glm::vec4 SlideColor(float cm_s, float max_cm_s) {
 
 BodyLibrary::BodyLibrary(const SmplModel* smpl, std::vector<float> betas) : smpl_(smpl), betas_(std::move(betas)) {}
 
-const BodyMesh& BodyLibrary::For(const motion::Skeleton& skeleton) {
+const BodyMesh& BodyLibrary::For(const motion::Skeleton& skeleton, BodyDetail detail) {
   if (smpl_) {
     if (!smpl_mesh_) smpl_mesh_ = std::make_unique<BodyMesh>(smpl_->ShapedMesh(betas_));
     return *smpl_mesh_;
@@ -181,9 +181,12 @@ const BodyMesh& BodyLibrary::For(const motion::Skeleton& skeleton) {
   std::vector<float> key;
   for (const glm::vec3& o : skeleton.rest_offsets_m) key.insert(key.end(), {o.x, o.y, o.z});
   key[0] = key[1] = key[2] = 0.0f;  // the root's rest position does not shape the body
+  BuiltinBodyParams params;
+  if (detail == BodyDetail::kLight) params.cell_m = 0.032f;
+  key.push_back(params.cell_m);
   auto it = builtin_.find(key);
   if (it == builtin_.end())
-    it = builtin_.emplace(key, std::make_unique<BodyMesh>(MakeBuiltinBody(BodySkeletonFor(skeleton)))).first;
+    it = builtin_.emplace(key, std::make_unique<BodyMesh>(MakeBuiltinBody(BodySkeletonFor(skeleton), params))).first;
   return *it->second;
 }
 
@@ -215,13 +218,13 @@ void AddFrame(Scene& scene, const PreparedClip& pc, int frame, const OverlayOpti
     const int f = frame - g * std::max(o.ghost_step, 1);
     if (f < 0) continue;
     PosedBody ghost;
-    Pose(ghost, pc, f, lib);
+    Pose(ghost, pc, f, lib, BodyDetail::kLight);
     ghost.color = SegmentColor(pc.KindAt(f));
     ghost.color.a = 0.18f + 0.25f * (1.0f - static_cast<float>(g) / (o.ghost_count + 1));
     scene.bodies.push_back(std::move(ghost));
   }
   PosedBody body;
-  Pose(body, pc, frame, lib);
+  Pose(body, pc, frame, lib, pc.opacity < 1.0f ? BodyDetail::kLight : BodyDetail::kFull);
   body.color = SegmentColor(pc.KindAt(frame));
   body.color.a = pc.opacity;
   scene.bodies.push_back(std::move(body));
@@ -263,7 +266,7 @@ float AddFilmstrip(Scene& scene, const PreparedClip& pc, int every_k, const Over
   int index = 0;
   for (int f = 0; f <= last; f += every_k, ++index) {
     PosedBody body;
-    Pose(body, pc, f, lib);
+    Pose(body, pc, f, lib, BodyDetail::kFull);
     const glm::vec3 shift = right * (spread_m * index);
     for (glm::vec3& p : body.positions_m) p += shift;
     body.color = SegmentColor(pc.KindAt(f));

@@ -47,11 +47,18 @@ glm::vec4 SlideColor(float cm_s, float max_cm_s);
 
 // Body meshes per skeleton (built-in bodies are generated once per distinct
 // skeleton), or the SMPL model for every clip when one is given.
+// Level of detail of the built-in body. Translucent figures (onion-skin
+// ghosts, the other samples) are drawn light: llvmpipe's cost is per
+// triangle and a ghost at ~8k triangles looks the same as at ~23k.
+enum class BodyDetail { kFull, kLight };
+
 class BodyLibrary {
  public:
   // smpl may be null (built-in body). Not owned; must outlive the library.
   explicit BodyLibrary(const SmplModel* smpl = nullptr, std::vector<float> betas = {});
-  const BodyMesh& For(const motion::Skeleton& skeleton);
+  // The body for a skeleton, made on first use and kept for the library's
+  // life (the reference stays valid). SMPL has one detail level.
+  const BodyMesh& For(const motion::Skeleton& skeleton, BodyDetail detail = BodyDetail::kFull);
   bool UsesSmpl() const { return smpl_ != nullptr; }
   const SmplModel* Smpl() const { return smpl_; }
 

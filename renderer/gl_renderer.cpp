@@ -57,8 +57,9 @@ GLuint Program(const std::string& base) {
 
 struct GlRenderer::Impl {
   RenderSettings settings;
-  GLuint mesh_prog = 0, ground_prog = 0, flat_prog = 0;
-  GLuint mesh_vao = 0, mesh_vbo = 0, mesh_ibo = 0;
+  GLuint mesh_prog = 0, ground_prog = 0, flat_prog = 0, shadow_prog = 0;
+  std::vector<ColoredVertex> shadow_quads;  // reused: per blob, two triangles (blob in .color)
+  GLuint mesh_vao = 0, mesh_vbo = 0, mesh_normal_vbo = 0;
   GLuint flat_vao = 0, flat_vbo = 0;
   GLuint ground_vao = 0, ground_vbo = 0;
   GLuint fbo = 0, color_rb = 0, depth_rb = 0;
@@ -90,38 +91,52 @@ struct GlRenderer::Impl {
     fbo_h = h;
   }
 
-  void DrawFlat(const std::vector<ColoredVertex>& v, GLenum mode, const glm::mat4& vp) {
+  // Draws position + vec4 vertices with `program` (flat colour by default;
+  // the shadow program reads the vec4 as blob parameters).
+  void DrawFlat(const std::vector<ColoredVertex>& v, GLenum mode, const glm::mat4& vp, GLuint program = 0) {
     if (v.empty()) return;
-    glUseProgram(flat_prog);
-    glUniformMatrix4fv(glGetUniformLocation(flat_prog, "u_view_proj"), 1, GL_FALSE, glm::value_ptr(vp));
+    if (program == 0) program = flat_prog;
+    glUseProgram(program);
+    glUniformMatrix4fv(glGetUniformLocation(program, "u_view_proj"), 1, GL_FALSE, glm::value_ptr(vp));
     glBindVertexArray(flat_vao);
     glBindBuffer(GL_ARRAY_BUFFER, flat_vbo);
     glBufferData(GL_ARRAY_BUFFER, static_cast<GLsizeiptr>(v.size() * sizeof(ColoredVertex)), v.data(), GL_STREAM_DRAW);
     glDrawArrays(mode, 0, static_cast<GLsizei>(v.size()));
   }
 
+  // Index buffers by BodyMesh::topology_id: topology never changes per
+  // frame, so it is uploaded once per mesh (id 0: every draw, into slot 0).
+  struct UploadedIndices {
+    GLuint ibo = 0;
+    size_t count = 0;
+  };
+  std::map<uint64_t, UploadedIndices> index_buffers;
+
   void DrawBody(const PosedBody& b, const glm::mat4& vp, const glm::vec3& eye) {
     const size_t nv = b.positions_m.size();
-    std::vector<float> interleaved(nv * 6);
-    for (size_t i = 0; i < nv; ++i) {
-      interleaved[6 * i] = b.positions_m[i].x;
-      interleaved[6 * i + 1] = b.positions_m[i].y;
-      interleaved[6 * i + 2] = b.positions_m[i].z;
-      interleaved[6 * i + 3] = b.normals[i].x;
-      interleaved[6 * i + 4] = b.normals[i].y;
-      interleaved[6 * i + 5] = b.normals[i].z;
+    UploadedIndices& ib = index_buffers[b.mesh->topology_id];
+    if (ib.ibo == 0 || b.mesh->topology_id == 0) {
+      if (ib.ibo == 0) glGenBuffers(1, &ib.ibo);
+      glBindVertexArray(mesh_vao);
+      glBindBuffer(GL_ELEMENT_ARRAY_BUFFER, ib.ibo);
+      glBufferData(GL_ELEMENT_ARRAY_BUFFER, static_cast<GLsizeiptr>(b.mesh->indices.size() * sizeof(uint32_t)),
+                   b.mesh->indices.data(), GL_STATIC_DRAW);
+      ib.count = b.mesh->indices.size();
     }
     glUseProgram(mesh_prog);
     glUniformMatrix4fv(glGetUniformLocation(mesh_prog, "u_view_proj"), 1, GL_FALSE, glm::value_ptr(vp));
     glUniform4fv(glGetUniformLocation(mesh_prog, "u_color"), 1, glm::value_ptr(b.color));
     glUniform3fv(glGetUniformLocation(mesh_prog, "u_eye"), 1, glm::value_ptr(eye));
     glBindVertexArray(mesh_vao);
+    // Positions and normals straight from the skinning output (no interleaving copy).
     glBindBuffer(GL_ARRAY_BUFFER, mesh_vbo);
-    glBufferData(GL_ARRAY_BUFFER, static_cast<GLsizeiptr>(interleaved.size() * sizeof(float)), interleaved.data(), GL_STREAM_DRAW);
-    glBindBuffer(GL_ELEMENT_ARRAY_BUFFER, mesh_ibo);
-    glBufferData(GL_ELEMENT_ARRAY_BUFFER, static_cast<GLsizeiptr>(b.mesh->indices.size() * sizeof(uint32_t)),
-                 b.mesh->indices.data(), GL_STREAM_DRAW);
-    glDrawElements(GL_TRIANGLES, static_cast<GLsizei>(b.mesh->indices.size()), GL_UNSIGNED_INT, nullptr);
+    glBufferData(GL_ARRAY_BUFFER, static_cast<GLsizeiptr>(nv * sizeof(glm::vec3)), b.positions_m.data(), GL_STREAM_DRAW);
+    glVertexAttribPointer(0, 3, GL_FLOAT, GL_FALSE, sizeof(glm::vec3), nullptr);
+    glBindBuffer(GL_ARRAY_BUFFER, mesh_normal_vbo);
+    glBufferData(GL_ARRAY_BUFFER, static_cast<GLsizeiptr>(nv * sizeof(glm::vec3)), b.normals.data(), GL_STREAM_DRAW);
+    glVertexAttribPointer(1, 3, GL_FLOAT, GL_FALSE, sizeof(glm::vec3), nullptr);
+    glBindBuffer(GL_ELEMENT_ARRAY_BUFFER, ib.ibo);
+    glDrawElements(GL_TRIANGLES, static_cast<GLsizei>(ib.count), GL_UNSIGNED_INT, nullptr);
   }
 };
 
@@ -131,15 +146,13 @@ GlRenderer::GlRenderer(RenderSettings settings) : impl_(std::make_unique<Impl>()
   m.mesh_prog = Program("mesh");
   m.ground_prog = Program("ground");
   m.flat_prog = Program("flat");
+  m.shadow_prog = Program("shadow");
   glGenVertexArrays(1, &m.mesh_vao);
   glBindVertexArray(m.mesh_vao);
   glGenBuffers(1, &m.mesh_vbo);
-  glGenBuffers(1, &m.mesh_ibo);
-  glBindBuffer(GL_ARRAY_BUFFER, m.mesh_vbo);
+  glGenBuffers(1, &m.mesh_normal_vbo);
   glEnableVertexAttribArray(0);
-  glVertexAttribPointer(0, 3, GL_FLOAT, GL_FALSE, 6 * sizeof(float), nullptr);
   glEnableVertexAttribArray(1);
-  glVertexAttribPointer(1, 3, GL_FLOAT, GL_FALSE, 6 * sizeof(float), reinterpret_cast<void*>(3 * sizeof(float)));
   glGenVertexArrays(1, &m.flat_vao);
   glBindVertexArray(m.flat_vao);
   glGenBuffers(1, &m.flat_vbo);
@@ -162,10 +175,12 @@ GlRenderer::~GlRenderer() {
   glDeleteProgram(m.mesh_prog);
   glDeleteProgram(m.ground_prog);
   glDeleteProgram(m.flat_prog);
+  glDeleteProgram(m.shadow_prog);
   GLuint vaos[] = {m.mesh_vao, m.flat_vao, m.ground_vao};
   glDeleteVertexArrays(3, vaos);
-  GLuint bufs[] = {m.mesh_vbo, m.mesh_ibo, m.flat_vbo, m.ground_vbo};
+  GLuint bufs[] = {m.mesh_vbo, m.mesh_normal_vbo, m.flat_vbo, m.ground_vbo};
   glDeleteBuffers(4, bufs);
+  for (const auto& [mesh, ib] : m.index_buffers) glDeleteBuffers(1, &ib.ibo);
   if (m.fbo) {
     glDeleteFramebuffers(1, &m.fbo);
     glDeleteRenderbuffers(1, &m.color_rb);
@@ -184,6 +199,21 @@ void GlRenderer::Render(const Scene& scene, const Camera& camera, int width, int
   const glm::vec3 bg = m.settings.background;
   glClearColor(bg.r, bg.g, bg.b, 1.0f);
   glClear(GL_COLOR_BUFFER_BIT | GL_DEPTH_BUFFER_BIT);
+  if (!scene.ui_occluders_px.empty()) {
+    // Depth 0 under the UI: every later fragment there fails the depth test
+    // before shading (GL_LEQUAL passes only at the near plane itself).
+    glEnable(GL_SCISSOR_TEST);
+    glClearDepth(0.0);
+    for (const glm::vec4& r : scene.ui_occluders_px) {
+      const int x = std::max(0, static_cast<int>(std::ceil(r.x))), w = static_cast<int>(std::floor(r.x + r.z)) - x;
+      const int top = std::max(0, static_cast<int>(std::ceil(r.y))), h = static_cast<int>(std::floor(r.y + r.w)) - top;
+      if (w <= 0 || h <= 0) continue;
+      glScissor(x, height - top - h, w, h);
+      glClear(GL_DEPTH_BUFFER_BIT);
+    }
+    glClearDepth(1.0);
+    glDisable(GL_SCISSOR_TEST);
+  }
   glEnable(GL_DEPTH_TEST);
   glDepthFunc(GL_LEQUAL);
   glDisable(GL_CULL_FACE);
@@ -202,19 +232,31 @@ void GlRenderer::Render(const Scene& scene, const Camera& camera, int width, int
     glUseProgram(m.ground_prog);
     glUniformMatrix4fv(glGetUniformLocation(m.ground_prog, "u_view_proj"), 1, GL_FALSE, glm::value_ptr(vp));
     glUniform3fv(glGetUniformLocation(m.ground_prog, "u_center"), 1, glm::value_ptr(c));
-    const int count = static_cast<int>(std::min<size_t>(scene.shadows.size(), 64));
-    glUniform1i(glGetUniformLocation(m.ground_prog, "u_shadow_count"), count);
-    if (count) glUniform4fv(glGetUniformLocation(m.ground_prog, "u_shadows"), count, glm::value_ptr(scene.shadows[0]));
     glBindVertexArray(m.ground_vao);
     glBindBuffer(GL_ARRAY_BUFFER, m.ground_vbo);
     glBufferData(GL_ARRAY_BUFFER, sizeof quad, quad, GL_STREAM_DRAW);
     glDrawArrays(GL_TRIANGLES, 0, 6);
   }
-  // Decals on the ground, then opaque bodies.
+  // Shadows, decals on the ground, then opaque bodies.
   glEnable(GL_BLEND);
-  glBlendFunc(GL_SRC_ALPHA, GL_ONE_MINUS_SRC_ALPHA);
   glEnable(GL_POLYGON_OFFSET_FILL);
   glPolygonOffset(-1.0f, -4.0f);
+  if (!scene.shadows.empty()) {
+    m.shadow_quads.clear();
+    for (const glm::vec4& blob : scene.shadows) {
+      const float h = 1.7f * blob.z;  // exp(-2.5 d^2) < 1e-3 beyond
+      const glm::vec3 a(blob.x - h, 0, blob.y - h), b(blob.x + h, 0, blob.y - h), c(blob.x + h, 0, blob.y + h),
+          d(blob.x - h, 0, blob.y + h);
+      for (const glm::vec3& p : {a, b, c, a, c, d}) m.shadow_quads.push_back({p, blob});
+    }
+    glDepthMask(GL_FALSE);
+    glBlendFunc(GL_DST_COLOR, GL_ZERO);
+    glUseProgram(m.shadow_prog);
+    glUniform3fv(glGetUniformLocation(m.shadow_prog, "u_center"), 1, glm::value_ptr(scene.focus));
+    m.DrawFlat(m.shadow_quads, GL_TRIANGLES, vp, m.shadow_prog);
+    glDepthMask(GL_TRUE);
+  }
+  glBlendFunc(GL_SRC_ALPHA, GL_ONE_MINUS_SRC_ALPHA);
   m.DrawFlat(scene.decal_triangles, GL_TRIANGLES, vp);
   m.DrawFlat(scene.overlay_triangles, GL_TRIANGLES, vp);
   glDisable(GL_POLYGON_OFFSET_FILL);

@@ -115,6 +115,7 @@ std::vector<uint8_t> OffscreenRenderer::Render(const RenderRequest& r) {
     camera_.Frame(lo, hi, aspect);
     camera_.target.y = 0.85f;
   }
+  scene.ui_occluders_px = r.ui_occluders_px;
   surface_->MakeCurrent();
   return RenderSceneToPixels(*gl_, *ui_, scene, camera_, width_, height_);
 }

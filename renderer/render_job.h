@@ -32,6 +32,9 @@ struct RenderRequest {
   OverlayOptions overlays;
   int width = 1280, height = 720;
   bool legend = true;         // 2D legend, colour bar and captions
+  // Pixel rectangles (x, y from the top-left, w, h) the caller covers with
+  // its own opaque drawing: left at the background colour, never shaded.
+  std::vector<glm::vec4> ui_occluders_px;
 };
 
 // Owns an offscreen GL context, renderer and body library; reuse it for

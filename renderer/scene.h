@@ -47,6 +47,10 @@ struct Scene {
   ColorBar color_bar;
   std::vector<std::string> captions;           // text lines (frame, slide values)
   glm::vec3 bounds_lo{0.0f}, bounds_hi{0.0f};  // of everything drawn, for framing
+  // Screen rectangles (pixels: x, y from the top-left, width, height) that
+  // opaque UI will cover: the renderer fills their depth so nothing is
+  // shaded there (a software rasteriser pays per shaded pixel).
+  std::vector<glm::vec4> ui_occluders_px;
 };
 
 }  // namespace ainb::renderer

@@ -1,10 +1,8 @@
 #version 330 core
 // Ground plane y = 0: anti-aliased grid (0.5 m minor, 1 m major lines) that
-// fades with distance, and soft blob shadows under the bodies.
+// fades with distance. Blob shadows are multiplied on by shadow.frag.
 in vec3 v_world;
 uniform vec3 u_center;          // fade centre (camera target)
-uniform vec4 u_shadows[64];     // x, z, radius (m), strength
-uniform int u_shadow_count;
 out vec4 frag_color;
 float GridLine(vec2 p, float spacing) {
   vec2 q = p / spacing;
@@ -20,12 +18,6 @@ void main() {
   vec3 c = base;
   c = mix(c, vec3(0.50, 0.52, 0.56), GridLine(p, 0.5) * fade * 0.6);
   c = mix(c, vec3(0.40, 0.42, 0.46), GridLine(p, 1.0) * fade * 0.8);
-  float shade = 1.0;
-  for (int i = 0; i < u_shadow_count; ++i) {
-    float d = length(p - u_shadows[i].xy) / u_shadows[i].z;
-    shade *= 1.0 - u_shadows[i].w * exp(-2.5 * d * d);
-  }
-  c *= shade;
   // Fade to the backdrop colour far away.
   vec3 sky = vec3(0.78, 0.80, 0.83);
   c = mix(sky, c, clamp(1.0 - dist / 25.0, 0.0, 1.0));

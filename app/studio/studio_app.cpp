@@ -136,6 +136,9 @@ class Studio {
 
   // ---- UI ----
   void DrawMenu();
+  // Records the current ImGui window's rectangle (inside its rounding) as
+  // covering the viewport this frame, so the 3D pass skips it.
+  void MarkWindowOpaque();
   void DrawPredictPanel();
   void DrawInspectPanel();
   void DrawTimeline();
@@ -205,6 +208,8 @@ class Studio {
   int exit_code_ = 0;
 
   std::vector<double> frame_ms_, frame_ms_busy_;
+  double first_frame_ms_ = 0.0;        // start-up (body mesh, shader compilation): reported apart
+  std::vector<glm::vec4> ui_opaque_px_;  // this frame's opaque panels (MarkWindowOpaque)
   Clock::time_point last_autosave_ = Clock::now();
 };
 
@@ -589,7 +594,16 @@ void Studio::DrawMenu() {
     ImGui::EndMenu();
   }
   ImGui::TextDisabled("   %s", model_status_.c_str());
+  MarkWindowOpaque();
   ImGui::EndMainMenuBar();
+}
+
+void Studio::MarkWindowOpaque() {
+  const ImGuiStyle& style = ImGui::GetStyle();
+  if (style.Colors[ImGuiCol_WindowBg].w < 1.0f) return;  // see-through: the scene shows
+  const ImVec2 p = ImGui::GetWindowPos(), size = ImGui::GetWindowSize();
+  const float inset = style.WindowRounding + style.WindowBorderSize;
+  ui_opaque_px_.push_back({p.x + inset, p.y, size.x - 2 * inset, size.y - inset});
 }
 
 void Studio::DrawPredictPanel() {
@@ -693,6 +707,7 @@ void Studio::DrawPredictPanel() {
     if (ImGui::Button("Chain")) StartChain(chain_action_, gn[chain_gait_]);
     ImGui::EndDisabled();
   }
+  MarkWindowOpaque();
   ImGui::End();
 }
 
@@ -778,6 +793,7 @@ void Studio::DrawInspectPanel() {
   ImGui::SameLine();
   ImGui::Checkbox("Follow", &follow_);
   ImGui::SliderInt("Ghosts", &overlays_.ghost_count, 0, 8);
+  MarkWindowOpaque();
   ImGui::End();
 }
 
@@ -858,6 +874,7 @@ void Studio::DrawTimeline() {
   dl->AddText(ImVec2(p0.x + 2, y1 + 1 + plant_h), IM_COL32(40, 40, 40, 200), "R");
   const float xp = x_of(static_cast<float>(playback_.Frame()));
   dl->AddLine(ImVec2(xp, y0 - 4), ImVec2(xp, y1 + 2 * plant_h + 4), IM_COL32(200, 20, 20, 255), 2.0f);
+  MarkWindowOpaque();
   ImGui::End();
 }
 
@@ -1306,6 +1323,7 @@ int Studio::Run() {
     HandleShortcuts();
     renderer::Scene scene;
     BuildScene(scene);
+    ui_opaque_px_.clear();
     DrawMenu();
     DrawPredictPanel();
     DrawInspectPanel();
@@ -1315,6 +1333,7 @@ int Studio::Run() {
     // Legend, colour bar and captions in the viewport between the panels.
     const float W = static_cast<float>(surface_->Width()), H = static_cast<float>(surface_->Height());
     renderer::DrawAnnotations(scene, renderer::AnnotationArea{345.0f, 24.0f, std::max(W - 345.0f - 320.0f, 240.0f), H - 24.0f - 118.0f});
+    scene.ui_occluders_px = ui_opaque_px_;
     ImGui::Render();
     gl_->Render(scene, camera_, surface_->Width(), surface_->Height());
     ImGui_ImplOpenGL3_RenderDrawData(ImGui::GetDrawData());
@@ -1322,7 +1341,8 @@ int Studio::Run() {
     if (!opt_.stats.empty()) {
       glFinish();  // count the rasteriser's work, not just its queueing
       const double ms = std::chrono::duration<double, std::milli>(Clock::now() - t_frame).count();
-      (worker_->Busy() ? frame_ms_busy_ : frame_ms_).push_back(ms);
+      if (tick == 0) first_frame_ms_ = ms;  // builds the body mesh and compiles shaders
+      else (worker_->Busy() ? frame_ms_busy_ : frame_ms_).push_back(ms);
     }
     if (!pending_screenshot_.empty() || (last && !opt_.screenshot.empty())) {
       const std::string path = pending_screenshot_.empty() ? opt_.screenshot : pending_screenshot_;
@@ -1383,6 +1403,7 @@ int Studio::Run() {
                         {"height", surface_->Height()},
                         {"idle", summary(frame_ms_)},
                         {"while_predicting", summary(frame_ms_busy_)},
+                        {"first_frame_ms", first_frame_ms_},
                         {"samples_loaded", prediction_ ? prediction_->samples.size() : 0}};
     motion::WriteFileAtomic(opt_.stats, j.dump(2) + "\n");
     std::printf("wrote %s\n", opt_.stats.c_str());

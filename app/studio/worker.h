@@ -19,6 +19,8 @@
 #include <thread>
 
 #ifdef __linux__
+#include <pthread.h>
+#include <sched.h>
 #include <sys/resource.h>
 #include <sys/syscall.h>
 #include <unistd.h>
@@ -159,11 +161,13 @@ class JobWorker {
   void Loop() {
 #ifdef __linux__
     // Below the UI thread and the rasteriser: on few cores the frame rate
-    // matters more than the prediction's latency (nice applies per thread
-    // on Linux; failure just leaves the default priority). Measured with
-    // scripts/bench_studio.sh on 2 cores: nice 10 gave a p95 frame time of
-    // 42 ms while predicting, nice 19 35 ms.
+    // matters more than the prediction's latency. SCHED_IDLE runs the thread
+    // only on otherwise idle CPU time (allowed unprivileged, per thread);
+    // nice 19 is the fallback where that is refused. Failure of both just
+    // leaves the default priority. See scripts/bench_studio.sh.
     setpriority(PRIO_PROCESS, static_cast<id_t>(syscall(SYS_gettid)), 19);
+    sched_param idle_param{};
+    pthread_setschedparam(pthread_self(), SCHED_IDLE, &idle_param);
 #endif
     std::unique_lock<std::mutex> lock(mutex_);
     for (;;) {

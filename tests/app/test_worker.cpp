@@ -118,3 +118,28 @@ TEST(Worker, StateNames) {
   EXPECT_STREQ(JobStateName(JobState::kCancelling), "cancelling");
   EXPECT_STREQ(JobStateName(JobState::kFailed), "failed");
 }
+
+#ifdef __linux__
+TEST(Worker, RunsJobsBelowTheUiThreadsPriority) {
+  // The UI frame rate wins on few cores: jobs run under SCHED_IDLE (or at
+  // least nice 19), while the calling thread keeps its own policy.
+  int caller_policy = -1;
+  sched_param p{};
+  pthread_getschedparam(pthread_self(), &caller_policy, &p);
+  JobWorker<int> w;
+  w.Start([](const JobContext&) {
+    int policy = -1;
+    sched_param q{};
+    pthread_getschedparam(pthread_self(), &policy, &q);
+    const int nice_value = getpriority(PRIO_PROCESS, static_cast<id_t>(syscall(SYS_gettid)));
+    return policy == SCHED_IDLE ? 1000 : nice_value;
+  });
+  ASSERT_TRUE(WaitFor([&] { return w.State() == JobState::kDone; }));
+  const auto r = w.TakeResult();
+  ASSERT_TRUE(r);
+  EXPECT_TRUE(*r == 1000 || *r == 19) << "job thread: policy/nice " << *r;
+  int after = -1;
+  pthread_getschedparam(pthread_self(), &after, &p);
+  EXPECT_EQ(after, caller_policy);
+}
+#endif

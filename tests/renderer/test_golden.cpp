@@ -1,6 +1,7 @@
 // Golden-image tests on the OSMesa surface: renders compared with explicit
 // max/mean pixel tolerances; on failure the actual image and a diff image
 // are saved and the command to regenerate the goldens is printed.
+#include <array>
 #include <cmath>
 #include <cstdlib>
 #include <filesystem>
@@ -146,4 +147,41 @@ TEST(Golden, RendersAreIdenticalBetweenRuns) {
   // And a different frame is a different image (the test can fail).
   req.frame = 34;
   EXPECT_NE(Renderer().Render(req), a);
+}
+
+TEST(Golden, WalkingFrameWithOnionGhosts) {
+  // Translucent ghosts use the light body; shadows of several figures overlap.
+  const motion::Clip walk = motion::MakeBuiltinWalk();
+  auto req = Request(walk);
+  req.frame = 60;
+  req.overlays = renderer::ParseOverlays("contacts");
+  req.overlays.ghost_count = 3;
+  CompareWithGolden("walk_ghosts", Renderer().Render(req));
+}
+
+TEST(Render, UiOccludersAreLeftUnshadedAndTheRestUnchanged) {
+  const motion::Clip walk = motion::MakeBuiltinWalk();
+  auto req = Request(walk);
+  req.frame = 40;
+  req.legend = false;
+  req.overlays = renderer::ParseOverlays("contacts,slide");
+  const auto open = Renderer().Render(req);
+  const int covered_w = kWidth / 2;
+  req.ui_occluders_px = {{0.0f, 0.0f, static_cast<float>(covered_w), static_cast<float>(kHeight)}};
+  const auto covered = Renderer().Render(req);
+  auto px = [](const std::vector<uint8_t>& img, int x, int y) {
+    const size_t i = (static_cast<size_t>(y) * kWidth + x) * 4;
+    return std::array<uint8_t, 4>{img[i], img[i + 1], img[i + 2], img[i + 3]};
+  };
+  int varied = 0;
+  for (int y = 0; y < kHeight; ++y)
+    for (int x = 0; x < kWidth; ++x) {
+      if (x < covered_w) {
+        ASSERT_EQ(px(covered, x, y), px(covered, 0, 0)) << "shaded under the occluder at " << x << "," << y;
+        varied += px(open, x, y) != px(open, 0, 0);
+      } else {
+        ASSERT_EQ(px(covered, x, y), px(open, x, y)) << "changed outside the occluder at " << x << "," << y;
+      }
+    }
+  EXPECT_GT(varied, kWidth * kHeight / 8);  // the open render does draw the ground and body there
 }
