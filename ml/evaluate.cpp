@@ -8,6 +8,7 @@
 #include "ml/metrics.h"
 #include "ml/predictor.h"
 #include "ml/recognizer.h"
+#include "ml/rmi.h"
 #include "ml/transition_model.h"
 #include "ml/wat.h"
 #include "motion/contacts.h"
@@ -133,7 +134,18 @@ void InbetweeningTable(const EvalOptions& o, const motion::Dataset& data, const 
   try_load("ainb_sampler", base + ".safetensors", "ainb_sampler" + std::string(t_b == 40 ? "" : "_t20") + ".safetensors");
   try_load("ainb_mhsa", base + "_mhsa.safetensors", "");
   try_load("ainb_no_ofe", base + "_no_ofe.safetensors", "");
-  if (Wanted(o, "rmi")) meta["missing"].push_back(T + "/rmi (not implemented yet)");
+  std::unique_ptr<RmiModel> rmi;
+  if (Wanted(o, "rmi")) {
+    const std::string file = "rmi_t" + std::to_string(t_b) + ".safetensors";
+    std::error_code ec;
+    if (!std::filesystem::exists(model_dir + "/" + file, ec)) {
+      meta["missing"].push_back(T + "/rmi (no " + file + ")");
+    } else {
+      rmi = RmiModel::Load(model_dir + "/" + file);
+      if (rmi->TransitionFrames() != t_b) throw motion::Error(model_dir + "/" + file + ": makes " + std::to_string(rmi->TransitionFrames()) + " frames, not " + std::to_string(t_b));
+      meta["models"][T + "/rmi"] = file;
+    }
+  }
   if (Wanted(o, "wat")) meta["missing"].push_back(T + "/wat (WAT-style predicts from the history alone, without an end context: evaluated in the prediction table)");
   std::vector<motion::TransitionMethod> baselines;
   for (auto m : {motion::TransitionMethod::kInterpolation, motion::TransitionMethod::kInertialization,
@@ -210,6 +222,7 @@ void InbetweeningTable(const EvalOptions& o, const motion::Dataset& data, const 
       const std::vector<motion::Clip> targets(o.samples, after);
       record(key, model->Generate(before, targets, *dc.gait, seed, key == "ainb_sampler", true).transitions);
     }
+    if (rmi) record("rmi", rmi->Generate(before, std::vector<motion::Clip>(o.samples, after), *dc.gait, seed, true));
     for (motion::TransitionMethod m : baselines) record(motion::TransitionMethodName(m), {motion::MakeTransition(m, before, after, t_b)});
     if (Wanted(o, "real")) record("real", {truth});
   }
@@ -265,7 +278,20 @@ void PredictionTable(const EvalOptions& o, const motion::Dataset& data, const st
       meta["missing"].push_back("prediction/wat (no wat.safetensors)");
     }
   }
-  if (Wanted(o, "rmi")) meta["missing"].push_back("prediction/rmi (not implemented yet)");
+  // RMI-style: its own transitions into the same MDM targets.
+  std::unique_ptr<RmiModel> rmi;
+  std::vector<std::string> methods_here = methods;
+  if (Wanted(o, "rmi")) {
+    const std::string file = "rmi_t" + std::to_string(t_b) + ".safetensors";
+    if (std::filesystem::exists(model_dir + "/" + file, ec)) {
+      rmi = RmiModel::Load(model_dir + "/" + file);
+      if (rmi->TransitionFrames() != t_b) throw motion::Error(model_dir + "/" + file + ": its transition length differs from the VAE's");
+      meta["models"]["prediction/rmi"] = file;
+      methods_here.insert(methods_here.begin() + 1, "rmi");
+    } else {
+      meta["missing"].push_back("prediction/rmi (no " + file + ")");
+    }
+  }
   Table table;
   std::map<std::string, std::pair<int, int>> per_action;  // action -> (correct, total)
   for (size_t ci = 0; ci < hist.size(); ++ci) {
@@ -327,15 +353,15 @@ void PredictionTable(const EvalOptions& o, const motion::Dataset& data, const st
         ++a.conditions;
       }
     }
-    for (const std::string& m : methods) {
+    for (const std::string& m : methods_here) {
       if (!Wanted(o, m)) continue;
       std::vector<motion::Clip> transitions, whole;
+      if (m == "rmi") transitions = rmi->Generate(history, targets, *dc.gait, po.seed, true);
       for (size_t s = 0; s < p.samples.size(); ++s) {
         const auto& ps = p.samples[s];
-        motion::Clip tr = m == "ainb" ? ps.clip.Slice(ps.segments[1].first, t_b)
-                                      : motion::MakeTransition(motion::ParseTransitionMethod(m), history, targets[s], t_b);
-        whole.push_back(motion::ConcatClips({&tr, &targets[s]}, "prediction"));
-        transitions.push_back(std::move(tr));
+        if (m == "ainb") transitions.push_back(ps.clip.Slice(ps.segments[1].first, t_b));
+        else if (m != "rmi") transitions.push_back(motion::MakeTransition(motion::ParseTransitionMethod(m), history, targets[s], t_b));
+        whole.push_back(motion::ConcatClips({&transitions[s], &targets[s]}, "prediction"));
       }
       const double apd = AveragePairwiseDistance(Pointers(whole));
       for (const std::string& setting : {"T" + std::to_string(t_b), bin}) {

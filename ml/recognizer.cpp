@@ -209,38 +209,34 @@ RecognizerTrainReport TrainRecognizer(const RecognizerTrainOptions& o) {
       " labels): " + std::to_string(rep.windows) + " training windows");
   RecognizerNet net(c);
   torch::optim::Adam opt(net->parameters(), torch::optim::AdamOptions(o.lr));
-  bool out_of_time = false;
-  for (int epoch = 0; epoch < o.epochs && !out_of_time; ++epoch) {
-    // Batches from every length, interleaved in a shuffled order.
-    std::vector<std::pair<int, int64_t>> batches;
-    std::vector<torch::Tensor> perms;
-    for (size_t s = 0; s < train_sets.size(); ++s) {
-      const int64_t N = train_sets[s].x.size(0);
-      std::vector<int64_t> order(N);
-      std::iota(order.begin(), order.end(), 0);
-      std::shuffle(order.begin(), order.end(), rng);
-      perms.push_back(torch::tensor(order, torch::kLong));
-      for (int64_t b = 0; b * o.batch < N; ++b) batches.push_back({static_cast<int>(s), b});
-    }
-    std::shuffle(batches.begin(), batches.end(), rng);
-    double sum = 0;
-    int64_t steps = 0;
-    for (const auto& [s, b] : batches) {
-      const int64_t N = train_sets[s].x.size(0);
-      const torch::Tensor idx = perms[s].narrow(0, b * o.batch, std::min<int64_t>(o.batch, N - b * o.batch));
-      const auto [f, logits] = net->Forward(train_sets[s].x.index_select(0, idx));
-      const torch::Tensor loss = torch::nn::functional::cross_entropy(logits, train_sets[s].labels.index_select(0, idx));
-      sum += TrainStep(opt, *net, loss);
-      ++steps;
-      if (run.OutOfTime(o.max_minutes)) {
-        out_of_time = true;
-        break;
-      }
-    }
-    rep.final_loss = sum / std::max<int64_t>(steps, 1);
-    rep.epochs_done = epoch + 1;
-    run.LogEpoch(epoch + 1, o.epochs, rep.final_loss, steps);
-  }
+  // Batches from every length, interleaved in a shuffled order each epoch.
+  std::vector<std::pair<int, int64_t>> batches;
+  std::vector<torch::Tensor> perms(train_sets.size());
+  int64_t batches_per_epoch = 0;
+  for (const LabelledWindows& set : train_sets) batches_per_epoch += (set.x.size(0) + o.batch - 1) / o.batch;
+  const EpochsDone done = RunEpochs(
+      run, o.epochs, batches_per_epoch, o.max_minutes,
+      [&](int) {
+        batches.clear();
+        for (size_t s = 0; s < train_sets.size(); ++s) {
+          const int64_t N = train_sets[s].x.size(0);
+          std::vector<int64_t> order(N);
+          std::iota(order.begin(), order.end(), 0);
+          std::shuffle(order.begin(), order.end(), rng);
+          perms[s] = torch::tensor(order, torch::kLong);
+          for (int64_t b = 0; b * o.batch < N; ++b) batches.push_back({static_cast<int>(s), b});
+        }
+        std::shuffle(batches.begin(), batches.end(), rng);
+      },
+      [&](int, int64_t k) {
+        const auto [s, b] = batches[k];
+        const int64_t N = train_sets[s].x.size(0);
+        const torch::Tensor idx = perms[s].narrow(0, b * o.batch, std::min<int64_t>(o.batch, N - b * o.batch));
+        const auto [f, logits] = net->Forward(train_sets[s].x.index_select(0, idx));
+        return TrainStep(opt, *net, torch::nn::functional::cross_entropy(logits, train_sets[s].labels.index_select(0, idx)));
+      });
+  rep.epochs_done = done.epochs_done;
+  rep.final_loss = done.final_loss;
   rep.train_accuracy = Accuracy(net, train_sets);
   rep.test_accuracy = Accuracy(net, test_sets);
   rep.seconds = run.Seconds();

@@ -1,5 +1,6 @@
 #include "ml/train_common.h"
 
+#include <algorithm>
 #include <cstdio>
 #include <filesystem>
 
@@ -25,6 +26,42 @@ void TrainingRun::LogEpoch(int epoch_done, int epochs, double loss, int64_t step
   std::snprintf(line, sizeof line, "epoch %d/%d loss %.4f (%lld steps, %.0f s)", epoch_done, epochs, loss,
                 static_cast<long long>(steps), Seconds());
   Log(line);
+}
+
+void TrainingRun::LogStep(int epoch, int epochs, int64_t step, int64_t steps_per_epoch, double mean_loss,
+                          double epoch_seconds) const {
+  if (step % 20 != 0 && step + 1 != steps_per_epoch) return;
+  const double its = (step + 1) / std::max(epoch_seconds, 1e-9);
+  const double eta = ((epochs - epoch - 1) * steps_per_epoch + (steps_per_epoch - step - 1)) / std::max(its, 1e-9);
+  char line[200];
+  std::snprintf(line, sizeof line, "epoch %d/%d step %lld/%lld loss %.4f %.1f it/s ETA %dm%02ds", epoch + 1, epochs,
+                static_cast<long long>(step + 1), static_cast<long long>(steps_per_epoch), mean_loss, its,
+                static_cast<int>(eta) / 60, static_cast<int>(eta) % 60);
+  Log(line);
+}
+
+EpochsDone RunEpochs(const TrainingRun& run, int epochs, int64_t steps_per_epoch, double max_minutes,
+                     const std::function<void(int)>& begin_epoch, const std::function<double(int, int64_t)>& step) {
+  EpochsDone done;
+  for (int epoch = 0; epoch < epochs && !done.out_of_time; ++epoch) {
+    begin_epoch(epoch);
+    const double epoch_start = run.Seconds();
+    double sum = 0.0;
+    int64_t steps = 0;
+    for (int64_t s = 0; s < steps_per_epoch; ++s) {
+      sum += step(epoch, s);
+      ++steps;
+      run.LogStep(epoch, epochs, s, steps_per_epoch, sum / steps, run.Seconds() - epoch_start);
+      if (run.OutOfTime(max_minutes)) {
+        done.out_of_time = true;
+        break;
+      }
+    }
+    done.final_loss = sum / std::max<int64_t>(steps, 1);
+    done.epochs_done = epoch + 1;
+    run.LogEpoch(epoch + 1, epochs, done.final_loss, steps);
+  }
+  return done;
 }
 
 TrainingRun StartTraining(const std::string& command, const std::string& out, int threads, uint64_t seed,

@@ -14,6 +14,7 @@
 #include "ml/checkpoint.h"
 #include "ml/runtime.h"
 #include "ml/train_common.h"
+#include "ml/torch_fk.h"
 #include "ml/windows.h"
 #include "ml/safetensors.h"
 #include "motion/error.h"
@@ -77,6 +78,7 @@ VaeTrainReport TrainVae(const VaeTrainOptions& o) {
   std::sort(turns.begin(), turns.end());
   const float turn_p95_deg = turns[std::min(turns.size() - 1, static_cast<size_t>(0.95 * turns.size()))];
   const WindowTensor tw = BuildInbetweenWindows(data, train, stats, c);
+  const torch::Tensor stats_mean = torch::tensor(stats.mean), stats_std = torch::tensor(stats.std);
   const WindowTensor vw = test.empty() ? WindowTensor{} : BuildInbetweenWindows(data, test, stats, c);
   log("train vae (" + c.VariantName() + ", T_b=" + std::to_string(c.t_b) + "): " + std::to_string(train.size()) +
       " train windows, " + std::to_string(test.size()) + " test windows from " + std::to_string(data.clips.size()) + " clips");
@@ -104,7 +106,7 @@ VaeTrainReport TrainVae(const VaeTrainOptions& o) {
     std::iota(order.begin(), order.end(), 0);
     std::shuffle(order.begin(), order.end(), rng);
     const torch::Tensor perm = torch::tensor(order, torch::kLong);
-    double sum_loss = 0, sum_mse = 0, sum_kl = 0;
+    double sum_loss = 0, sum_mse = 0, sum_kl = 0, sum_foot = 0;
     int64_t steps = 0;
     const auto epoch_start = Clock::now();
     for (int64_t s = 0; s < steps_per_epoch; ++s) {
@@ -113,11 +115,27 @@ VaeTrainReport TrainVae(const VaeTrainOptions& o) {
       const torch::Tensor start = x.narrow(1, 0, c.t_s), mid = x.narrow(1, c.t_s, c.t_b), end = x.narrow(1, c.t_s + c.t_b, c.t_e);
       const VaeOutput out = model->Forward(start, end, mid, g);
       const VaeLoss loss = ComputeVaeLoss(out, mid, o.w_mse, o.w_kl, o.w_root);
+      torch::Tensor total = loss.total;
+      if (o.w_foot > 0.0) {
+        // Foot contact on the transition with both seams: the last start
+        // frame, the generated frames, the first end frame (in metres).
+        const torch::Tensor predicted = torch::cat({start.narrow(1, c.t_s - 1, 1), out.transition, end.narrow(1, 0, 1)}, 1);
+        const torch::Tensor real = x.narrow(1, c.t_s - 1, c.t_b + 2);
+        torch::Tensor real_positions;
+        {
+          torch::NoGradGuard ng;
+          real_positions = FeaturePositions(real * stats_std + stats_mean, motion::CanonicalSkeleton());
+        }
+        const torch::Tensor foot =
+            FootContactLoss(FeaturePositions(predicted * stats_std + stats_mean, motion::CanonicalSkeleton()), real_positions, 30.0f);
+        total = total + o.w_foot * foot;
+        sum_foot += foot.item<double>();
+      }
       opt.zero_grad();
-      loss.total.backward();
+      total.backward();
       torch::nn::utils::clip_grad_norm_(model->parameters(), 1.0);
       opt.step();
-      sum_loss += loss.total.item<double>();
+      sum_loss += total.item<double>();
       sum_mse += loss.mse.item<double>();
       sum_kl += loss.kl.item<double>();
       ++steps;
@@ -144,6 +162,7 @@ VaeTrainReport TrainVae(const VaeTrainOptions& o) {
     rep.final_loss = sum_loss / std::max<int64_t>(steps, 1);
     rep.final_mse = sum_mse / std::max<int64_t>(steps, 1);
     rep.final_kl = sum_kl / std::max<int64_t>(steps, 1);
+    rep.final_foot_m_s = sum_foot / std::max<int64_t>(steps, 1);
     rep.epochs_done = epoch + 1;
     if (!out_of_time) SaveVae(model, ckpt, c, stats, {{"epochs_done", std::to_string(epoch + 1)}}, false);
   }
@@ -169,6 +188,13 @@ VaeTrainReport TrainVae(const VaeTrainOptions& o) {
   SaveVae(model, o.out, c, stats, meta, true);
 
   // The model card beside the weights.
+  std::string foot_text;
+  if (o.w_foot > 0.0) {
+    char f[256];
+    std::snprintf(f, sizeof f, " + %g*foot contact (FK on the canonical skeleton: ankle/toe speed where the real foot is planted, "
+                  "last epoch %.1f cm/s)", o.w_foot, 100.0 * rep.final_foot_m_s);
+    foot_text = f;
+  }
   std::string card = "# AinB-VAE (" + c.VariantName() + ", T_b = " + std::to_string(c.t_b) + ")\n\n";
   char buf[4096];
   std::snprintf(buf, sizeof buf,
@@ -179,7 +205,7 @@ VaeTrainReport TrainVae(const VaeTrainOptions& o) {
                 "posterior and learnable-prior MLPs (latent %lld), %s, output T_b x %lld features\n"
                 "- Data: %s, gait clips (Walk/Jog/Run/Step), train split by style (docs/data.md); %d windows of %lld+%lld+%lld "
                 "frames at stride %d, canonicalised on the last start frame\n"
-                "- Training: Adam lr %g, batch %d, loss %g*MSE + %g*KL (root-translation features weighted x%g in the MSE), seed %llu, %d of %d epoch(s)%s, %lld steps, %.1f min on %d CPU threads\n"
+                "- Training: Adam lr %g, batch %d, loss %g*MSE + %g*KL (root-translation features weighted x%g in the MSE)%s, seed %llu, %d of %d epoch(s)%s, %lld steps, %.1f min on %d CPU threads\n"
                 "- Heading change across the training windows: 95th percentile %.0f deg (the predictor's default turn range)\n"
                 "- Final (last epoch means): loss %.4f, MSE %.4f, KL %.3f; test-split reconstruction MSE %.4f (normalised features)\n"
                 "- Command: `%s`\n",
@@ -192,7 +218,7 @@ VaeTrainReport TrainVae(const VaeTrainOptions& o) {
                                                     : "OWM without orientation feature extractors (ablation w.o. OFE) + cross-attention decoder",
                 static_cast<long long>(c.feature_dim), data.root.c_str(), rep.windows, static_cast<long long>(c.t_s),
                 static_cast<long long>(c.t_b), static_cast<long long>(c.t_e), o.stride, o.lr, o.batch, o.w_mse, o.w_kl, o.w_root,
-                static_cast<unsigned long long>(o.seed), rep.epochs_done, o.epochs,
+                foot_text.c_str(), static_cast<unsigned long long>(o.seed), rep.epochs_done, o.epochs,
                 rep.epochs_done < o.epochs ? " (stopped by --max-minutes)" : "", static_cast<long long>(rep.steps),
                 rep.seconds / 60.0, Threads(), turn_p95_deg, rep.final_loss, rep.final_mse, rep.final_kl, rep.test_mse, o.command_line.c_str());
   card += buf;

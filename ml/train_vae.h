@@ -21,6 +21,7 @@ struct VaeTrainOptions {
   double lr = 1e-3;
   double w_mse = 100.0, w_kl = 0.001;  // the paper's weights
   double w_root = 1.0;           // weight of the root-translation features in the MSE (1 = plain MSE)
+  double w_foot = 0.0;           // weight of the foot-contact term (m/s of the feet where the real ones are planted; 0 = off)
   int threads = 0;               // 0 = all cores
   uint64_t seed = 1;
   int stride = 5;                // frames between training windows
@@ -38,6 +39,7 @@ struct VaeTrainReport {
   int windows = 0;
   double seconds = 0.0;
   double final_loss = 0.0, final_mse = 0.0, final_kl = 0.0;  // mean over the last epoch
+  double final_foot_m_s = 0.0;   // foot-contact term, last epoch mean (computed only with w_foot > 0)
   double test_mse = 0.0;         // reconstruction MSE on the test split (posterior z)
 };
 

@@ -8,6 +8,7 @@
 #include "ml/checkpoint.h"
 #include "ml/safetensors.h"
 #include "ml/sampler.h"
+#include "ml/windows.h"
 #include "motion/error.h"
 #include "motion/kinematics.h"
 #include "motion/transitions.h"
@@ -61,23 +62,8 @@ GeneratedTransitions TransitionModel::Generate(const motion::Clip& history, cons
                         std::to_string(std::max(t_s, 2)));
   for (const motion::Clip& t : targets)
     if (t.FrameCount() < std::max(t_e, 2)) throw motion::Error("transition: a target is shorter than the end context");
-  const int last = history.FrameCount() - 1;
-  const float yaw_h = motion::RootHeadingRad(history, last);
-  const motion::Clip start_ctx = history.Slice(history.FrameCount() - t_s, t_s);
   std::vector<float> batch_features;
-  for (int s = 0; s < S; ++s) {
-    // VAE input window: start context, T_b placeholder frames, end context,
-    // canonicalised on the last start frame.
-    const motion::Clip hold = start_ctx.Slice(t_s - 1, 1);
-    std::vector<const motion::Clip*> parts = {&start_ctx};
-    for (int k = 0; k < t_b; ++k) parts.push_back(&hold);
-    const motion::Clip end_ctx = targets[s].Slice(0, t_e);
-    parts.push_back(&end_ctx);
-    const motion::Clip window = motion::ConcatClips(parts, "transition window");
-    std::vector<float> wf = motion::EncodeWindow(window, 0, window.FrameCount(), t_s - 1);
-    d.stats.Normalize(wf.data(), window.FrameCount());
-    batch_features.insert(batch_features.end(), wf.begin(), wf.end());
-  }
+  for (int s = 0; s < S; ++s) AppendTransitionWindow(history, targets[s], t_s, t_b, t_e, d.stats, batch_features);
   const int64_t L = t_s + t_b + t_e;
   const torch::Tensor x = torch::from_blob(batch_features.data(), {S, L, d.config.feature_dim}, torch::kFloat32).clone();
   torch::Tensor gait_hot = torch::zeros({S, d.config.gaits});
@@ -100,17 +86,10 @@ GeneratedTransitions TransitionModel::Generate(const motion::Clip& history, cons
   }
   // Back to the world frame.
   GeneratedTransitions out;
-  const glm::vec3 ref = history.RootTranslation(last);
-  const motion::Clip before = history.Slice(history.FrameCount() - 2, 2);
   for (int s = 0; s < S; ++s) {
-    std::vector<float> v(y[s].data_ptr<float>(), y[s].data_ptr<float>() + y[s].numel());
-    d.stats.Denormalize(v.data(), t_b);  // per-frame stats are shared by every frame
-    motion::Clip transition =
-        motion::DecodeFeatures(v.data(), t_b, motion::CanonicalSkeleton(), 30.0f).WithSkeleton(history.GetSkeleton());
-    transition = motion::TransformClip(transition, yaw_h, glm::vec3(ref.x, 0.0f, ref.z));
     motion::JoinGaps gaps;
-    const motion::Clip joined = motion::JoinTransition(transition, before, targets[s].Slice(0, 2), &gaps);
-    out.transitions.push_back(correct_joins ? joined : transition);
+    out.transitions.push_back(TransitionToWorld(std::vector<float>(y[s].data_ptr<float>(), y[s].data_ptr<float>() + y[s].numel()),
+                                                t_b, history, targets[s], d.stats, correct_joins, &gaps));
     out.raw_gaps.push_back(gaps);
   }
   return out;

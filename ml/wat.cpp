@@ -245,41 +245,34 @@ WatTrainReport TrainWat(const WatTrainOptions& o) {
   rep.windows = static_cast<int>(N);
   const int64_t steps_per_epoch = (N + o.batch - 1) / o.batch;
   std::uniform_int_distribution<int64_t> pick(0, N - 1);
-  bool out_of_time = false;
   std::vector<float> buf(static_cast<size_t>(L) * Fd);
-  for (int epoch = 0; epoch < o.epochs && !out_of_time; ++epoch) {
-    net->train();
-    std::vector<int64_t> order(N);
-    std::iota(order.begin(), order.end(), 0);
-    std::shuffle(order.begin(), order.end(), rng);
-    double sum = 0;
-    int64_t steps = 0;
-    for (int64_t s = 0; s < steps_per_epoch; ++s) {
-      const int64_t B = std::min<int64_t>(o.batch, N - s * o.batch);
-      const int64_t R = static_cast<int64_t>(std::lround(B * o.repair_fraction));
-      const torch::Tensor idx = torch::tensor(std::vector<int64_t>(order.begin() + s * o.batch, order.begin() + s * o.batch + B), torch::kLong);
-      torch::Tensor xb = x.index_select(0, idx).clone(), ab = labels.index_select(0, idx).clone();
-      torch::Tensor mask = torch::ones({B, T, 1});
-      // The first R rows: this history with another window's future (and action).
-      for (int64_t r = 0; r < R; ++r) {
-        const int64_t other = pick(rng);
-        encode(train[order[s * o.batch + r]], train[other], buf.data());
-        xb[r].copy_(torch::from_blob(buf.data(), {L, Fd}));
-        ab[r] = labels[other];
-        mask[r].copy_(repaired_mask[0]);
-      }
-      const torch::Tensor loss = loss_of(xb, ab, mask, nullptr);
-      sum += TrainStep(opt, *net, loss);
-      ++steps;
-      if (run.OutOfTime(o.max_minutes)) {
-        out_of_time = true;
-        break;
-      }
-    }
-    rep.final_loss = sum / std::max<int64_t>(steps, 1);
-    rep.epochs_done = epoch + 1;
-    run.LogEpoch(epoch + 1, o.epochs, rep.final_loss, steps);
-  }
+  std::vector<int64_t> order(N);
+  const EpochsDone done = RunEpochs(
+      run, o.epochs, steps_per_epoch, o.max_minutes,
+      [&](int) {
+        net->train();
+        std::iota(order.begin(), order.end(), 0);
+        std::shuffle(order.begin(), order.end(), rng);
+      },
+      [&](int, int64_t s) {
+        const int64_t B = std::min<int64_t>(o.batch, N - s * o.batch);
+        const int64_t R = static_cast<int64_t>(std::lround(B * o.repair_fraction));
+        const torch::Tensor idx =
+            torch::tensor(std::vector<int64_t>(order.begin() + s * o.batch, order.begin() + s * o.batch + B), torch::kLong);
+        torch::Tensor xb = x.index_select(0, idx).clone(), ab = labels.index_select(0, idx).clone();
+        torch::Tensor mask = torch::ones({B, T, 1});
+        // The first R rows: this history with another window's future (and action).
+        for (int64_t r = 0; r < R; ++r) {
+          const int64_t other = pick(rng);
+          encode(train[order[s * o.batch + r]], train[other], buf.data());
+          xb[r].copy_(torch::from_blob(buf.data(), {L, Fd}));
+          ab[r] = labels[other];
+          mask[r].copy_(repaired_mask[0]);
+        }
+        return TrainStep(opt, *net, loss_of(xb, ab, mask, nullptr));
+      });
+  rep.epochs_done = done.epochs_done;
+  rep.final_loss = done.final_loss;
   if (!test.empty()) {
     torch::NoGradGuard ng;
     net->eval();

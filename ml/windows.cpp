@@ -1,5 +1,8 @@
 #include "ml/windows.h"
 
+#include "motion/kinematics.h"
+#include "motion/transitions.h"
+
 namespace ainb::ml {
 
 WindowTensor BuildInbetweenWindows(const motion::Dataset& d, const std::vector<motion::ClipWindow>& windows,
@@ -18,6 +21,34 @@ WindowTensor BuildInbetweenWindows(const motion::Dataset& d, const std::vector<m
     w.gait[i][static_cast<int>(*clip.gait)] = 1.0f;
   }
   return w;
+}
+
+void AppendTransitionWindow(const motion::Clip& history, const motion::Clip& target, int t_s, int t_b, int t_e,
+                            const motion::FeatureStats& stats, std::vector<float>& out) {
+  const motion::Clip start_ctx = history.Slice(history.FrameCount() - t_s, t_s);
+  const motion::Clip hold = start_ctx.Slice(t_s - 1, 1);
+  const motion::Clip end_ctx = target.Slice(0, t_e);
+  std::vector<const motion::Clip*> parts = {&start_ctx};
+  for (int k = 0; k < t_b; ++k) parts.push_back(&hold);
+  parts.push_back(&end_ctx);
+  const motion::Clip window = motion::ConcatClips(parts, "transition window");
+  std::vector<float> f = motion::EncodeWindow(window, 0, window.FrameCount(), t_s - 1);
+  stats.Normalize(f.data(), window.FrameCount());
+  out.insert(out.end(), f.begin(), f.end());
+}
+
+motion::Clip TransitionToWorld(std::vector<float> features, int t_b, const motion::Clip& history, const motion::Clip& target,
+                               const motion::FeatureStats& stats, bool correct_join, motion::JoinGaps* gaps) {
+  const int last = history.FrameCount() - 1;
+  stats.Denormalize(features.data(), t_b);  // per-frame stats are shared by every frame
+  motion::Clip transition =
+      motion::DecodeFeatures(features.data(), t_b, motion::CanonicalSkeleton(), 30.0f).WithSkeleton(history.GetSkeleton());
+  const glm::vec3 ref = history.RootTranslation(last);
+  transition = motion::TransformClip(transition, motion::RootHeadingRad(history, last), glm::vec3(ref.x, 0.0f, ref.z));
+  motion::JoinGaps found;
+  const motion::Clip joined = motion::JoinTransition(transition, history.Slice(last - 1, 2), target.Slice(0, 2), &found);
+  if (gaps) *gaps = found;
+  return correct_join ? joined : transition;
 }
 
 }  // namespace ainb::ml

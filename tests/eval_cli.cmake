@@ -23,7 +23,8 @@ foreach(f report.md metrics.json sliding_vs_heading_T40.png sliding_vs_heading_p
 endforeach()
 file(READ ${OUT}/metrics.json m)
 foreach(path "inbetweening;T40;ainb;sliding_cm_s" "inbetweening;T40;interp;fid_tr" "inbetweening;T40;inertialization;ade"
-             "inbetweening;T40;real;af" "inbetweening;T20;interp;apd" "prediction;T40;ainb;fid_te" "prediction;T40;interp;skating_ratio")
+             "inbetweening;T40;real;af" "inbetweening;T20;interp;apd" "prediction;T40;ainb;fid_te" "prediction;T40;interp;skating_ratio"
+             "inbetweening;T40;rmi;fid_tr" "inbetweening;T20;rmi;ade" "prediction;T40;rmi;sliding_cm_s")
   string(JSON v ERROR_VARIABLE e GET "${m}" ${path})
   if(e)
     message(FATAL_ERROR "metrics.json lacks ${path}: ${e}\nreproduce: ${cmd_text}")

@@ -26,6 +26,19 @@ inline std::string ScratchDir(const std::string& name) {
   return p.string();
 }
 
+// A short training run for tests: data folder, output file `out`, one
+// epoch on at most `windows` windows, batch 32, 2 threads (the training
+// option structs share these field names).
+template <typename TrainOptions>
+void ShortTrainingRun(TrainOptions& o, const std::string& data_root, const std::string& out, int windows = 128) {
+  o.data_dir = data_root;
+  o.out = out;
+  o.epochs = 1;
+  o.max_windows = windows;
+  o.batch = 32;
+  o.threads = 2;
+}
+
 }  // namespace ainb::test
 
 // Skips a test that needs the shared data when it is absent, and fails it

@@ -10,6 +10,8 @@
 #include <map>
 #include <sstream>
 
+#include <unistd.h>
+
 #include <CLI/CLI.hpp>
 #include <nlohmann/json.hpp>
 
@@ -197,6 +199,11 @@ std::string Report(const json& r, const EvalArgs& a, double seconds) {
        "ratio; sliding = mean foot speed in contact (cm/s). `real` is the ground truth itself: its sliding is the "
        "floor a model should approach.\n\n";
   if (r.contains("inbetweening")) {
+    s << "In-betweening methods: ainb = AinB-VAE (prior samples), ainb_sampler = with the diversity sampler, ainb_mhsa / "
+         "ainb_no_ofe = the ablations, rmi = RMI-style recurrent transition network (time-to-arrival embedding; its "
+         "samples differ by the scheduled target noise), interp = LERP root + SLERP joints, inertialization = Bollo's "
+         "quintic, hard_cut / hold = no transition. The learned methods' joins with the contexts get the same "
+         "correction (motion::JoinTransition).\n\n";
     for (const std::string T : {"T40", "T20"}) {
       if (!r["inbetweening"].contains(T)) continue;
       s << "## Table 1: in-betweening, " << T << " (" << T.substr(1) << " transition frames between 5 + 5 context frames)\n\n"
@@ -213,7 +220,7 @@ std::string Report(const json& r, const EvalArgs& a, double seconds) {
   }
   if (r.contains("prediction")) {
     s << "## Table 2: action-driven prediction (10 history frames -> transition + target)\n\n"
-         "ainb, interp, inertialization and hard_cut share the same MDM targets with each method's transition: FID / AF "
+         "ainb, rmi, interp, inertialization and hard_cut share the same MDM targets with each method's transition: FID / AF "
          "/ ADE are on the target part (hence equal among them); wat is WAT-style transition learning, which predicts "
          "its own transition and target from the history and the action. APD is on transition + target, sliding and "
          "skating on the transition. ADE here is to the "
@@ -248,16 +255,27 @@ void RunEval(EvalArgs& a) {
   }
   a.o.prediction_table = !a.no_prediction;
   std::string last_stage;
+  // A redrawn bar on a terminal; into a log (CI, a pipe) one line per 10%.
+  const bool terminal = isatty(fileno(stderr)) != 0;
+  int last_decile = -1;
   a.o.progress = [&](const std::string& stage, int k, int n) {
+    const int width = 30, filled = n > 0 ? width * (k + 1) / n : width;
+    if (!terminal) {
+      const int decile = n > 0 ? 10 * (k + 1) / n : 10;
+      if (stage == last_stage && decile == last_decile) return;
+      last_stage = stage;
+      last_decile = decile;
+      std::fprintf(stderr, "%s %d/%d\n", stage.c_str(), k + 1, n);
+      return;
+    }
     if (stage != last_stage && !last_stage.empty()) std::fprintf(stderr, "\n");
     last_stage = stage;
-    const int width = 30, filled = n > 0 ? width * (k + 1) / n : width;
     std::fprintf(stderr, "\r%-22s [%s%s] %d/%d", stage.c_str(), std::string(filled, '#').c_str(),
                  std::string(width - filled, '.').c_str(), k + 1, n);
   };
   const auto t0 = std::chrono::steady_clock::now();
   const json r = ml::RunEvaluation(a.o);
-  std::fprintf(stderr, "\n");
+  if (terminal) std::fprintf(stderr, "\n");
   const double seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
   json metrics = r;
   metrics.erase("per_action_af");

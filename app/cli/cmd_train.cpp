@@ -1,10 +1,11 @@
-// `ainb train vae|sampler|mdm|recognizer`: the project's training commands.
+// `ainb train vae|sampler|mdm|recognizer|wat|rmi`: the project's training commands.
 #include <cstdio>
 
 #include <CLI/CLI.hpp>
 
 #include "app/cli/commands.h"
 #include "ml/recognizer.h"
+#include "ml/rmi.h"
 #include "ml/train_mdm.h"
 #include "ml/train_sampler.h"
 #include "ml/train_vae.h"
@@ -19,7 +20,7 @@ struct TrainArgs {
   int epochs = 10, batch = 64, threads = 0, stride = 5, tb = 40, max_windows = 0;
   int dim = 128, layers = 2, heads = 4, ffn = 256, latent = 64;
   double lr = 1e-3, checkpoint_minutes = 10.0, max_minutes = 0.0;
-  double w_mse = 100.0, w_kl = 0.001, w_root = 1.0;
+  double w_mse = 100.0, w_kl = 0.001, w_root = 1.0, w_foot = 0.0;
   double w_div = 200.0, sigma = 20.0;  // sampler
   uint64_t seed = 1;
   bool resume = false;
@@ -52,6 +53,7 @@ void RunTrainVae(const TrainArgs& a) {
   o.w_mse = a.w_mse;
   o.w_kl = a.w_kl;
   o.w_root = a.w_root;
+  o.w_foot = a.w_foot;
   o.config.t_b = a.tb;
   o.config.dim = a.dim;
   o.config.layers = a.layers;
@@ -118,6 +120,9 @@ void AddTrainCommand(CLI::App& app, int argc, char** argv) {
   vae->add_option("--variant", a->variant, "ainb (full), mhsa (ablation w. MHSA), no_ofe (ablation w.o. OFE)");
   vae->add_option("--w-mse", a->w_mse, "Weight of the reconstruction MSE (paper: 100)")->check(CLI::NonNegativeNumber);
   vae->add_option("--w-kl", a->w_kl, "Weight of KL(posterior || learnable prior) (paper: 0.001)")->check(CLI::NonNegativeNumber);
+  vae->add_option("--w-foot", a->w_foot,
+                  "Weight of the foot-contact term: speed (m/s) of the generated ankles and toes where the real ones are planted (0 = off)")
+      ->check(CLI::NonNegativeNumber);
   vae->add_option("--w-root", a->w_root, "Weight of the 3 root-translation features in the MSE (1 = plain MSE)")
       ->check(CLI::PositiveNumber);
   vae->add_option("--stride", a->stride, "Frames between training windows")->check(CLI::PositiveNumber);
@@ -237,6 +242,38 @@ void AddTrainCommand(CLI::App& app, int argc, char** argv) {
     const ml::WatTrainReport r = ml::TrainWat(o);
     std::printf("wrote %s (+ %s.md): %d epochs, %.1f min, loss %.4f, test reconstruction %.4f\n", wa->out.c_str(),
                 wa->out.c_str(), r.epochs_done, r.seconds / 60.0, r.final_loss, r.test_rec);
+  });
+
+  auto ia = std::make_shared<TrainArgs>(*a);
+  ia->epochs = 6;
+  ia->dim = 256;  // LSTM size
+  ia->w_root = 10.0;
+  auto noise = std::make_shared<double>(0.5);
+  CLI::App* rmi = train->add_subcommand("rmi", "RMI-style learned in-betweening baseline (recurrent transition network)");
+  rmi->add_option("--data", ia->data, "Data folder (default ../shared/data/bandai-namco)");
+  rmi->add_option("--out", ia->out, "Weights file (.safetensors); a model card OUT.md is written beside it")->required();
+  rmi->add_option("--epochs", ia->epochs, "Epochs")->check(CLI::PositiveNumber);
+  rmi->add_option("--batch", ia->batch, "Batch size")->check(CLI::PositiveNumber);
+  rmi->add_option("--lr", ia->lr, "Adam learning rate")->check(CLI::PositiveNumber);
+  rmi->add_option("--hidden", ia->dim, "LSTM size (the three encoders share it out)")->check(CLI::Range(8, 4096));
+  rmi->add_option("--tb", ia->tb, "Transition frames")->check(CLI::Range(4, 120));
+  rmi->add_option("--w-root", ia->w_root, "Weight of the root-translation features in the L1 loss")->check(CLI::NonNegativeNumber);
+  rmi->add_option("--target-noise", *noise, "Std of the scheduled target noise (normalised units)")->check(CLI::NonNegativeNumber);
+  rmi->add_option("--threads", ia->threads, "CPU threads (0 = all cores)");
+  rmi->add_option("--seed", ia->seed, "Random seed");
+  rmi->add_option("--stride", ia->stride, "Frames between training windows")->check(CLI::PositiveNumber);
+  rmi->add_option("--max-minutes", ia->max_minutes, "Stop after this much time (0 = no limit)");
+  rmi->add_option("--max-windows", ia->max_windows, "Use at most this many training windows (0 = all)");
+  rmi->callback([ia, noise] {
+    ml::RmiTrainOptions o;
+    FillCommon(o, *ia);
+    o.hidden = ia->dim;
+    o.transition_frames = ia->tb;
+    o.w_root = ia->w_root;
+    o.target_noise = *noise;
+    const ml::RmiTrainReport r = ml::TrainRmi(o);
+    std::printf("wrote %s (+ %s.md): %d epochs, %.1f min, loss %.4f, test L1 %.4f\n", ia->out.c_str(), ia->out.c_str(),
+                r.epochs_done, r.seconds / 60.0, r.final_loss, r.test_l1);
   });
 
   rec->callback([ra, kind] {

@@ -60,7 +60,7 @@ void ExpectValidGlb(const std::string& path) {
 TEST(Cli, HelpIsCompleteForEverySubcommand) {
   const CliRun top = Ainb("--help");
   EXPECT_EQ(top.code, 0);
-  for (const char* sub : {"info", "convert", "bench"}) {
+  for (const char* sub : {"info", "convert", "bench", "render", "predict", "train", "eval"}) {
     EXPECT_NE(top.out.find(sub), std::string::npos) << sub;
     const CliRun r = Ainb(std::string(sub) + " --help");
     EXPECT_EQ(r.code, 0) << sub;
@@ -68,6 +68,14 @@ TEST(Cli, HelpIsCompleteForEverySubcommand) {
   }
   EXPECT_NE(Ainb("info --help").out.find("--json"), std::string::npos);
   EXPECT_NE(Ainb("bench --help").out.find("--only"), std::string::npos);
+  for (const char* sub : {"vae", "sampler", "mdm", "recognizer", "wat", "rmi"}) {
+    const CliRun r = Ainb(std::string("train ") + sub + " --help");
+    EXPECT_EQ(r.code, 0) << sub;
+    EXPECT_NE(r.out.find("--out"), std::string::npos) << sub << ": " << r.out;
+    EXPECT_NE(r.out.find("--seed"), std::string::npos) << sub;
+  }
+  EXPECT_NE(Ainb("train rmi --help").out.find("--target-noise"), std::string::npos);
+  EXPECT_NE(Ainb("train vae --help").out.find("--w-foot"), std::string::npos);
   EXPECT_NE(Ainb("nonsense").code, 0);
 }
 

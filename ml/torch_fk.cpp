@@ -1,0 +1,62 @@
+#include "ml/torch_fk.h"
+
+#include "motion/contacts.h"
+#include "motion/dataset.h"
+#include "motion/error.h"
+
+namespace ainb::ml {
+
+torch::Tensor FeaturePositions(const torch::Tensor& features, const motion::Skeleton& skeleton) {
+  const int64_t J = motion::kCanonicalJointCount;
+  if (features.size(-1) != motion::kFeatureDim || skeleton.JointCount() != J)
+    throw motion::Error("FK: needs " + std::to_string(motion::kFeatureDim) + " features per frame on the canonical skeleton");
+  std::vector<int64_t> lead(features.sizes().begin(), features.sizes().end() - 1);
+  std::vector<int64_t> rot_shape = lead;
+  rot_shape.insert(rot_shape.end(), {J, 6});
+  const torch::Tensor six = features.narrow(-1, 0, 6 * J).reshape(rot_shape);
+  // Gram-Schmidt, as motion::QuatFromRot6D: the columns c0, c1, c2.
+  const torch::Tensor c0 = torch::nn::functional::normalize(six.narrow(-1, 0, 3), torch::nn::functional::NormalizeFuncOptions().dim(-1).eps(1e-8));
+  const torch::Tensor b = six.narrow(-1, 3, 3);
+  const torch::Tensor c1 = torch::nn::functional::normalize(b - (c0 * b).sum(-1, true) * c0,
+                                                             torch::nn::functional::NormalizeFuncOptions().dim(-1).eps(1e-8));
+  const torch::Tensor c2 = torch::cross(c0, c1, -1);
+  const torch::Tensor local = torch::stack({c0, c1, c2}, -1);  // (..., J, 3, 3), columns
+  const torch::Tensor root = features.narrow(-1, 6 * J, 3);
+  std::vector<torch::Tensor> global_rot(J), pos(J);
+  for (int64_t j = 0; j < J; ++j) {
+    const torch::Tensor r = local.select(-3, j);
+    const int p = skeleton.parents[j];
+    if (p < 0) {
+      global_rot[j] = r;
+      pos[j] = root;
+      continue;
+    }
+    const glm::vec3& o = skeleton.rest_offsets_m[j];
+    const torch::Tensor offset = torch::tensor({o.x, o.y, o.z}, features.options());
+    pos[j] = pos[p] + torch::matmul(global_rot[p], offset);
+    global_rot[j] = torch::matmul(global_rot[p], r);
+  }
+  return torch::stack(pos, -2);
+}
+
+torch::Tensor FootContactLoss(const torch::Tensor& predicted, const torch::Tensor& real, float fps) {
+  const motion::ContactParams c;
+  const std::vector<int64_t> joints = {motion::kLeftAnkle, motion::kRightAnkle, motion::kLeftFoot, motion::kRightFoot};
+  const std::vector<double> heights = {c.ankle_height_threshold_m, c.ankle_height_threshold_m, c.toe_height_threshold_m,
+                                       c.toe_height_threshold_m};
+  const torch::Tensor idx = torch::tensor(joints, torch::kLong);
+  const torch::Tensor p = predicted.index_select(-2, idx), r = real.index_select(-2, idx);  // (B, T, 4, 3)
+  const int64_t T = p.size(1);
+  auto horizontal_speed = [&](const torch::Tensor& x) {
+    const torch::Tensor v = (x.narrow(1, 1, T - 1) - x.narrow(1, 0, T - 1)) * fps;
+    return (v.select(-1, 0).pow(2) + v.select(-1, 2).pow(2) + 1e-10).sqrt();  // (B, T-1, 4)
+  };
+  const torch::Tensor height_limit = torch::tensor(heights, real.options());
+  const torch::Tensor real_y =
+      torch::maximum(r.narrow(1, 0, T - 1).select(-1, 1), r.narrow(1, 1, T - 1).select(-1, 1)) - c.floor_height_m;
+  const torch::Tensor in_contact =
+      ((real_y < height_limit) & (horizontal_speed(r) < c.contact_speed_threshold_m_s)).to(real.scalar_type()).detach();
+  return (horizontal_speed(p) * in_contact).sum() / (in_contact.sum() + 1.0);
+}
+
+}  // namespace ainb::ml
