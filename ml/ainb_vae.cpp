@@ -181,12 +181,8 @@ VaeLoss ComputeVaeLoss(const VaeOutput& out, const torch::Tensor& target, double
     l.mse = sq.mean();
   } else {
     // Weighted mean over features: the 3 root-translation dims count
-    // root_weight times (normalised by the total weight, so the scale of
-    // the loss stays that of a plain MSE).
-    const int64_t F = target.size(-1);
-    torch::Tensor w = torch::ones({F}, target.options());
-    w.narrow(0, F - 3, 3).fill_(root_weight);
-    l.mse = (sq * w).mean() / w.mean();
+    // root_weight times.
+    l.mse = (sq * RootWeightedFeatureWeights(target.size(-1), root_weight, target.options())).mean();
   }
   l.kl = GaussianKl(out.mu, out.logvar, out.prior_mu, out.prior_logvar).mean();
   l.total = w_mse * l.mse + w_kl * l.kl;

@@ -101,6 +101,26 @@ std::vector<const motion::Clip*> Pointers(const std::vector<motion::Clip>& v) {
   return p;
 }
 
+// The RMI-style model for t_b (rmi_t<t_b>.safetensors) when --methods wants
+// it; otherwise null, with a "missing" entry under `setting` when its file
+// is absent.
+std::unique_ptr<RmiModel> LoadRmi(const EvalOptions& o, const std::string& model_dir, int t_b, const std::string& setting,
+                                  json& meta) {
+  if (!Wanted(o, "rmi")) return nullptr;
+  const std::string file = "rmi_t" + std::to_string(t_b) + ".safetensors";
+  std::error_code ec;
+  if (!std::filesystem::exists(model_dir + "/" + file, ec)) {
+    meta["missing"].push_back(setting + "/rmi (no " + file + ")");
+    return nullptr;
+  }
+  auto rmi = RmiModel::Load(model_dir + "/" + file);
+  if (rmi->TransitionFrames() != t_b)
+    throw motion::Error(model_dir + "/" + file + ": makes " + std::to_string(rmi->TransitionFrames()) + " frames, not " +
+                        std::to_string(t_b));
+  meta["models"][setting + "/rmi"] = file;
+  return rmi;
+}
+
 FeatureGaussian RealFeatures(Recognizer& rec, const std::vector<motion::Clip>& clips) {
   std::vector<std::vector<float>> f;
   rec.Classify(Pointers(clips), &f);
@@ -134,18 +154,7 @@ void InbetweeningTable(const EvalOptions& o, const motion::Dataset& data, const 
   try_load("ainb_sampler", base + ".safetensors", "ainb_sampler" + std::string(t_b == 40 ? "" : "_t20") + ".safetensors");
   try_load("ainb_mhsa", base + "_mhsa.safetensors", "");
   try_load("ainb_no_ofe", base + "_no_ofe.safetensors", "");
-  std::unique_ptr<RmiModel> rmi;
-  if (Wanted(o, "rmi")) {
-    const std::string file = "rmi_t" + std::to_string(t_b) + ".safetensors";
-    std::error_code ec;
-    if (!std::filesystem::exists(model_dir + "/" + file, ec)) {
-      meta["missing"].push_back(T + "/rmi (no " + file + ")");
-    } else {
-      rmi = RmiModel::Load(model_dir + "/" + file);
-      if (rmi->TransitionFrames() != t_b) throw motion::Error(model_dir + "/" + file + ": makes " + std::to_string(rmi->TransitionFrames()) + " frames, not " + std::to_string(t_b));
-      meta["models"][T + "/rmi"] = file;
-    }
-  }
+  const std::unique_ptr<RmiModel> rmi = LoadRmi(o, model_dir, t_b, T, meta);
   if (Wanted(o, "wat")) meta["missing"].push_back(T + "/wat (WAT-style predicts from the history alone, without an end context: evaluated in the prediction table)");
   std::vector<motion::TransitionMethod> baselines;
   for (auto m : {motion::TransitionMethod::kInterpolation, motion::TransitionMethod::kInertialization,
@@ -279,19 +288,9 @@ void PredictionTable(const EvalOptions& o, const motion::Dataset& data, const st
     }
   }
   // RMI-style: its own transitions into the same MDM targets.
-  std::unique_ptr<RmiModel> rmi;
+  const std::unique_ptr<RmiModel> rmi = LoadRmi(o, model_dir, t_b, "prediction", meta);
   std::vector<std::string> methods_here = methods;
-  if (Wanted(o, "rmi")) {
-    const std::string file = "rmi_t" + std::to_string(t_b) + ".safetensors";
-    if (std::filesystem::exists(model_dir + "/" + file, ec)) {
-      rmi = RmiModel::Load(model_dir + "/" + file);
-      if (rmi->TransitionFrames() != t_b) throw motion::Error(model_dir + "/" + file + ": its transition length differs from the VAE's");
-      meta["models"]["prediction/rmi"] = file;
-      methods_here.insert(methods_here.begin() + 1, "rmi");
-    } else {
-      meta["missing"].push_back("prediction/rmi (no " + file + ")");
-    }
-  }
+  if (rmi) methods_here.insert(methods_here.begin() + 1, "rmi");
   Table table;
   std::map<std::string, std::pair<int, int>> per_action;  // action -> (correct, total)
   for (size_t ci = 0; ci < hist.size(); ++ci) {
@@ -356,13 +355,16 @@ void PredictionTable(const EvalOptions& o, const motion::Dataset& data, const st
     for (const std::string& m : methods_here) {
       if (!Wanted(o, m)) continue;
       std::vector<motion::Clip> transitions, whole;
-      if (m == "rmi") transitions = rmi->Generate(history, targets, *dc.gait, po.seed, true);
-      for (size_t s = 0; s < p.samples.size(); ++s) {
-        const auto& ps = p.samples[s];
-        if (m == "ainb") transitions.push_back(ps.clip.Slice(ps.segments[1].first, t_b));
-        else if (m != "rmi") transitions.push_back(motion::MakeTransition(motion::ParseTransitionMethod(m), history, targets[s], t_b));
-        whole.push_back(motion::ConcatClips({&transitions[s], &targets[s]}, "prediction"));
+      if (m == "rmi") {
+        transitions = rmi->Generate(history, targets, *dc.gait, po.seed, true);
+      } else {
+        for (size_t s = 0; s < p.samples.size(); ++s) {
+          const auto& ps = p.samples[s];
+          transitions.push_back(m == "ainb" ? ps.clip.Slice(ps.segments[1].first, t_b)
+                                            : motion::MakeTransition(motion::ParseTransitionMethod(m), history, targets[s], t_b));
+        }
       }
+      for (size_t s = 0; s < transitions.size(); ++s) whole.push_back(motion::ConcatClips({&transitions[s], &targets[s]}, "prediction"));
       const double apd = AveragePairwiseDistance(Pointers(whole));
       for (const std::string& setting : {"T" + std::to_string(t_b), bin}) {
         Accumulator& a = table[setting][m];

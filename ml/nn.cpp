@@ -108,6 +108,12 @@ torch::Tensor GaussianKl(const torch::Tensor& mu_q, const torch::Tensor& logvar_
   return 0.5 * (logvar_p - logvar_q + (logvar_q.exp() + (mu_q - mu_p).pow(2)) / logvar_p.exp() - 1.0).sum(-1);
 }
 
+torch::Tensor RootWeightedFeatureWeights(int64_t feature_dim, double root_weight, const torch::TensorOptions& options) {
+  torch::Tensor w = torch::ones({feature_dim}, options);
+  w.narrow(0, feature_dim - 3, 3).fill_(root_weight);
+  return w / w.mean();
+}
+
 double TrainStep(torch::optim::Optimizer& optimizer, torch::nn::Module& module, const torch::Tensor& loss, double max_norm) {
   optimizer.zero_grad();
   loss.backward();

@@ -70,6 +70,11 @@ TORCH_MODULE(CrossBlock);
 torch::Tensor GaussianKl(const torch::Tensor& mu_q, const torch::Tensor& logvar_q, const torch::Tensor& mu_p,
                          const torch::Tensor& logvar_p);
 
+// Per-feature loss weights (feature_dim): 1, and root_weight on the last 3
+// (the root translation of the motion feature layout), scaled to mean 1 so
+// a weighted mean keeps the scale of a plain one.
+torch::Tensor RootWeightedFeatureWeights(int64_t feature_dim, double root_weight, const torch::TensorOptions& options = {});
+
 // One optimisation step: zero the gradients, back-propagate `loss`, clip
 // the gradient norm of `module` to max_norm, step. Returns the loss value.
 double TrainStep(torch::optim::Optimizer& optimizer, torch::nn::Module& module, const torch::Tensor& loss,

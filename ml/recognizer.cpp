@@ -216,19 +216,16 @@ RecognizerTrainReport TrainRecognizer(const RecognizerTrainOptions& o) {
   for (const LabelledWindows& set : train_sets) batches_per_epoch += (set.x.size(0) + o.batch - 1) / o.batch;
   const EpochsDone done = RunEpochs(
       run, o.epochs, batches_per_epoch, o.max_minutes,
-      [&](int) {
+      [&] {
         batches.clear();
         for (size_t s = 0; s < train_sets.size(); ++s) {
           const int64_t N = train_sets[s].x.size(0);
-          std::vector<int64_t> order(N);
-          std::iota(order.begin(), order.end(), 0);
-          std::shuffle(order.begin(), order.end(), rng);
-          perms[s] = torch::tensor(order, torch::kLong);
+          perms[s] = torch::tensor(ShuffledIndices(N, rng), torch::kLong);
           for (int64_t b = 0; b * o.batch < N; ++b) batches.push_back({static_cast<int>(s), b});
         }
         std::shuffle(batches.begin(), batches.end(), rng);
       },
-      [&](int, int64_t k) {
+      [&](int64_t k) {
         const auto [s, b] = batches[k];
         const int64_t N = train_sets[s].x.size(0);
         const torch::Tensor idx = perms[s].narrow(0, b * o.batch, std::min<int64_t>(o.batch, N - b * o.batch));

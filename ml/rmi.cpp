@@ -112,13 +112,6 @@ struct RmiNetImpl : torch::nn::Module {
 };
 TORCH_MODULE(RmiNet);
 
-// Per-feature L1 weights: root translation (the last 3) weighted w_root.
-torch::Tensor FeatureWeights(double w_root) {
-  torch::Tensor w = torch::ones({motion::kFeatureDim});
-  w.narrow(0, motion::kFeatureDim - 3, 3).fill_(w_root);
-  return w / w.mean();
-}
-
 class LoadedRmi final : public RmiModel {
  public:
   explicit LoadedRmi(const std::string& path) : net_(nullptr) {
@@ -185,8 +178,9 @@ RmiTrainReport TrainRmi(const RmiTrainOptions& o) {
   windows.t_s = c.t_s;
   windows.t_b = c.t_b;
   windows.t_e = 5;
-  std::vector<motion::ClipWindow> train = motion::InbetweenWindows(data, motion::Split::kTrain, c.t_s, c.t_b, 5, o.stride);
-  std::vector<motion::ClipWindow> test = motion::InbetweenWindows(data, motion::Split::kTest, c.t_s, c.t_b, 5, std::max(o.stride, 10));
+  const int t_e = static_cast<int>(windows.t_e);
+  std::vector<motion::ClipWindow> train = motion::InbetweenWindows(data, motion::Split::kTrain, c.t_s, c.t_b, t_e, o.stride);
+  std::vector<motion::ClipWindow> test = motion::InbetweenWindows(data, motion::Split::kTest, c.t_s, c.t_b, t_e, std::max(o.stride, 10));
   if (train.empty()) throw motion::Error(data.root + ": no in-betweening windows in the train split");
   std::shuffle(train.begin(), train.end(), run.rng);
   if (o.max_windows > 0 && static_cast<int>(train.size()) > o.max_windows) train.resize(o.max_windows);
@@ -198,7 +192,7 @@ RmiTrainReport TrainRmi(const RmiTrainOptions& o) {
           " + 1 frames");
   RmiNet net(c);
   torch::optim::Adam opt(net->parameters(), torch::optim::AdamOptions(o.lr));
-  const torch::Tensor weights = FeatureWeights(o.w_root);
+  const torch::Tensor weights = RootWeightedFeatureWeights(motion::kFeatureDim, o.w_root);
   const int64_t t_s = c.t_s, t_b = c.t_b;
   // L1 on the transition and target frames, and on their frame-to-frame
   // steps (from the last context frame on).
@@ -218,14 +212,11 @@ RmiTrainReport TrainRmi(const RmiTrainOptions& o) {
   torch::Tensor perm;
   const EpochsDone done = RunEpochs(
       run, o.epochs, steps_per_epoch, o.max_minutes,
-      [&](int) {
+      [&] {
         net->train();
-        std::vector<int64_t> order(N);
-        std::iota(order.begin(), order.end(), 0);
-        std::shuffle(order.begin(), order.end(), run.rng);
-        perm = torch::tensor(order, torch::kLong);
+        perm = torch::tensor(ShuffledIndices(N, run.rng), torch::kLong);
       },
-      [&](int, int64_t s) {
+      [&](int64_t s) {
         const torch::Tensor idx = perm.narrow(0, s * o.batch, std::min<int64_t>(o.batch, N - s * o.batch));
         const torch::Tensor x = tw.x.index_select(0, idx), ids = gait_ids.index_select(0, idx);
         const torch::Tensor noise = torch::randn({x.size(0), c.NoiseDim()}) * c.target_noise;

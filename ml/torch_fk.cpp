@@ -22,6 +22,9 @@ torch::Tensor FeaturePositions(const torch::Tensor& features, const motion::Skel
   const torch::Tensor c2 = torch::cross(c0, c1, -1);
   const torch::Tensor local = torch::stack({c0, c1, c2}, -1);  // (..., J, 3, 3), columns
   const torch::Tensor root = features.narrow(-1, 6 * J, 3);
+  std::vector<float> offset_values;
+  for (const glm::vec3& o : skeleton.rest_offsets_m) offset_values.insert(offset_values.end(), {o.x, o.y, o.z});
+  const torch::Tensor offsets = torch::tensor(offset_values, features.options()).view({J, 3});
   std::vector<torch::Tensor> global_rot(J), pos(J);
   for (int64_t j = 0; j < J; ++j) {
     const torch::Tensor r = local.select(-3, j);
@@ -31,9 +34,7 @@ torch::Tensor FeaturePositions(const torch::Tensor& features, const motion::Skel
       pos[j] = root;
       continue;
     }
-    const glm::vec3& o = skeleton.rest_offsets_m[j];
-    const torch::Tensor offset = torch::tensor({o.x, o.y, o.z}, features.options());
-    pos[j] = pos[p] + torch::matmul(global_rot[p], offset);
+    pos[j] = pos[p] + torch::matmul(global_rot[p], offsets[j]);
     global_rot[j] = torch::matmul(global_rot[p], r);
   }
   return torch::stack(pos, -2);

@@ -3,6 +3,7 @@
 #include <algorithm>
 #include <cstdio>
 #include <filesystem>
+#include <numeric>
 
 #include <torch/torch.h>
 
@@ -40,16 +41,23 @@ void TrainingRun::LogStep(int epoch, int epochs, int64_t step, int64_t steps_per
   Log(line);
 }
 
+std::vector<int64_t> ShuffledIndices(int64_t n, std::mt19937_64& rng) {
+  std::vector<int64_t> order(static_cast<size_t>(n));
+  std::iota(order.begin(), order.end(), 0);
+  std::shuffle(order.begin(), order.end(), rng);
+  return order;
+}
+
 EpochsDone RunEpochs(const TrainingRun& run, int epochs, int64_t steps_per_epoch, double max_minutes,
-                     const std::function<void(int)>& begin_epoch, const std::function<double(int, int64_t)>& step) {
+                     const std::function<void()>& begin_epoch, const std::function<double(int64_t)>& step) {
   EpochsDone done;
   for (int epoch = 0; epoch < epochs && !done.out_of_time; ++epoch) {
-    begin_epoch(epoch);
+    begin_epoch();
     const double epoch_start = run.Seconds();
     double sum = 0.0;
     int64_t steps = 0;
     for (int64_t s = 0; s < steps_per_epoch; ++s) {
-      sum += step(epoch, s);
+      sum += step(s);
       ++steps;
       run.LogStep(epoch, epochs, s, steps_per_epoch, sum / steps, run.Seconds() - epoch_start);
       if (run.OutOfTime(max_minutes)) {

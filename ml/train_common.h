@@ -6,6 +6,7 @@
 #include <functional>
 #include <random>
 #include <string>
+#include <vector>
 
 #include "motion/dataset.h"
 
@@ -37,9 +38,12 @@ struct TrainingRun {
   bool OutOfTime(double max_minutes) const { return max_minutes > 0 && Seconds() > max_minutes * 60.0; }
 };
 
-// The epochs of a training command: before each epoch begin_epoch(epoch)
-// (0-based: shuffle, build the epoch's batches), then step(epoch, s) for s in
-// [0, steps_per_epoch), each returning its loss; a progress line every 20
+// 0, 1, ..., n - 1 in a random order drawn from rng.
+std::vector<int64_t> ShuffledIndices(int64_t n, std::mt19937_64& rng);
+
+// The epochs of a training command: before each epoch begin_epoch() (shuffle,
+// build the epoch's batches), then step(s) for s in [0, steps_per_epoch),
+// each returning its loss; a progress line every 20
 // steps (TrainingRun::LogStep) and one per epoch (LogEpoch). Stops early,
 // at a step boundary, once max_minutes (> 0) have passed since the run began.
 struct EpochsDone {
@@ -48,7 +52,7 @@ struct EpochsDone {
   bool out_of_time = false;
 };
 EpochsDone RunEpochs(const TrainingRun& run, int epochs, int64_t steps_per_epoch, double max_minutes,
-                     const std::function<void(int)>& begin_epoch, const std::function<double(int, int64_t)>& step);
+                     const std::function<void()>& begin_epoch, const std::function<double(int64_t)>& step);
 
 // BeginTraining, then loads the data folder ("" = the default root).
 TrainingRun StartTraining(const std::string& command, const std::string& out, int threads, uint64_t seed,

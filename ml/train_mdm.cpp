@@ -75,10 +75,7 @@ MdmTrainReport TrainMdm(const MdmTrainOptions& o) {
   const int start_epoch = ckpt.ResumeIf(o.resume, o.progress);
   for (int epoch = start_epoch; epoch < o.epochs && !out_of_time; ++epoch) {
     model->train();
-    std::vector<int64_t> order(N);
-    std::iota(order.begin(), order.end(), 0);
-    std::shuffle(order.begin(), order.end(), rng);
-    const torch::Tensor perm = torch::tensor(order, torch::kLong);
+    const torch::Tensor perm = torch::tensor(ShuffledIndices(N, rng), torch::kLong);
     double sum = 0;
     int64_t steps = 0;
     const auto es = std::chrono::steady_clock::now();

@@ -102,10 +102,7 @@ VaeTrainReport TrainVae(const VaeTrainOptions& o) {
   bool out_of_time = false;
   for (int epoch = start_epoch; epoch < o.epochs && !out_of_time; ++epoch) {
     model->train();
-    std::vector<int64_t> order(N);
-    std::iota(order.begin(), order.end(), 0);
-    std::shuffle(order.begin(), order.end(), rng);
-    const torch::Tensor perm = torch::tensor(order, torch::kLong);
+    const torch::Tensor perm = torch::tensor(ShuffledIndices(N, rng), torch::kLong);
     double sum_loss = 0, sum_mse = 0, sum_kl = 0, sum_foot = 0;
     int64_t steps = 0;
     const auto epoch_start = Clock::now();

@@ -246,15 +246,14 @@ WatTrainReport TrainWat(const WatTrainOptions& o) {
   const int64_t steps_per_epoch = (N + o.batch - 1) / o.batch;
   std::uniform_int_distribution<int64_t> pick(0, N - 1);
   std::vector<float> buf(static_cast<size_t>(L) * Fd);
-  std::vector<int64_t> order(N);
+  std::vector<int64_t> order;
   const EpochsDone done = RunEpochs(
       run, o.epochs, steps_per_epoch, o.max_minutes,
-      [&](int) {
+      [&] {
         net->train();
-        std::iota(order.begin(), order.end(), 0);
-        std::shuffle(order.begin(), order.end(), rng);
+        order = ShuffledIndices(N, rng);
       },
-      [&](int, int64_t s) {
+      [&](int64_t s) {
         const int64_t B = std::min<int64_t>(o.batch, N - s * o.batch);
         const int64_t R = static_cast<int64_t>(std::lround(B * o.repair_fraction));
         const torch::Tensor idx =

@@ -45,6 +45,7 @@ motion::Clip TransitionToWorld(std::vector<float> features, int t_b, const motio
       motion::DecodeFeatures(features.data(), t_b, motion::CanonicalSkeleton(), 30.0f).WithSkeleton(history.GetSkeleton());
   const glm::vec3 ref = history.RootTranslation(last);
   transition = motion::TransformClip(transition, motion::RootHeadingRad(history, last), glm::vec3(ref.x, 0.0f, ref.z));
+  if (!correct_join && !gaps) return transition;
   motion::JoinGaps found;
   const motion::Clip joined = motion::JoinTransition(transition, history.Slice(last - 1, 2), target.Slice(0, 2), &found);
   if (gaps) *gaps = found;

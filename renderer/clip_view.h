@@ -45,12 +45,13 @@ OverlayOptions ParseOverlays(const std::string& csv);
 // through yellow, to red at max_cm_s and above.
 glm::vec4 SlideColor(float cm_s, float max_cm_s);
 
-// Body meshes per skeleton (built-in bodies are generated once per distinct
-// skeleton), or the SMPL model for every clip when one is given.
 // Level of detail of the built-in body. Translucent figures (onion-skin
 // ghosts, the other samples) are drawn light: llvmpipe's cost is per
-// triangle and a ghost at ~8k triangles looks the same as at ~23k.
+// triangle and a ghost at ~4k triangles looks the same as at ~23k.
 enum class BodyDetail { kFull, kLight };
+
+// Body meshes per skeleton (built-in bodies are generated once per distinct
+// skeleton and detail), or the SMPL model for every clip when one is given.
 
 class BodyLibrary {
  public:

@@ -180,7 +180,7 @@ GlRenderer::~GlRenderer() {
   glDeleteVertexArrays(3, vaos);
   GLuint bufs[] = {m.mesh_vbo, m.mesh_normal_vbo, m.flat_vbo, m.ground_vbo};
   glDeleteBuffers(4, bufs);
-  for (const auto& [mesh, ib] : m.index_buffers) glDeleteBuffers(1, &ib.ibo);
+  for (const auto& [topology_id, ib] : m.index_buffers) glDeleteBuffers(1, &ib.ibo);
   if (m.fbo) {
     glDeleteFramebuffers(1, &m.fbo);
     glDeleteRenderbuffers(1, &m.color_rb);
