@@ -55,6 +55,7 @@ std::map<std::string, std::vector<double>> BenchModels(const ModelBenchOptions& 
     LoadModuleTensors(*m, f, mdm_path);
     const DiffusionSchedule sched = DiffusionSchedule::Cosine(c.diffusion_steps);
     MdmSampleOptions so;
+    so.guidance = DefaultGuidance(c);  // what a prediction pays (guided: two batch rows per sample)
     so.steps = 2;
     SampleMdm(m, sched, {0}, so);  // warm-up
     for (int r = 0; r < reps && (want("mdm_50steps_10samples_ms") || want("denoiser_gflops")); ++r) {

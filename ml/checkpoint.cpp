@@ -1,6 +1,13 @@
 #include "ml/checkpoint.h"
 
 #include <filesystem>
+#include <mutex>
+#include <sstream>
+#include <stdexcept>
+#include <type_traits>
+
+#include <ATen/CPUGeneratorImpl.h>
+#include <nlohmann/json.hpp>
 
 #include "motion/error.h"
 
@@ -44,28 +51,149 @@ void LoadModuleTensors(torch::nn::Module& module, const SafetensorsFile& file, c
   for (auto& b : module.named_buffers(true)) load(b.key(), b.value());
 }
 
-int Checkpointer::Resume() {
+namespace {
+
+// The optimizer's state map key for a parameter: LibTorch 1.13 keys it by
+// the printed TensorImpl address, later versions by the address itself.
+template <class Key>
+Key StateKey(const torch::Tensor& p) {
+  if constexpr (std::is_same_v<Key, std::string>) {
+    std::ostringstream s;
+    s << p.unsafeGetTensorImpl();
+    return s.str();
+  } else {
+    return static_cast<Key>(p.unsafeGetTensorImpl());
+  }
+}
+using StateMap = std::decay_t<decltype(std::declval<torch::optim::Optimizer&>().state())>;
+using OptimizerStateKey = StateMap::key_type;
+
+std::vector<torch::Tensor> OptimizedParameters(torch::optim::Optimizer& opt) {
+  std::vector<torch::Tensor> out;
+  for (auto& group : opt.param_groups())
+    for (auto& p : group.params()) out.push_back(p);
+  return out;
+}
+
+NamedTensor ToNamed(const torch::Tensor& t) {
+  const torch::Tensor c = t.detach().to(torch::kCPU, torch::kFloat32).contiguous();
+  NamedTensor nt;
+  nt.shape.assign(c.sizes().begin(), c.sizes().end());
+  nt.data.assign(c.data_ptr<float>(), c.data_ptr<float>() + c.numel());
+  return nt;
+}
+
+torch::Tensor FromNamed(const NamedTensor& nt) {
+  return torch::from_blob(const_cast<float*>(nt.data.data()), nt.shape, torch::kFloat32).clone();
+}
+
+// Adam and AdamW keep the same per-parameter state under two types.
+template <class State>
+void SaveMoments(torch::optim::Optimizer& opt, SafetensorsFile& f) {
+  const std::vector<torch::Tensor> params = OptimizedParameters(opt);
+  for (size_t i = 0; i < params.size(); ++i) {
+    const auto it = opt.state().find(StateKey<OptimizerStateKey>(params[i]));
+    if (it == opt.state().end()) continue;  // no step taken yet
+    const State& st = static_cast<const State&>(*it->second);
+    const std::string prefix = "optimizer/" + std::to_string(i) + "/";
+    f.tensors[prefix + "exp_avg"] = ToNamed(st.exp_avg());
+    f.tensors[prefix + "exp_avg_sq"] = ToNamed(st.exp_avg_sq());
+    f.metadata[prefix + "step"] = std::to_string(st.step());
+  }
+}
+
+template <class State>
+void LoadMoments(torch::optim::Optimizer& opt, const SafetensorsFile& f, const std::string& what) {
+  const std::vector<torch::Tensor> params = OptimizedParameters(opt);
+  opt.state().clear();
+  for (size_t i = 0; i < params.size(); ++i) {
+    const std::string prefix = "optimizer/" + std::to_string(i) + "/";
+    const auto m = f.tensors.find(prefix + "exp_avg"), v = f.tensors.find(prefix + "exp_avg_sq");
+    const auto step = f.metadata.find(prefix + "step");
+    if (m == f.tensors.end() || v == f.tensors.end() || step == f.metadata.end()) continue;
+    const std::vector<int64_t> want(params[i].sizes().begin(), params[i].sizes().end());
+    if (m->second.shape != want || v->second.shape != want)
+      throw motion::Error(what + ": optimizer state " + std::to_string(i) + " does not fit the model's parameter");
+    auto st = std::make_unique<State>();
+    st->step(std::stoll(step->second));
+    st->exp_avg(FromNamed(m->second));
+    st->exp_avg_sq(FromNamed(v->second));
+    opt.state()[StateKey<OptimizerStateKey>(params[i])] = std::move(st);
+  }
+}
+
+std::string Hex(const torch::Tensor& bytes) {
+  const torch::Tensor c = bytes.contiguous();
+  const uint8_t* p = c.data_ptr<uint8_t>();
+  static const char* digits = "0123456789abcdef";
+  std::string out;
+  out.reserve(static_cast<size_t>(c.numel()) * 2);
+  for (int64_t i = 0; i < c.numel(); ++i) {
+    out += digits[p[i] >> 4];
+    out += digits[p[i] & 15];
+  }
+  return out;
+}
+
+torch::Tensor Unhex(const std::string& hex, const std::string& what) {
+  if (hex.size() % 2) throw motion::Error(what + ": bad generator state");
+  torch::Tensor t = torch::empty({static_cast<int64_t>(hex.size() / 2)}, torch::kUInt8);
+  uint8_t* p = t.data_ptr<uint8_t>();
+  for (size_t i = 0; i < hex.size(); i += 2) p[i / 2] = static_cast<uint8_t>(std::stoi(hex.substr(i, 2), nullptr, 16));
+  return t;
+}
+
+bool IsAdam(torch::optim::Optimizer& o) { return dynamic_cast<torch::optim::Adam*>(&o) != nullptr; }
+bool IsAdamW(torch::optim::Optimizer& o) { return dynamic_cast<torch::optim::AdamW*>(&o) != nullptr; }
+
+}  // namespace
+
+TrainingCheckpoint::TrainingCheckpoint(torch::nn::Module& module, torch::optim::Optimizer& optimizer, std::string path,
+                                       double every_minutes, bool resume)
+    : module_(module), optimizer_(optimizer), path_(std::move(path)), every_s_(every_minutes * 60.0), resume_(resume) {
+  if (!IsAdam(optimizer) && !IsAdamW(optimizer))
+    throw std::invalid_argument("TrainingCheckpoint stores Adam or AdamW state only");
+}
+
+std::optional<TrainingPosition> TrainingCheckpoint::Load() {
   std::error_code ec;
-  if (!std::filesystem::exists(path_, ec)) return 0;
+  if (!resume_ || !std::filesystem::exists(path_, ec)) return std::nullopt;
   const SafetensorsFile f = ReadSafetensors(path_);
   LoadModuleTensors(module_, f, path_);
-  const auto it = f.metadata.find("epochs_done");
-  return it == f.metadata.end() ? 0 : std::stoi(it->second);
+  if (IsAdam(optimizer_)) LoadMoments<torch::optim::AdamParamState>(optimizer_, f, path_);
+  else LoadMoments<torch::optim::AdamWParamState>(optimizer_, f, path_);
+  TrainingPosition pos;
+  try {
+    const nlohmann::json j = nlohmann::json::parse(RequiredMetadata(f, "position", path_));
+    pos.epoch = j.at("epoch");
+    pos.step = j.at("step");
+    pos.sums = j.at("sums").get<std::vector<double>>();
+  } catch (const nlohmann::json::exception& e) {
+    throw motion::Error(path_ + ": bad checkpoint position (" + e.what() + ")");
+  }
+  pos.epoch_rng = RequiredMetadata(f, "epoch_rng", path_);
+  torch::Generator gen = at::detail::getDefaultCPUGenerator();
+  std::lock_guard<std::mutex> lock(gen.mutex());
+  gen.set_state(Unhex(RequiredMetadata(f, "torch_rng", path_), path_));
+  return pos;
 }
 
-int Checkpointer::ResumeIf(bool resume, const std::function<void(const std::string&)>& log) {
-  const int done = resume ? Resume() : 0;
-  if (done > 0 && log) log("resumed from " + path_ + " after epoch " + std::to_string(done));
-  return done;
+bool TrainingCheckpoint::Due() const {
+  return std::chrono::duration<double>(std::chrono::steady_clock::now() - last_).count() >= every_s_;
 }
 
-void Checkpointer::MaybeSave(int epochs_done) {
-  if (std::chrono::duration<double>(std::chrono::steady_clock::now() - last_).count() >= every_s_) Save(epochs_done);
-}
-
-void Checkpointer::Save(int epochs_done) {
+void TrainingCheckpoint::Save(const TrainingPosition& at) {
   SafetensorsFile f = ModuleToSafetensors(module_, false);
-  f.metadata["epochs_done"] = std::to_string(epochs_done);
+  if (IsAdam(optimizer_)) SaveMoments<torch::optim::AdamParamState>(optimizer_, f);
+  else SaveMoments<torch::optim::AdamWParamState>(optimizer_, f);
+  f.metadata["epochs_done"] = std::to_string(at.epoch);
+  f.metadata["position"] = nlohmann::json{{"epoch", at.epoch}, {"step", at.step}, {"sums", at.sums}}.dump();
+  f.metadata["epoch_rng"] = at.epoch_rng;
+  {
+    torch::Generator gen = at::detail::getDefaultCPUGenerator();
+    std::lock_guard<std::mutex> lock(gen.mutex());
+    f.metadata["torch_rng"] = Hex(gen.get_state());
+  }
   WriteSafetensors(path_, f);
   last_ = std::chrono::steady_clock::now();
 }

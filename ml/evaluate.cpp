@@ -249,6 +249,7 @@ void PredictionTable(const EvalOptions& o, const motion::Dataset& data, const st
     return;
   }
   auto predictor = Predictor::Load(mdm, vae);
+  meta["guidance"] = std::isnan(o.guidance) ? predictor->DefaultGuidance() : o.guidance;
   const int t_b = predictor->TransitionFrames();
   const std::vector<std::string>& actions = predictor->Actions();
   const std::vector<std::string>& labels = action_rec.Labels();
@@ -292,6 +293,8 @@ void PredictionTable(const EvalOptions& o, const motion::Dataset& data, const st
   std::vector<std::string> methods_here = methods;
   if (rmi) methods_here.insert(methods_here.begin() + 1, "rmi");
   Table table;
+  // The target part alone: its feet (shared MDM targets, WAT's own, real).
+  std::map<std::string, Accumulator> target_table;
   std::map<std::string, std::pair<int, int>> per_action;  // action -> (correct, total)
   for (size_t ci = 0; ci < hist.size(); ++ci) {
     if (o.progress) o.progress("prediction", static_cast<int>(ci), static_cast<int>(hist.size()));
@@ -302,6 +305,7 @@ void PredictionTable(const EvalOptions& o, const motion::Dataset& data, const st
     PredictOptions po;
     po.samples = o.samples;
     po.diffusion_steps = o.diffusion_steps;
+    po.guidance = o.guidance;
     po.seed = o.seed * 7919ull + ci;
     po.turn_deg = -180.0f + 360.0f * static_cast<float>(std::fmod(ci * 0.6180339887, 1.0));
     const Prediction p = predictor->Predict(history, action, *dc.gait, po);
@@ -332,6 +336,16 @@ void PredictionTable(const EvalOptions& o, const motion::Dataset& data, const st
       return best;
     };
     const double ade = closest_ade(targets_canon);
+    // One condition's targets (their feet, spread and recognised action).
+    auto add_targets = [&](Accumulator& a, const std::vector<motion::Clip>& clips, const std::vector<std::vector<float>>& features,
+                           const std::vector<int>& predicted, double target_ade) {
+      a.AddSamples(clips, features, predicted, label);
+      a.AddSliding(clips);
+      if (std::isfinite(target_ade)) a.ade += target_ade;
+      a.apd += AveragePairwiseDistance(Pointers(clips));
+      ++a.conditions;
+    };
+    add_targets(target_table["mdm"], targets, f, pred, ade);
     if (wat) {
       const std::vector<motion::Clip> fut = wat->Predict(history, action, o.samples, po.seed);
       std::vector<motion::Clip> tr, tg, tg_canon;
@@ -343,6 +357,7 @@ void PredictionTable(const EvalOptions& o, const motion::Dataset& data, const st
       std::vector<std::vector<float>> wf;
       const std::vector<int> wp = action_rec.Classify(Pointers(tg), &wf);
       const double wade = closest_ade(tg_canon), wapd = AveragePairwiseDistance(Pointers(fut));
+      add_targets(target_table["wat"], tg, wf, wp, wade);
       for (const std::string& setting : {"T" + std::to_string(t_b), bin}) {
         Accumulator& a = table[setting]["wat"];
         a.AddSamples(tg, wf, wp, label);
@@ -379,6 +394,21 @@ void PredictionTable(const EvalOptions& o, const motion::Dataset& data, const st
   for (auto& [setting, ms] : table)
     for (auto& [method, acc] : ms) result["prediction"][setting][method] = acc.Summary(&real_tr, &real_te);
   for (const auto& [a, ct] : per_action) result["per_action_af"][a] = static_cast<double>(ct.first) / ct.second;
+  // Real target windows of the split, labelled by their content: the
+  // recogniser's own accuracy and the feet a generator should approach.
+  {
+    Accumulator& a = target_table["real"];
+    for (const auto& [action_name, clips] : real_by_action) {
+      const auto at = std::find(labels.begin(), labels.end(), action_name);
+      if (at == labels.end()) continue;
+      const std::vector<motion::Clip> some = Spread(clips, 40);
+      std::vector<std::vector<float>> rf;
+      const std::vector<int> rp = action_rec.Classify(Pointers(some), &rf);
+      a.AddSamples(some, rf, rp, static_cast<int>(at - labels.begin()));
+      a.AddSliding(some);
+    }
+  }
+  for (auto& [method, acc] : target_table) result["prediction_targets"]["T" + std::to_string(t_b)][method] = acc.Summary(&real_tr, &real_te);
   meta["prediction_conditions"] = hist.size();
 }
 

@@ -22,6 +22,7 @@ struct EvalOptions {
   int max_conditions = 0;          // > 0: at most this many per setting (evenly spread)
   int stride = 20;                 // frames between in-betweening conditions
   int diffusion_steps = 50;        // MDM sampling steps (prediction table)
+  double guidance = NAN;           // MDM guidance scale (NaN: the model's default)
   std::vector<std::string> methods;  // empty = every available one
   bool prediction_table = true;
   std::function<void(const std::string& stage, int done, int total)> progress;

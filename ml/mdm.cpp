@@ -12,7 +12,8 @@ namespace ainb::ml {
 std::string MdmConfig::ToJson() const {
   nlohmann::ordered_json j = {{"feature_dim", feature_dim}, {"frames", frames}, {"dim", dim}, {"heads", heads},
                               {"layers", layers}, {"ffn", ffn}, {"diffusion_steps", diffusion_steps},
-                              {"dropout", dropout}, {"actions", actions}};
+                              {"dropout", dropout}, {"actions", actions},
+                              {"null_action", null_action}};
   return j.dump();
 }
 
@@ -29,6 +30,7 @@ MdmConfig MdmConfig::FromJson(const std::string& text, const std::string& what) 
     c.diffusion_steps = j.at("diffusion_steps");
     c.dropout = j.at("dropout");
     c.actions = j.at("actions").get<std::vector<std::string>>();
+    c.null_action = j.value("null_action", false);
   } catch (const std::exception& e) {
     throw motion::Error(what + ": bad MDM config (" + e.what() + ")");
   }
@@ -83,7 +85,7 @@ MdmDenoiserImpl::MdmDenoiserImpl(const MdmConfig& c) : config(c) {
   input = register_module("input", torch::nn::Linear(c.feature_dim, c.dim));
   output = register_module("output", torch::nn::Linear(c.dim, c.feature_dim));
   time_mlp = register_module("time_mlp", Mlp(c.dim, c.dim, c.dim));
-  action_embedding = register_module("action_embedding", torch::nn::Embedding(static_cast<int64_t>(c.actions.size()), c.dim));
+  action_embedding = register_module("action_embedding", torch::nn::Embedding(static_cast<int64_t>(c.actions.size()) + (c.null_action ? 1 : 0), c.dim));
   blocks = register_module("blocks", torch::nn::ModuleList());
   for (int64_t i = 0; i < c.layers; ++i) blocks->push_back(EncoderBlock(c.dim, c.heads, c.ffn, c.dropout));
   out_norm = register_module("out_norm", torch::nn::LayerNorm(torch::nn::LayerNormOptions({c.dim})));
@@ -99,6 +101,8 @@ torch::Tensor MdmDenoiserImpl::forward(const torch::Tensor& x_t, const torch::Te
   return output(out_norm(x.narrow(1, 1, config.frames)));
 }
 
+double DefaultGuidance(const MdmConfig& c) { return c.null_action ? kDefaultGuidance : 1.0; }
+
 double MdmForwardFlops(const MdmConfig& c, int64_t batch) {
   const double tokens = static_cast<double>(c.frames + 1) * batch;
   const double d = static_cast<double>(c.dim), f = static_cast<double>(c.ffn);
@@ -112,15 +116,26 @@ torch::Tensor SampleMdm(MdmDenoiser& model, const DiffusionSchedule& s, const st
   model->eval();
   const MdmConfig& c = model->config;
   const int64_t B = static_cast<int64_t>(actions.size());
+  const bool guided = o.guidance != 1.0;
+  if (guided && !c.null_action)
+    throw motion::Error("this MDM was trained without a null action: classifier-free guidance needs guidance = 1");
+  if (!std::isfinite(o.guidance) || o.guidance < 0.0) throw motion::Error("guidance must be a finite number >= 0");
   torch::Generator gen = at::detail::createCPUGenerator(o.seed);
   torch::Tensor x = at::randn({B, c.frames, c.feature_dim}, gen, at::TensorOptions().dtype(torch::kFloat32));
-  const torch::Tensor act = torch::tensor(actions, torch::kLong);
+  torch::Tensor act = torch::tensor(actions, torch::kLong);
+  // Guided: rows [0, B) carry the action, rows [B, 2B) the null action.
+  if (guided) act = torch::cat({act, torch::full({B}, static_cast<int64_t>(c.actions.size()), torch::kLong)});
+  const int64_t rows = act.size(0);
   const bool full = o.steps >= s.steps;
   const std::vector<int64_t> ts = s.Respaced(o.steps);
   for (size_t k = 0; k < ts.size(); ++k) {
     const int64_t t = ts[k];
-    const torch::Tensor x0 = model->forward(x, torch::full({B}, t, torch::kLong), act);
-    if (o.flops) *o.flops += MdmForwardFlops(c, B);
+    torch::Tensor x0 = model->forward(guided ? torch::cat({x, x}) : x, torch::full({rows}, t, torch::kLong), act);
+    if (guided) {
+      const torch::Tensor uncond = x0.narrow(0, B, B);
+      x0 = uncond + o.guidance * (x0.narrow(0, 0, B) - uncond);
+    }
+    if (o.flops) *o.flops += MdmForwardFlops(c, rows);
     const double ab = s.alpha_bar[t];
     if (full) {
       // DDPM posterior q(x_{t-1} | x_t, x0).

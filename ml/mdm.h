@@ -22,6 +22,9 @@ struct MdmConfig {
   int64_t diffusion_steps = 1000;
   double dropout = 0.1;
   std::vector<std::string> actions;  // the future-action vocabulary, index = embedding row
+  // Classifier-free guidance: one more embedding row (index actions.size())
+  // for "no action", trained by dropping labels; false in older weights.
+  bool null_action = false;
 
   std::string ToJson() const;
   static MdmConfig FromJson(const std::string& json, const std::string& what);
@@ -60,6 +63,11 @@ torch::Tensor TimestepEmbedding(const torch::Tensor& t, int64_t dim);
 struct MdmSampleOptions {
   int64_t steps = 50;   // == schedule steps: full DDPM (stochastic); fewer: DDIM (eta = 0) on respaced steps
   uint64_t seed = 0;
+  // Classifier-free guidance scale s: x0 = x0(no action) + s (x0(action) -
+  // x0(no action)). 1 = plain conditional sampling (one pass per step);
+  // other values need a model with null_action (else std::invalid_argument)
+  // and cost a second batch row per sample.
+  double guidance = 1.0;
   // Called after each denoising step (k of n); return false to cancel.
   std::function<bool(int, int)> progress;
   // Achieved denoiser FLOP count is added here when non-null (for the bench).
@@ -70,6 +78,11 @@ struct MdmSampleOptions {
 // Throws std::runtime_error("cancelled") when progress returns false.
 torch::Tensor SampleMdm(MdmDenoiser& model, const DiffusionSchedule& schedule, const std::vector<int64_t>& actions,
                         const MdmSampleOptions& options);
+
+// The guidance scale a prediction uses when none is given: kDefaultGuidance
+// for models trained with a null action, 1 otherwise.
+constexpr double kDefaultGuidance = 1.5;
+double DefaultGuidance(const MdmConfig& c);
 
 // FLOPs of one denoiser forward pass for a batch (matrix products only).
 double MdmForwardFlops(const MdmConfig& c, int64_t batch);

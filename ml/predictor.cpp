@@ -40,6 +40,8 @@ class TwoStagePredictor final : public Predictor {
     transitions_ = TransitionModel::Load(vae_path, sampler_path);
   }
   bool HasSampler() const override { return transitions_->HasSampler(); }
+  bool SupportsGuidance() const override { return mdm_config_.null_action; }
+  double DefaultGuidance() const override { return ml::DefaultGuidance(mdm_config_); }
   float DefaultTurnRangeDeg() const override {
     const float r = transitions_->TrainingTurnRangeDeg();
     return std::isnan(r) ? 90.0f : std::clamp(r, 10.0f, 180.0f);
@@ -78,6 +80,7 @@ class TwoStagePredictor final : public Predictor {
     MdmSampleOptions so;
     so.steps = o.diffusion_steps;
     so.seed = o.seed;
+    so.guidance = std::isnan(o.guidance) ? DefaultGuidance() : o.guidance;
     so.flops = &pred.mdm_flops;
     if (o.progress) so.progress = [&](int k, int n) { return o.progress("target", k, n); };
     torch::Tensor targets;

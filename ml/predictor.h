@@ -19,6 +19,10 @@ namespace ainb::ml {
 struct PredictOptions {
   int samples = 10;            // S futures
   int diffusion_steps = 50;    // DDIM steps; 1000 = full DDPM
+  // Classifier-free guidance scale for the MDM (>= 0; 1 = none). NaN: the
+  // model's default (DefaultGuidance()); other values than 1 need a model
+  // trained with a null action (SupportsGuidance()).
+  double guidance = NAN;
   uint64_t seed = 0;           // everything random derives from it
   // Heading change of the target relative to the last history frame,
   // degrees (+ = left). NaN: each sample draws one uniformly from
@@ -86,6 +90,10 @@ class Predictor {
   virtual int TransitionFrames() const = 0;
   virtual int ContextFrames() const = 0;  // T_s (= T_e)
   virtual bool HasSampler() const = 0;
+  // Whether the MDM was trained for classifier-free guidance, and the scale
+  // PredictOptions::guidance = NaN uses (1 when it was not).
+  virtual bool SupportsGuidance() const = 0;
+  virtual double DefaultGuidance() const = 0;
   // The default turn range (degrees) PredictOptions::max_random_turn_deg = NaN uses.
   virtual float DefaultTurnRangeDeg() const = 0;
 

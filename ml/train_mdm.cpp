@@ -11,6 +11,7 @@
 #include "ml/runtime.h"
 #include "ml/train_common.h"
 #include "ml/safetensors.h"
+#include "ml/torch_fk.h"
 #include "motion/dataset.h"
 #include "motion/error.h"
 #include "motion/file_util.h"
@@ -46,6 +47,7 @@ MdmTrainReport TrainMdm(const MdmTrainOptions& o) {
   c.layers = o.layers;
   c.ffn = o.ffn;
   c.actions = data.Contents();
+  c.null_action = o.cfg_dropout > 0.0;
   std::vector<motion::ClipWindow> train = motion::TargetWindows(data, motion::Split::kTrain, o.frames, o.stride);
   std::vector<motion::ClipWindow> test = motion::TargetWindows(data, motion::Split::kTest, o.frames, std::max(o.stride, 20));
   if (train.empty()) throw motion::Error(data.root + ": no " + std::to_string(o.frames) + "-frame windows in the train split");
@@ -55,6 +57,7 @@ MdmTrainReport TrainMdm(const MdmTrainOptions& o) {
   const motion::FeatureStats stats = motion::FeatureStats::Compute(data, train, 0);
   torch::Tensor labels, test_labels;
   const torch::Tensor x = BuildTargets(data, train, stats, c.actions, labels);
+  const torch::Tensor stats_mean = torch::tensor(stats.mean), stats_std = torch::tensor(stats.std);
   const torch::Tensor tx = test.empty() ? torch::Tensor() : BuildTargets(data, test, stats, c.actions, test_labels);
   run.Log("train mdm: " + std::to_string(train.size()) + " train windows of " + std::to_string(o.frames) + " frames, " +
       std::to_string(c.actions.size()) + " actions");
@@ -65,80 +68,113 @@ MdmTrainReport TrainMdm(const MdmTrainOptions& o) {
   const int64_t N = x.size(0), steps_per_epoch = (N + o.batch - 1) / o.batch;
   MdmTrainReport rep;
   rep.windows = static_cast<int>(N);
-  bool out_of_time = false;
-  auto train_step_loss = [&](const torch::Tensor& x0, const torch::Tensor& a) {
+  const int64_t null_label = static_cast<int64_t>(c.actions.size());
+  const torch::Tensor alpha_bar = torch::tensor(sched.alpha_bar, torch::kDouble).to(torch::kFloat32);
+  struct StepLoss {
+    torch::Tensor total, mse, foot;
+  };
+  // x0 (B, frames, features) normalised, a (B) labels; drop_labels: apply
+  // the classifier-free dropout (training only).
+  auto step_loss = [&](const torch::Tensor& x0, torch::Tensor a, bool drop_labels) {
     const torch::Tensor t = torch::randint(0, c.diffusion_steps, {x0.size(0)}, torch::kLong);
     const torch::Tensor noise = torch::randn_like(x0);
-    return torch::mse_loss(model->forward(sched.QSample(x0, t, noise), t, a), x0);
-  };
-  Checkpointer ckpt(*model, o.out + ".ckpt", o.checkpoint_minutes);
-  const int start_epoch = ckpt.ResumeIf(o.resume, o.progress);
-  for (int epoch = start_epoch; epoch < o.epochs && !out_of_time; ++epoch) {
-    model->train();
-    const torch::Tensor perm = torch::tensor(ShuffledIndices(N, rng), torch::kLong);
-    double sum = 0;
-    int64_t steps = 0;
-    const auto es = std::chrono::steady_clock::now();
-    for (int64_t s = 0; s < steps_per_epoch; ++s) {
-      const torch::Tensor idx = perm.narrow(0, s * o.batch, std::min<int64_t>(o.batch, N - s * o.batch));
-      const torch::Tensor loss = train_step_loss(x.index_select(0, idx), labels.index_select(0, idx));
-      opt.zero_grad();
-      loss.backward();
-      torch::nn::utils::clip_grad_norm_(model->parameters(), 1.0);
-      opt.step();
-      sum += loss.item<double>();
-      ++steps;
-      ++rep.steps;
-      if (s % 20 == 0 || s + 1 == steps_per_epoch) {
-        const double el = std::chrono::duration<double>(std::chrono::steady_clock::now() - es).count();
-        const double its = steps / std::max(el, 1e-9);
-        const double eta = ((o.epochs - epoch - 1) * steps_per_epoch + (steps_per_epoch - s - 1)) / std::max(its, 1e-9);
-        char line[200];
-        std::snprintf(line, sizeof line, "epoch %d/%d step %lld/%lld loss %.4f %.1f it/s ETA %dm%02ds", epoch + 1, o.epochs,
-                      static_cast<long long>(s + 1), static_cast<long long>(steps_per_epoch), sum / steps, its,
-                      static_cast<int>(eta) / 60, static_cast<int>(eta) % 60);
-        run.Log(line);
-      }
-      ckpt.MaybeSave(epoch);
-      if (run.OutOfTime(o.max_minutes)) {
-        out_of_time = true;
-        break;
+    if (drop_labels && c.null_action)
+      a = torch::where(torch::rand({a.size(0)}) < o.cfg_dropout, torch::full_like(a, null_label), a);
+    const torch::Tensor estimate = model->forward(sched.QSample(x0, t, noise), t, a);
+    StepLoss l;
+    l.mse = o.w_root == 1.0 ? torch::mse_loss(estimate, x0)
+                            : ((estimate - x0).pow(2) * RootWeightedFeatureWeights(x0.size(-1), o.w_root)).mean();
+    l.total = l.mse;
+    if (o.w_foot > 0.0) {
+      const torch::Tensor low_noise = torch::nonzero(alpha_bar.index_select(0, t) >= o.foot_min_alpha_bar).flatten();
+      if (low_noise.numel() > 0) {
+        torch::Tensor real_positions;
+        {
+          torch::NoGradGuard ng;
+          real_positions = FeaturePositions(x0.index_select(0, low_noise) * stats_std + stats_mean, motion::CanonicalSkeleton());
+        }
+        l.foot = FootContactLoss(
+            FeaturePositions(estimate.index_select(0, low_noise) * stats_std + stats_mean, motion::CanonicalSkeleton()),
+            real_positions, 30.0f);
+        l.total = l.total + o.w_foot * l.foot;
+      } else {
+        l.foot = torch::zeros({});
       }
     }
-    rep.final_loss = sum / std::max<int64_t>(steps, 1);
-    rep.epochs_done = epoch + 1;
-    if (!out_of_time) ckpt.Save(epoch + 1);
-  }
+    return l;
+  };
+  TrainingCheckpoint ckpt(*model, opt, o.out + ".ckpt", o.checkpoint_minutes, o.resume);
+  EpochLoop loop = CheckpointedEpochLoop(o, steps_per_epoch, ckpt, {"mse"});
+  if (o.w_foot > 0.0) loop.term_names.push_back("foot");
+  torch::Tensor perm;
+  const EpochsDone done = RunEpochs(
+      run, loop,
+      [&] {
+        model->train();
+        perm = torch::tensor(ShuffledIndices(N, rng), torch::kLong);
+      },
+      [&](int64_t s) {
+        const torch::Tensor idx = perm.narrow(0, s * o.batch, std::min<int64_t>(o.batch, N - s * o.batch));
+        const StepLoss loss = step_loss(x.index_select(0, idx), labels.index_select(0, idx), true);
+        opt.zero_grad();
+        loss.total.backward();
+        torch::nn::utils::clip_grad_norm_(model->parameters(), 1.0);
+        opt.step();
+        StepLosses out = {loss.total.item<double>(), loss.mse.item<double>()};
+        if (loss.foot.defined()) out.push_back(loss.foot.item<double>());
+        return out;
+      });
+  rep.epochs_done = done.epochs_done;
+  rep.steps = done.steps;
+  rep.final_loss = done.final_loss;
+  rep.final_mse = done.final_terms.at(0);
+  rep.final_foot_m_s = o.w_foot > 0.0 ? done.final_terms.at(1) : 0.0;
   if (tx.defined() && tx.size(0) > 0) {
     torch::NoGradGuard ng;
     model->eval();
     torch::manual_seed(o.seed + 7);
-    rep.test_loss = train_step_loss(tx, test_labels).item<double>();
+    rep.test_loss = step_loss(tx, test_labels, false).mse.item<double>();
   }
   rep.seconds = run.Seconds();
   SafetensorsFile f = ModuleToSafetensors(*model, true);
   f.metadata = {{"model", "mdm"}, {"config", c.ToJson()}, {"feature_stats", stats.ToJson()},
                 {"epochs_done", std::to_string(rep.epochs_done)}, {"command", o.command_line}};
   WriteSafetensors(o.out, f);
-  char buf[4096];
+  char loss_text[400];
+  if (o.w_foot > 0.0)
+    std::snprintf(loss_text, sizeof loss_text,
+                  "MSE on x0 (root translation x%g) + %g * foot contact on the windows with alpha_bar_t >= %g (FK of the x0 "
+                  "estimate with its global root translation: ankle/toe speed where the real foot is planted, last epoch "
+                  "%.1f cm/s)",
+                  o.w_root, o.w_foot, o.foot_min_alpha_bar, 100.0 * rep.final_foot_m_s);
+  else
+    std::snprintf(loss_text, sizeof loss_text, "MSE on x0 (root translation x%g; no foot-contact term: expect skating in generated targets)", o.w_root);
+  char guidance_text[300];
+  if (c.null_action)
+    std::snprintf(guidance_text, sizeof guidance_text,
+                  "classifier-free guidance: the action is replaced by a null action in %.0f%% of the training windows; "
+                  "predictions use scale %.1f unless told otherwise (`--guidance`)",
+                  100.0 * o.cfg_dropout, DefaultGuidance(c));
+  else
+    std::snprintf(guidance_text, sizeof guidance_text, "no null action (no classifier-free guidance)");
+  char buf[6000];
   std::snprintf(buf, sizeof buf,
                 "# Action-conditioned MDM\n\n"
                 "- Weights: `%s` (safetensors, F16; metadata holds the config, action vocabulary and feature statistics)\n"
                 "- Architecture: Transformer encoder denoiser predicting x0 (dim %lld, %lld heads, %lld layers, FFN %lld), one "
                 "prefix token = timestep embedding + learned action embedding, sinusoidal positions, cosine schedule with %lld "
-                "steps; sampling by full DDPM or DDIM on respaced steps\n"
+                "steps; sampling by full DDPM or DDIM on respaced steps; %s\n"
                 "- Data: %s, all contents (%zu actions), train split by style (docs/data.md); %d windows of %d frames at 30 fps, "
                 "stride %d, canonicalised on their first frame\n"
-                "- Training: AdamW lr %g, batch %d, MSE on x0, seed %llu, %d epoch(s), %lld steps, %.1f min on %d CPU threads\n"
-                "- Final: train loss %.4f (last epoch mean), test-split loss %.4f (normalised features, random t)\n"
-                "- No foot-contact or velocity loss yet: expect skating in generated targets.\n"
+                "- Training: AdamW lr %g, batch %d, %s, seed %llu, %d epoch(s), %lld steps, %.1f min on %d CPU threads\n"
+                "- Final: train loss %.4f, MSE %.4f (last epoch means), test-split MSE %.4f (normalised features, random t)\n"
                 "- Command: `%s`\n\nData: Bandai-Namco Research Motion Dataset (Kobayashi et al. 2023), CC BY-NC 4.0: the "
                 "weights are derived from it and inherit its non-commercial terms.\n",
                 std::filesystem::path(o.out).filename().c_str(), static_cast<long long>(c.dim), static_cast<long long>(c.heads),
                 static_cast<long long>(c.layers), static_cast<long long>(c.ffn), static_cast<long long>(c.diffusion_steps),
-                data.root.c_str(), c.actions.size(), rep.windows, o.frames, o.stride, o.lr, o.batch,
+                guidance_text, data.root.c_str(), c.actions.size(), rep.windows, o.frames, o.stride, o.lr, o.batch, loss_text,
                 static_cast<unsigned long long>(o.seed), rep.epochs_done, static_cast<long long>(rep.steps),
-                rep.seconds / 60.0, Threads(), rep.final_loss, rep.test_loss, o.command_line.c_str());
+                rep.seconds / 60.0, Threads(), rep.final_loss, rep.final_mse, rep.test_loss, o.command_line.c_str());
   motion::WriteFileAtomic(o.out + ".md", buf);
   return rep;
 }

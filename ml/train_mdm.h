@@ -18,7 +18,23 @@ struct MdmTrainOptions {
   int threads = 0;
   uint64_t seed = 1;
   int stride = 10;
+  // Classifier-free guidance training: each window's action is replaced by
+  // the null action with this probability (0 = no null action, no guidance).
+  double cfg_dropout = 0.1;
+  // Weight of the foot-contact term on the x0 estimate, computed with the
+  // global root translation: speed (m/s) of the ankles and toes where the
+  // real ones are planted (0 = off).
+  double w_foot = 0.0;
+  // The foot term is applied to the windows whose noise level keeps at
+  // least this fraction of the signal (alpha_bar_t >= it): at high noise
+  // the x0 estimate is a blurred average whose feet cannot be planted, and
+  // penalising them there teaches the model to stop moving.
+  double foot_min_alpha_bar = 0.5;
+  // Weight of the 3 root-translation features in the MSE (1 = plain mean):
+  // among 147 features they barely count otherwise.
+  double w_root = 1.0;
   double max_minutes = 0.0;
+  int64_t max_steps = 0;             // > 0: stop after this many steps (OUT.ckpt continues it)
   double checkpoint_minutes = 10.0;  // OUT.ckpt every so often (and at each epoch end)
   bool resume = false;               // continue from OUT.ckpt when it exists
   int max_windows = 0;
@@ -31,6 +47,7 @@ struct MdmTrainReport {
   int64_t steps = 0;
   int windows = 0;
   double seconds = 0.0, final_loss = 0.0, test_loss = 0.0;
+  double final_mse = 0.0, final_foot_m_s = 0.0;  // last epoch means of the two terms (foot only with w_foot > 0)
 };
 
 MdmTrainReport TrainMdm(const MdmTrainOptions& options);

@@ -19,11 +19,12 @@
 namespace ainb::ml {
 
 SamplerTrainReport TrainSampler(const SamplerTrainOptions& o) {
-  using Clock = std::chrono::steady_clock;
-  const auto t0 = Clock::now();
   if (o.vae_path.empty()) throw motion::Error("train sampler: --vae FILE is required");
   BeginTraining("train sampler", o.out, o.threads, o.seed);
-  std::mt19937_64 rng(o.seed);
+  TrainingRun run;
+  run.rng.seed(o.seed);
+  run.progress = o.progress;
+  std::mt19937_64& rng = run.rng;
   const SafetensorsFile vf = ReadSafetensors(o.vae_path);
   const VaeConfig vc = VaeConfig::FromJson(vf.metadata.at("config"), o.vae_path);
   const motion::FeatureStats stats = motion::FeatureStats::FromJson(vf.metadata.at("feature_stats"), o.vae_path);
@@ -56,45 +57,26 @@ SamplerTrainReport TrainSampler(const SamplerTrainOptions& o) {
   auto split = [&](const torch::Tensor& w) {
     return std::make_tuple(w.narrow(1, 0, vc.t_s), w.narrow(1, vc.t_s + vc.t_b, vc.t_e));
   };
-  bool out_of_time = false;
-  Checkpointer ckpt(*sampler, o.out + ".ckpt", o.checkpoint_minutes);
-  const int start_epoch = ckpt.ResumeIf(o.resume, o.progress);
-  for (int epoch = start_epoch; epoch < o.epochs && !out_of_time; ++epoch) {
-    const auto epoch_start = Clock::now();
-    const torch::Tensor perm = torch::tensor(ShuffledIndices(N, rng), torch::kLong);
-    double sum = 0;
-    int64_t steps = 0;
-    for (int64_t s = 0; s < steps_per_epoch; ++s) {
-      const torch::Tensor idx = perm.narrow(0, s * o.batch, std::min<int64_t>(o.batch, N - s * o.batch));
-      const torch::Tensor w = x.index_select(0, idx);
-      const auto [start, end] = split(w);
-      const SamplerLoss l = ComputeSamplerLoss(vae, sampler, start, end, g_train.index_select(0, idx),
-                                               torch::randn({w.size(0), vc.latent}), o.w_div, o.w_kl);
-      opt.zero_grad();
-      l.total.backward();
-      opt.step();
-      sum += l.total.item<double>();
-      ++steps;
-      ++rep.steps;
-      if (o.progress && (s % 20 == 0 || s + 1 == steps_per_epoch)) {
-        const double its = steps / std::max(std::chrono::duration<double>(Clock::now() - epoch_start).count(), 1e-9);
-        const int eta = static_cast<int>(((o.epochs - epoch - 1) * steps_per_epoch + (steps_per_epoch - s - 1)) / std::max(its, 1e-9));
-        char line[240];
-        std::snprintf(line, sizeof line, "epoch %d/%d step %lld/%lld loss %.4f (div %.4f kl %.2f, min dist %.2f) %.1f it/s ETA %dm%02ds",
-                      epoch + 1, o.epochs, static_cast<long long>(s + 1), static_cast<long long>(steps_per_epoch), sum / steps,
-                      l.diversity.item<double>(), l.kl.item<double>(), l.min_distance.mean().item<double>(), its, eta / 60, eta % 60);
-        o.progress(line);
-      }
-      ckpt.MaybeSave(epoch);
-      if (o.max_minutes > 0 && std::chrono::duration<double>(Clock::now() - t0).count() > o.max_minutes * 60.0) {
-        out_of_time = true;
-        break;
-      }
-    }
-    rep.final_loss = sum / std::max<int64_t>(steps, 1);
-    rep.epochs_done = epoch + 1;
-    if (!out_of_time) ckpt.Save(epoch + 1);
-  }
+  TrainingCheckpoint ckpt(*sampler, opt, o.out + ".ckpt", o.checkpoint_minutes, o.resume);
+  EpochLoop loop = CheckpointedEpochLoop(o, steps_per_epoch, ckpt, {"div", "kl", "min_dist"});
+  torch::Tensor perm;
+  const EpochsDone done = RunEpochs(
+      run, loop, [&] { perm = torch::tensor(ShuffledIndices(N, rng), torch::kLong); },
+      [&](int64_t s) {
+        const torch::Tensor idx = perm.narrow(0, s * o.batch, std::min<int64_t>(o.batch, N - s * o.batch));
+        const torch::Tensor w = x.index_select(0, idx);
+        const auto [start, end] = split(w);
+        const SamplerLoss l = ComputeSamplerLoss(vae, sampler, start, end, g_train.index_select(0, idx),
+                                                 torch::randn({w.size(0), vc.latent}), o.w_div, o.w_kl);
+        opt.zero_grad();
+        l.total.backward();
+        opt.step();
+        return StepLosses{l.total.item<double>(), l.diversity.item<double>(), l.kl.item<double>(),
+                          l.min_distance.mean().item<double>()};
+      });
+  rep.epochs_done = done.epochs_done;
+  rep.steps = done.steps;
+  rep.final_loss = done.final_loss;
   // Held-out check: minimum pairwise distance with the sampler vs. L
   // independent draws from the VAE's prior, on the same conditions.
   {
@@ -111,7 +93,7 @@ SamplerTrainReport TrainSampler(const SamplerTrainOptions& o) {
     rep.test_min_distance_sampler = MinPairwiseDistance(ys).mean().item<double>();
     rep.test_min_distance_random = MinPairwiseDistance(yr).mean().item<double>();
   }
-  rep.seconds = std::chrono::duration<double>(Clock::now() - t0).count();
+  rep.seconds = run.Seconds();
   SafetensorsFile f = ModuleToSafetensors(*sampler, true);
   f.metadata = {{"model", "ainb_sampler"}, {"config", sc.ToJson()}, {"vae", std::filesystem::path(o.vae_path).filename().string()},
                 {"command", o.command_line}};

@@ -19,6 +19,7 @@ struct SamplerTrainOptions {
   uint64_t seed = 1;
   int stride = 10;
   double max_minutes = 0.0;
+  int64_t max_steps = 0;             // > 0: stop after this many steps (OUT.ckpt continues it)
   double checkpoint_minutes = 10.0;  // OUT.ckpt every so often (and at each epoch end)
   bool resume = false;               // continue from OUT.ckpt when it exists
   int max_windows = 0;

@@ -25,13 +25,6 @@
 namespace ainb::ml {
 namespace {
 
-std::string Eta(double seconds) {
-  char b[32];
-  const int s = static_cast<int>(seconds);
-  std::snprintf(b, sizeof b, "%dm%02ds", s / 60, s % 60);
-  return b;
-}
-
 void SaveVae(AinbVae& model, const std::string& path, const VaeConfig& c, const motion::FeatureStats& stats,
              const std::map<std::string, std::string>& extra, bool half) {
   SafetensorsFile f = ModuleToSafetensors(*model, half);
@@ -45,18 +38,11 @@ void SaveVae(AinbVae& model, const std::string& path, const VaeConfig& c, const 
 }  // namespace
 
 VaeTrainReport TrainVae(const VaeTrainOptions& o) {
-  using Clock = std::chrono::steady_clock;
-  const auto t0 = Clock::now();
-  BeginTraining("train vae", o.out, o.threads, o.seed);
-  std::mt19937_64 rng(o.seed);
+  TrainingRun run = StartTraining("train vae", o.out, o.threads, o.seed, o.data_dir, o.progress);
+  const motion::Dataset& data = run.data;
+  std::mt19937_64& rng = run.rng;
   const VaeConfig& c = o.config;
-  auto log = [&](const std::string& s) {
-    if (o.progress) o.progress(s);
-  };
-
-  motion::DatasetOptions dopt;
-  dopt.root = o.data_dir;
-  const motion::Dataset data = motion::LoadDataset(dopt);
+  auto log = [&](const std::string& s) { run.Log(s); };
   std::vector<motion::ClipWindow> train =
       motion::InbetweenWindows(data, motion::Split::kTrain, c.t_s, c.t_b, c.t_e, o.stride);
   std::vector<motion::ClipWindow> test =
@@ -84,85 +70,55 @@ VaeTrainReport TrainVae(const VaeTrainOptions& o) {
       " train windows, " + std::to_string(test.size()) + " test windows from " + std::to_string(data.clips.size()) + " clips");
 
   AinbVae model(c);
-  int start_epoch = 0;
-  const std::string ckpt = o.out + ".ckpt";
-  std::error_code ec;
-  if (o.resume && std::filesystem::exists(ckpt, ec)) {
-    const SafetensorsFile f = ReadSafetensors(ckpt);
-    LoadModuleTensors(*model, f, ckpt);
-    if (auto it = f.metadata.find("epochs_done"); it != f.metadata.end()) start_epoch = std::stoi(it->second);
-    log("resumed from " + ckpt + " after epoch " + std::to_string(start_epoch) +
-        " (Adam moments restart: they are not stored)");
-  }
   torch::optim::Adam opt(model->parameters(), torch::optim::AdamOptions(o.lr));
   const int64_t N = tw.x.size(0), steps_per_epoch = (N + o.batch - 1) / o.batch;
   VaeTrainReport rep;
   rep.windows = static_cast<int>(N);
-  auto last_ckpt = Clock::now();
-  bool out_of_time = false;
-  for (int epoch = start_epoch; epoch < o.epochs && !out_of_time; ++epoch) {
-    model->train();
-    const torch::Tensor perm = torch::tensor(ShuffledIndices(N, rng), torch::kLong);
-    double sum_loss = 0, sum_mse = 0, sum_kl = 0, sum_foot = 0;
-    int64_t steps = 0;
-    const auto epoch_start = Clock::now();
-    for (int64_t s = 0; s < steps_per_epoch; ++s) {
-      const torch::Tensor idx = perm.narrow(0, s * o.batch, std::min<int64_t>(o.batch, N - s * o.batch));
-      const torch::Tensor x = tw.x.index_select(0, idx), g = tw.gait.index_select(0, idx);
-      const torch::Tensor start = x.narrow(1, 0, c.t_s), mid = x.narrow(1, c.t_s, c.t_b), end = x.narrow(1, c.t_s + c.t_b, c.t_e);
-      const VaeOutput out = model->Forward(start, end, mid, g);
-      const VaeLoss loss = ComputeVaeLoss(out, mid, o.w_mse, o.w_kl, o.w_root);
-      torch::Tensor total = loss.total;
-      if (o.w_foot > 0.0) {
-        // Foot contact on the transition with both seams: the last start
-        // frame, the generated frames, the first end frame (in metres).
-        const torch::Tensor predicted = torch::cat({start.narrow(1, c.t_s - 1, 1), out.transition, end.narrow(1, 0, 1)}, 1);
-        const torch::Tensor real = x.narrow(1, c.t_s - 1, c.t_b + 2);
-        torch::Tensor real_positions;
-        {
-          torch::NoGradGuard ng;
-          real_positions = FeaturePositions(real * stats_std + stats_mean, motion::CanonicalSkeleton());
+  TrainingCheckpoint ckpt(*model, opt, o.out + ".ckpt", o.checkpoint_minutes, o.resume);
+  EpochLoop loop = CheckpointedEpochLoop(o, steps_per_epoch, ckpt, {"mse", "kl"});
+  if (o.w_foot > 0.0) loop.term_names.push_back("foot");
+  torch::Tensor perm;
+  const EpochsDone done = RunEpochs(
+      run, loop,
+      [&] {
+        model->train();
+        perm = torch::tensor(ShuffledIndices(N, rng), torch::kLong);
+      },
+      [&](int64_t s) {
+        const torch::Tensor idx = perm.narrow(0, s * o.batch, std::min<int64_t>(o.batch, N - s * o.batch));
+        const torch::Tensor x = tw.x.index_select(0, idx), g = tw.gait.index_select(0, idx);
+        const torch::Tensor start = x.narrow(1, 0, c.t_s), mid = x.narrow(1, c.t_s, c.t_b), end = x.narrow(1, c.t_s + c.t_b, c.t_e);
+        const VaeOutput out = model->Forward(start, end, mid, g);
+        const VaeLoss loss = ComputeVaeLoss(out, mid, o.w_mse, o.w_kl, o.w_root);
+        torch::Tensor total = loss.total, foot;
+        if (o.w_foot > 0.0) {
+          // Foot contact on the transition with both seams: the last start
+          // frame, the generated frames, the first end frame (in metres).
+          const torch::Tensor predicted = torch::cat({start.narrow(1, c.t_s - 1, 1), out.transition, end.narrow(1, 0, 1)}, 1);
+          const torch::Tensor real = x.narrow(1, c.t_s - 1, c.t_b + 2);
+          torch::Tensor real_positions;
+          {
+            torch::NoGradGuard ng;
+            real_positions = FeaturePositions(real * stats_std + stats_mean, motion::CanonicalSkeleton());
+          }
+          foot = FootContactLoss(FeaturePositions(predicted * stats_std + stats_mean, motion::CanonicalSkeleton()),
+                                 real_positions, 30.0f);
+          total = total + o.w_foot * foot;
         }
-        const torch::Tensor foot =
-            FootContactLoss(FeaturePositions(predicted * stats_std + stats_mean, motion::CanonicalSkeleton()), real_positions, 30.0f);
-        total = total + o.w_foot * foot;
-        sum_foot += foot.item<double>();
-      }
-      opt.zero_grad();
-      total.backward();
-      torch::nn::utils::clip_grad_norm_(model->parameters(), 1.0);
-      opt.step();
-      sum_loss += total.item<double>();
-      sum_mse += loss.mse.item<double>();
-      sum_kl += loss.kl.item<double>();
-      ++steps;
-      ++rep.steps;
-      const double elapsed = std::chrono::duration<double>(Clock::now() - epoch_start).count();
-      if (s % 20 == 0 || s + 1 == steps_per_epoch) {
-        const double its = steps / std::max(elapsed, 1e-9);
-        const double eta = ((o.epochs - epoch - 1) * steps_per_epoch + (steps_per_epoch - s - 1)) / std::max(its, 1e-9);
-        char line[256];
-        std::snprintf(line, sizeof line, "epoch %d/%d step %lld/%lld loss %.4f (mse %.4f kl %.3f) %.1f it/s ETA %s",
-                      epoch + 1, o.epochs, static_cast<long long>(s + 1), static_cast<long long>(steps_per_epoch),
-                      sum_loss / steps, sum_mse / steps, sum_kl / steps, its, Eta(eta).c_str());
-        log(line);
-      }
-      if (std::chrono::duration<double>(Clock::now() - last_ckpt).count() > o.checkpoint_minutes * 60.0) {
-        SaveVae(model, ckpt, c, stats, {{"epochs_done", std::to_string(epoch)}}, false);
-        last_ckpt = Clock::now();
-      }
-      if (o.max_minutes > 0 && std::chrono::duration<double>(Clock::now() - t0).count() > o.max_minutes * 60.0) {
-        out_of_time = true;
-        break;
-      }
-    }
-    rep.final_loss = sum_loss / std::max<int64_t>(steps, 1);
-    rep.final_mse = sum_mse / std::max<int64_t>(steps, 1);
-    rep.final_kl = sum_kl / std::max<int64_t>(steps, 1);
-    rep.final_foot_m_s = sum_foot / std::max<int64_t>(steps, 1);
-    rep.epochs_done = epoch + 1;
-    if (!out_of_time) SaveVae(model, ckpt, c, stats, {{"epochs_done", std::to_string(epoch + 1)}}, false);
-  }
+        opt.zero_grad();
+        total.backward();
+        torch::nn::utils::clip_grad_norm_(model->parameters(), 1.0);
+        opt.step();
+        StepLosses l = {total.item<double>(), loss.mse.item<double>(), loss.kl.item<double>()};
+        if (foot.defined()) l.push_back(foot.item<double>());
+        return l;
+      });
+  rep.epochs_done = done.epochs_done;
+  rep.steps = done.steps;
+  rep.final_loss = done.final_loss;
+  rep.final_mse = done.final_terms.at(0);
+  rep.final_kl = done.final_terms.at(1);
+  rep.final_foot_m_s = o.w_foot > 0.0 ? done.final_terms.at(2) : 0.0;
   // Held-out reconstruction error (posterior z), in normalised units.
   if (vw.x.defined() && vw.x.size(0) > 0) {
     torch::NoGradGuard ng;
@@ -171,7 +127,7 @@ VaeTrainReport TrainVae(const VaeTrainOptions& o) {
     const VaeOutput out = model->Forward(x.narrow(1, 0, c.t_s), x.narrow(1, c.t_s + c.t_b, c.t_e), x.narrow(1, c.t_s, c.t_b), vw.gait);
     rep.test_mse = torch::mse_loss(out.transition, x.narrow(1, c.t_s, c.t_b)).item<double>();
   }
-  rep.seconds = std::chrono::duration<double>(Clock::now() - t0).count();
+  rep.seconds = run.Seconds();
   char num[64];
   std::map<std::string, std::string> meta = {{"epochs_done", std::to_string(rep.epochs_done)},
                                              {"steps", std::to_string(rep.steps)},

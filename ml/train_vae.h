@@ -28,6 +28,7 @@ struct VaeTrainOptions {
   double checkpoint_minutes = 10.0;  // OUT.ckpt every so often (and at each epoch end)
   bool resume = false;           // continue from OUT.ckpt when it exists
   double max_minutes = 0.0;      // > 0: stop after this much training time (at a step boundary)
+  int64_t max_steps = 0;         // > 0: stop after this many steps (OUT.ckpt continues it)
   int max_windows = 0;           // > 0: use only this many training windows (tests)
   std::string command_line;      // recorded in the model card
   std::function<void(const std::string&)> progress;  // one progress line at a time

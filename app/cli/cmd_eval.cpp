@@ -37,7 +37,7 @@ struct EvalArgs {
 };
 
 // Method order in tables and plots.
-const std::vector<std::string> kMethodOrder = {"ainb", "ainb_sampler", "ainb_mhsa", "ainb_no_ofe", "rmi", "wat",
+const std::vector<std::string> kMethodOrder = {"ainb", "ainb_sampler", "ainb_mhsa", "ainb_no_ofe", "rmi", "mdm", "wat",
                                                "interp", "inertialization", "hard_cut", "hold", "real"};
 const std::vector<std::pair<std::string, std::string>> kMetrics = {
     {"fid_tr", "FID_tr"}, {"fid_te", "FID_te"}, {"af", "AF"}, {"ade", "ADE (m)"}, {"apd", "APD (m)"},
@@ -183,7 +183,9 @@ std::string Report(const json& r, const EvalArgs& a, double seconds) {
     << "- Data: `" << meta["data"].get<std::string>() << "`, split **" << meta["split"].get<std::string>()
     << "** (by style, docs/data.md)\n"
     << "- Seed " << meta["seed"] << ", " << meta["samples"] << " samples per condition for stochastic methods, "
-    << meta["diffusion_steps"] << " DDIM steps for the MDM, in-betweening conditions every " << meta["stride"]
+    << meta["diffusion_steps"] << " DDIM steps for the MDM"
+    << (meta.contains("guidance") ? " (classifier-free guidance " + meta["guidance"].dump() + ")" : std::string())
+    << ", in-betweening conditions every " << meta["stride"]
     << " frames" << (meta["max_conditions"].get<int>() > 0
            ? " (overall: at most " + std::to_string(meta["max_conditions"].get<int>()) +
                  " evenly spread over the split, its natural mix of turns; each heading bin: at most " +
@@ -230,6 +232,14 @@ std::string Report(const json& r, const EvalArgs& a, double seconds) {
     for (const auto& [key, v] : r["prediction"].items()) s << "### " << key << "\n\n" << MarkdownTable(v) << "\n";
     s << "![sliding by heading change, prediction](sliding_vs_heading_prediction.png)\n\n"
          "![per-action AF](per_action_af.png)\n\n";
+    if (r.contains("prediction_targets")) {
+      s << "## Table 4: the target part alone\n\n"
+           "mdm = the MDM targets every two-stage method shares, wat = WAT-style's own targets, real = real 60-frame "
+           "windows of the split labelled by their content (at most 40 per action; its AF is the recogniser's accuracy "
+           "on real motion, its skating and sliding the floor). Skating and sliding here are on the target frames, in "
+           "world coordinates. APD among one condition's targets.\n\n";
+      for (const auto& [key, v] : r["prediction_targets"].items()) s << "### " << key << "\n\n" << MarkdownTable(v) << "\n";
+    }
   }
   if (!meta["missing"].empty()) {
     s << "## Not evaluated\n\n";
@@ -314,6 +324,8 @@ void AddEvalCommand(CLI::App& app, int argc, char** argv) {
   cmd->add_option("--max-conditions", a->o.max_conditions, "At most N conditions per setting (0 = all)")->check(CLI::NonNegativeNumber);
   cmd->add_option("--stride", a->o.stride, "Frames between in-betweening conditions")->check(CLI::PositiveNumber);
   cmd->add_option("--steps", a->o.diffusion_steps, "MDM sampling steps in the prediction table")->check(CLI::Range(1, 1000));
+  cmd->add_option("--guidance", a->o.guidance, "MDM classifier-free guidance scale (default: the model's)")
+      ->check(CLI::Range(0.0, 20.0));
   cmd->add_option("--models", a->o.model_dir, "Model folder (default assets/models)");
   cmd->add_option("--threads", a->threads, "CPU threads (0 = all cores)");
   cmd->add_flag("--no-prediction", a->no_prediction, "Skip the prediction table (MDM)");

@@ -26,7 +26,7 @@ struct PredictArgs {
   std::vector<std::string> then;
   int history_frames = 10, history_end = -1, samples = 10, steps = 50, length = 0, threads = 0;
   uint64_t seed = 0;
-  double turn = NAN, distance = NAN;
+  double turn = NAN, distance = NAN, guidance = NAN;
 };
 
 motion::Gait ParseGaitOrThrow(const std::string& s) {
@@ -85,6 +85,7 @@ void RunPredict(const PredictArgs& a) {
   ml::PredictOptions o;
   o.samples = a.samples;
   o.diffusion_steps = a.steps;
+  o.guidance = a.guidance;
   o.seed = a.seed;
   o.turn_deg = static_cast<float>(a.turn);
   o.distance_m = static_cast<float>(a.distance);
@@ -122,6 +123,7 @@ void RunPredict(const PredictArgs& a) {
     j["transition"] = a.transition;
     j["seed"] = a.seed;
     j["diffusion_steps"] = a.steps;
+    j["guidance"] = std::isnan(a.guidance) ? predictor->DefaultGuidance() : a.guidance;
     j["diversity_sampler"] = predictor->HasSampler();
     j["join_correction"] = !a.no_join_correction;
     j["timings_ms"] = {{"target_mdm", p.mdm_ms}, {"transition_vae", p.vae_ms}, {"total", p.total_ms}};
@@ -169,6 +171,9 @@ void AddPredictCommand(CLI::App& app) {
   cmd->add_option("--distance", a->distance, "Target distance, metres (default: gait speed x transition time)");
   cmd->add_option("--samples", a->samples, "Number of futures")->check(CLI::Range(1, 64));
   cmd->add_option("--steps", a->steps, "Diffusion steps (1000 = full DDPM)")->check(CLI::Range(1, 1000));
+  cmd->add_option("--guidance", a->guidance,
+                  "Classifier-free guidance scale for the target (1 = none; default: the MDM's, see its model card)")
+      ->check(CLI::Range(0.0, 20.0));
   cmd->add_option("--seed", a->seed, "Random seed (a prediction is reproducible from clip, actions, options, seed)");
   cmd->add_option("--length", a->length, "Target length in frames (default: the MDM's 60)")->check(CLI::NonNegativeNumber);
   cmd->add_option("--then", a->then, "Further stages ACTION:GAIT, each continuing the previous prediction");

@@ -20,7 +20,9 @@ struct TrainArgs {
   int epochs = 10, batch = 64, threads = 0, stride = 5, tb = 40, max_windows = 0;
   int dim = 128, layers = 2, heads = 4, ffn = 256, latent = 64;
   double lr = 1e-3, checkpoint_minutes = 10.0, max_minutes = 0.0;
+  int64_t max_steps = 0;
   double w_mse = 100.0, w_kl = 0.001, w_root = 1.0, w_foot = 0.0;
+  double cfg_dropout = 0.1;
   double w_div = 200.0, sigma = 20.0;  // sampler
   uint64_t seed = 1;
   bool resume = false;
@@ -45,11 +47,25 @@ void FillCommon(Options& o, const TrainArgs& a) {
   o.progress = [](const std::string& line) { std::fprintf(stderr, "%s\n", line.c_str()); };
 }
 
+// The checkpointed commands (vae, mdm, sampler).
+template <typename Options>
+void FillCheckpointing(Options& o, const TrainArgs& a) {
+  o.checkpoint_minutes = a.checkpoint_minutes;
+  o.resume = a.resume;
+  o.max_steps = a.max_steps;
+}
+
+void AddCheckpointOptions(CLI::App* cmd, TrainArgs* a) {
+  cmd->add_option("--checkpoint-minutes", a->checkpoint_minutes, "Write OUT.ckpt this often (also at each epoch end)");
+  cmd->add_flag("--resume", a->resume, "Continue exactly where OUT.ckpt left off (weights, Adam moments, random state)");
+  cmd->add_option("--max-steps", a->max_steps, "Stop after this many optimisation steps (0 = no limit); --resume continues")
+      ->check(CLI::NonNegativeNumber);
+}
+
 void RunTrainVae(const TrainArgs& a) {
   ml::VaeTrainOptions o;
   FillCommon(o, a);
-  o.checkpoint_minutes = a.checkpoint_minutes;
-  o.resume = a.resume;
+  FillCheckpointing(o, a);
   o.w_mse = a.w_mse;
   o.w_kl = a.w_kl;
   o.w_root = a.w_root;
@@ -72,13 +88,15 @@ void RunTrainVae(const TrainArgs& a) {
 void RunTrainMdm(const TrainArgs& a, int frames) {
   ml::MdmTrainOptions o;
   FillCommon(o, a);
-  o.checkpoint_minutes = a.checkpoint_minutes;
-  o.resume = a.resume;
+  FillCheckpointing(o, a);
   o.frames = frames;
   o.dim = a.dim;
   o.layers = a.layers;
   o.heads = a.heads;
   o.ffn = a.ffn;
+  o.w_foot = a.w_foot;
+  o.w_root = a.w_root;
+  o.cfg_dropout = a.cfg_dropout;
   const ml::MdmTrainReport r = ml::TrainMdm(o);
   std::printf("wrote %s (+ %s.md): %d epochs, %lld steps, %.1f min, final loss %.4f, test loss %.4f\n", a.out.c_str(),
               a.out.c_str(), r.epochs_done, static_cast<long long>(r.steps), r.seconds / 60.0, r.final_loss, r.test_loss);
@@ -87,8 +105,7 @@ void RunTrainMdm(const TrainArgs& a, int frames) {
 void RunTrainSampler(const TrainArgs& a, const std::string& vae, int samples) {
   ml::SamplerTrainOptions o;
   FillCommon(o, a);
-  o.checkpoint_minutes = a.checkpoint_minutes;
-  o.resume = a.resume;
+  FillCheckpointing(o, a);
   o.w_div = a.w_div;
   o.w_kl = a.w_kl;
   o.sigma = a.sigma;
@@ -131,10 +148,9 @@ void AddTrainCommand(CLI::App& app, int argc, char** argv) {
   vae->add_option("--heads", a->heads, "Attention heads")->check(CLI::PositiveNumber);
   vae->add_option("--ffn", a->ffn, "Feed-forward width")->check(CLI::PositiveNumber);
   vae->add_option("--latent", a->latent, "Latent size")->check(CLI::PositiveNumber);
-  vae->add_option("--checkpoint-minutes", a->checkpoint_minutes, "Write OUT.ckpt this often");
+  AddCheckpointOptions(vae, a.get());
   vae->add_option("--max-minutes", a->max_minutes, "Stop after this much time (0 = no limit)");
   vae->add_option("--max-windows", a->max_windows, "Use at most this many training windows (0 = all)");
-  vae->add_flag("--resume", a->resume, "Continue from OUT.ckpt");
   vae->callback([a] { RunTrainVae(*a); });
 
   // MDM: its own defaults (set before parsing; flags override).
@@ -163,8 +179,15 @@ void AddTrainCommand(CLI::App& app, int argc, char** argv) {
   mdm->add_option("--ffn", m->ffn, "Feed-forward width")->check(CLI::PositiveNumber);
   mdm->add_option("--max-minutes", m->max_minutes, "Stop after this much time (0 = no limit)");
   mdm->add_option("--max-windows", m->max_windows, "Use at most this many training windows (0 = all)");
-  mdm->add_option("--checkpoint-minutes", m->checkpoint_minutes, "Write OUT.ckpt this often");
-  mdm->add_flag("--resume", m->resume, "Continue from OUT.ckpt");
+  AddCheckpointOptions(mdm, m.get());
+  mdm->add_option("--w-foot", m->w_foot,
+                  "Weight of the foot-contact term on the x0 estimate, with global translation: speed (m/s) of the "
+                  "generated ankles and toes where the real ones are planted (0 = off)");
+  mdm->add_option("--w-root", m->w_root, "Weight of the 3 root-translation features in the MSE (1 = plain mean)")
+      ->check(CLI::PositiveNumber);
+  mdm->add_option("--cfg-dropout", m->cfg_dropout,
+                  "Probability of training a window with the null action, for classifier-free guidance (0 = none)")
+      ->check(CLI::Range(0.0, 0.9));
   mdm->callback([m, frames] { RunTrainMdm(*m, *frames); });
 
   auto sa = std::make_shared<TrainArgs>(*a);
@@ -191,8 +214,7 @@ void AddTrainCommand(CLI::App& app, int argc, char** argv) {
   smp->add_option("--stride", sa->stride, "Frames between training windows")->check(CLI::PositiveNumber);
   smp->add_option("--max-minutes", sa->max_minutes, "Stop after this much time (0 = no limit)");
   smp->add_option("--max-windows", sa->max_windows, "Use at most this many training windows (0 = all)");
-  smp->add_option("--checkpoint-minutes", sa->checkpoint_minutes, "Write OUT.ckpt this often");
-  smp->add_flag("--resume", sa->resume, "Continue from OUT.ckpt");
+  AddCheckpointOptions(smp, sa.get());
   smp->callback([sa, vae_path, samples] { RunTrainSampler(*sa, *vae_path, *samples); });
 
   auto ra = std::make_shared<TrainArgs>(*a);

@@ -48,6 +48,8 @@ std::string SessionToJson(const StudioSession& s) {
             {"samples", s.samples},
             {"seed", s.seed},
             {"diffusion_steps", s.diffusion_steps},
+            {"auto_guidance", s.auto_guidance},
+            {"guidance", s.guidance},
             {"random_turn", s.random_turn},
             {"turn_deg", s.turn_deg},
             {"auto_distance", s.auto_distance},
@@ -83,6 +85,8 @@ StudioSession SessionFromJson(const std::string& text, const std::string& what) 
   Read(j, "samples", s.samples, what);
   Read(j, "seed", s.seed, what);
   Read(j, "diffusion_steps", s.diffusion_steps, what);
+  Read(j, "auto_guidance", s.auto_guidance, what);
+  Read(j, "guidance", s.guidance, what);
   Read(j, "random_turn", s.random_turn, what);
   Read(j, "turn_deg", s.turn_deg, what);
   Read(j, "auto_distance", s.auto_distance, what);
@@ -113,6 +117,7 @@ StudioSession SessionFromJson(const std::string& text, const std::string& what) 
   CheckRange(s.history_frames >= 5 && s.history_frames <= 10000, what, "'history_frames' must be 5..10000");
   CheckRange(s.samples >= 1 && s.samples <= 32, what, "'samples' must be 1..32");
   CheckRange(s.diffusion_steps >= 1 && s.diffusion_steps <= 1000, what, "'diffusion_steps' must be 1..1000");
+  CheckRange(s.guidance >= 0.0f && s.guidance <= 10.0f, what, "'guidance' must be 0..10");
   CheckRange(s.turn_deg >= -180.0f && s.turn_deg <= 180.0f, what, "'turn_deg' must be -180..180");
   CheckRange(s.distance_m >= 0.0f && s.distance_m <= 20.0f, what, "'distance_m' must be 0..20");
   CheckRange(s.chosen_sample >= 0 && s.chosen_sample < s.samples, what, "'chosen_sample' must be below 'samples'");

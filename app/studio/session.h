@@ -28,6 +28,8 @@ struct StudioSession {
   int samples = 5;             // 1..32
   uint64_t seed = 1;
   int diffusion_steps = 50;    // 1..1000
+  bool auto_guidance = true;   // the MDM's default classifier-free guidance scale
+  float guidance = 1.5f;       // when !auto_guidance, 0..10 (1 = none)
   bool random_turn = false;    // true: each sample draws its heading change
   float turn_deg = 0.0f;       // target heading change, -180..180 (when !random_turn)
   bool auto_distance = true;   // distance from the gait's speed

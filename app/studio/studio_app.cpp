@@ -368,6 +368,8 @@ ml::PredictOptions Studio::MakePredictOptions(const StudioSession& s) const {
   ml::PredictOptions o;
   o.samples = s.samples;
   o.diffusion_steps = s.diffusion_steps;
+  // A fixed scale only applies to a model trained for guidance.
+  o.guidance = s.auto_guidance || !(predictor_ && predictor_->SupportsGuidance()) ? NAN : s.guidance;
   o.seed = s.seed;
   o.turn_deg = s.random_turn ? NAN : s.turn_deg;
   o.distance_m = s.auto_distance ? NAN : s.distance_m;
@@ -649,6 +651,12 @@ void Studio::DrawPredictPanel() {
     MarkDirty();
   }
   if (ImGui::SliderInt("Steps", &session_.diffusion_steps, 5, 1000, "%d DDIM", ImGuiSliderFlags_Logarithmic)) MarkDirty();
+  if (predictor_ && predictor_->SupportsGuidance()) {
+    if (ImGui::Checkbox("Default guidance", &session_.auto_guidance)) MarkDirty();
+    if (ImGui::IsItemHovered())
+      ImGui::SetTooltip("Classifier-free guidance: higher follows the action more closely, lower varies more (1 = none).");
+    if (!session_.auto_guidance && ImGui::SliderFloat("Guidance", &session_.guidance, 0.0f, 6.0f, "%.1f")) MarkDirty();
+  }
   if (ImGui::Checkbox("Random heading change", &session_.random_turn)) MarkDirty();
   if (!session_.random_turn && ImGui::SliderFloat("Turn", &session_.turn_deg, -180.0f, 180.0f, "%.0f deg")) MarkDirty();
   if (ImGui::Checkbox("Auto distance", &session_.auto_distance)) MarkDirty();
@@ -1185,6 +1193,10 @@ void Studio::RunCommand(const ScriptCommand& c) {
     else if (k == "samples") session_.samples = std::clamp(arg_int(1), 1, 32);
     else if (k == "seed") session_.seed = static_cast<uint64_t>(std::max(arg_int(1), 0));
     else if (k == "steps") session_.diffusion_steps = std::clamp(arg_int(1), 1, 1000);
+    else if (k == "guidance") {
+      session_.auto_guidance = val == "auto";
+      if (!session_.auto_guidance) session_.guidance = std::clamp(arg_float(1), 0.0f, 10.0f);
+    }
     else if (k == "turn") {
       session_.random_turn = val == "random";
       if (!session_.random_turn) session_.turn_deg = std::clamp(arg_float(1), -180.0f, 180.0f);

@@ -158,18 +158,42 @@ TEST(Cli, BenchReportsItsKeys) {
   EXPECT_LE(j["bvh_parse_mb_s"]["min"].get<double>(), j["bvh_parse_mb_s"]["max"].get<double>());
 }
 
-// Checkpoints: a run stopped after one epoch continues from OUT.ckpt.
-TEST(Cli, TrainingResumesFromItsCheckpoint) {
+// The tensor bytes of a safetensors file (everything after its JSON
+// header, whose metadata records the differing command lines).
+std::string TensorBytes(const std::string& path) {
+  const std::string bytes = ainb::motion::ReadFileBytes(path);
+  if (bytes.size() < 8) return {};
+  uint64_t header = 0;
+  for (int i = 7; i >= 0; --i) header = (header << 8) | static_cast<unsigned char>(bytes[i]);
+  return bytes.substr(8 + header);
+}
+
+// Checkpoints: a run stopped inside an epoch (--max-steps) and resumed
+// ends with exactly the weights of an uninterrupted run, for each
+// checkpointed command (the sampler on the tiny VAE trained here).
+TEST(Cli, TrainingResumedFromItsCheckpointEqualsAnUninterruptedRun) {
   AINB_REQUIRE_SHARED_DATA(root);
   const std::string dir = ainb::test::ScratchDir("resume");
-  const std::string data = " --data " + root + " --max-windows 64 --threads 2 --seed 3";
-  for (const std::string& kind : {std::string("mdm --dim 32 --layers 1 --ffn 64"), std::string("vae --dim 32 --layers 1 --ffn 64 --latent 8")}) {
-    const std::string out = dir + "/" + kind.substr(0, 3) + ".safetensors";
-    const CliRun first = Ainb("train " + kind + data + " --epochs 1 --out " + out);
+  const std::string data = " --data " + root + " --max-windows 64 --batch 16 --threads 2 --seed 3 --epochs 2";
+  const std::string vae = dir + "/vae_full.safetensors";
+  const std::vector<std::pair<std::string, std::string>> kinds = {
+      {"mdm", "mdm --dim 32 --layers 1 --ffn 64 --w-foot 0.1"},
+      {"vae", "vae --dim 32 --layers 1 --ffn 64 --latent 8 --w-foot 1"},
+      {"sampler", "sampler --vae " + vae}};
+  for (const auto& [name, kind] : kinds) {
+    SCOPED_TRACE(name);
+    const std::string full = dir + "/" + name + "_full.safetensors", part = dir + "/" + name + "_part.safetensors";
+    const CliRun uninterrupted = Ainb("train " + kind + data + " --out " + full);
+    ASSERT_EQ(uninterrupted.code, 0) << uninterrupted.out;
+    const CliRun first = Ainb("train " + kind + data + " --max-steps 3 --out " + part);
     ASSERT_EQ(first.code, 0) << first.out;
-    const CliRun second = Ainb("train " + kind + data + " --epochs 2 --resume --out " + out);
+    ASSERT_TRUE(fs::exists(part + ".ckpt"));
+    EXPECT_NE(TensorBytes(part), TensorBytes(full)) << "3 of 8 steps are not the whole run";
+    const CliRun second = Ainb("train " + kind + data + " --resume --out " + part);
     ASSERT_EQ(second.code, 0) << second.out;
-    EXPECT_NE(second.out.find("resumed from " + out + ".ckpt after epoch 1"), std::string::npos) << second.out;
-    EXPECT_NE(second.out.find("2 epochs"), std::string::npos) << second.out;
+    EXPECT_NE(second.out.find("resumed from " + part + ".ckpt after epoch 0 step 3"), std::string::npos) << second.out;
+    EXPECT_EQ(TensorBytes(part), TensorBytes(full))
+        << "resumed weights differ from the uninterrupted run's; reproduce: ainb train " << kind << data << " --out A; "
+        << "ainb train " << kind << data << " --max-steps 3 --out B; ainb train " << kind << data << " --resume --out B";
   }
 }

@@ -266,6 +266,49 @@ TEST(Mdm, OverfitsOneMotionPerActionAndSamplesDeterministically) {
   EXPECT_THROW(SampleMdm(m, s, {0}, o), std::runtime_error);
 }
 
+// Classifier-free guidance: scale 1 is plain conditional sampling, scale 0
+// is sampling with the null action, and a model without a null action
+// refuses any other scale.
+TEST(Mdm, GuidanceScalesInterpolateBetweenNullAndActionPredictions) {
+  torch::manual_seed(5);
+  MdmConfig c = TinyMdm();
+  c.null_action = true;
+  MdmDenoiser m(c);
+  const DiffusionSchedule s = DiffusionSchedule::Cosine(c.diffusion_steps);
+  const int64_t null_row = static_cast<int64_t>(c.actions.size());
+  EXPECT_EQ(m->action_embedding->weight.size(0), null_row + 1);
+  MdmSampleOptions o;
+  o.steps = 10;
+  o.seed = 3;
+  const torch::Tensor plain = SampleMdm(m, s, {1, 2}, o);
+  const torch::Tensor null_plain = SampleMdm(m, s, {null_row, null_row}, o);
+  o.guidance = 0.0;
+  EXPECT_TRUE(torch::allclose(SampleMdm(m, s, {1, 2}, o), null_plain, 1e-4, 1e-4)) << "scale 0 = the null action";
+  o.guidance = 3.0;
+  double flops = 0.0;
+  o.flops = &flops;
+  const torch::Tensor guided = SampleMdm(m, s, {1, 2}, o);
+  EXPECT_DOUBLE_EQ(flops, 10 * MdmForwardFlops(c, 4)) << "guided steps run action and null rows together";
+  EXPECT_FALSE(torch::allclose(guided, plain, 1e-3, 1e-3));
+  // One step from pure noise: the DDIM update is linear in x0, so the
+  // guided sample is the extrapolation of the two single-pass samples.
+  o.flops = nullptr;
+  o.steps = 1;
+  o.guidance = 1.0;
+  const torch::Tensor one_cond = SampleMdm(m, s, {1}, o), one_null = SampleMdm(m, s, {null_row}, o);
+  o.guidance = 3.0;
+  EXPECT_TRUE(torch::allclose(SampleMdm(m, s, {1}, o), one_null + 3.0 * (one_cond - one_null), 1e-4, 1e-4));
+  EXPECT_DOUBLE_EQ(DefaultGuidance(c), kDefaultGuidance);
+  // Round trip of the flag through the config.
+  EXPECT_TRUE(MdmConfig::FromJson(c.ToJson(), "cfg").null_action);
+  c.null_action = false;
+  EXPECT_FALSE(MdmConfig::FromJson(c.ToJson(), "cfg").null_action);
+  EXPECT_DOUBLE_EQ(DefaultGuidance(c), 1.0);
+  MdmDenoiser unguided(c);
+  o.guidance = 2.0;
+  EXPECT_THROW(SampleMdm(unguided, s, {1}, o), motion::Error);
+}
+
 // ---- Two-stage predictor on tiny random models (the pipeline, not quality) ----
 #include "ml/predictor.h"
 #include "motion/builtin_clip.h"
