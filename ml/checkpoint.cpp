@@ -20,16 +20,19 @@ std::string ShapeString(const std::vector<int64_t>& s) {
 }
 }  // namespace
 
+// A float copy of a tensor for a safetensors file.
+static NamedTensor ToNamed(const torch::Tensor& t, bool half) {
+  const torch::Tensor c = t.detach().to(torch::kCPU, torch::kFloat32).contiguous();
+  NamedTensor nt;
+  nt.shape.assign(c.sizes().begin(), c.sizes().end());
+  nt.data.assign(c.data_ptr<float>(), c.data_ptr<float>() + c.numel());
+  nt.half = half;
+  return nt;
+}
+
 SafetensorsFile ModuleToSafetensors(torch::nn::Module& module, bool half) {
   SafetensorsFile f;
-  auto add = [&](const std::string& name, const torch::Tensor& t) {
-    const torch::Tensor c = t.detach().to(torch::kCPU, torch::kFloat32).contiguous();
-    NamedTensor nt;
-    nt.shape.assign(c.sizes().begin(), c.sizes().end());
-    nt.data.assign(c.data_ptr<float>(), c.data_ptr<float>() + c.numel());
-    nt.half = half;
-    f.tensors[name] = std::move(nt);
-  };
+  auto add = [&](const std::string& name, const torch::Tensor& t) { f.tensors[name] = ToNamed(t, half); };
   for (const auto& p : module.named_parameters(true)) add(p.key(), p.value());
   for (const auto& b : module.named_buffers(true)) add(b.key(), b.value());
   return f;
@@ -75,14 +78,6 @@ std::vector<torch::Tensor> OptimizedParameters(torch::optim::Optimizer& opt) {
   return out;
 }
 
-NamedTensor ToNamed(const torch::Tensor& t) {
-  const torch::Tensor c = t.detach().to(torch::kCPU, torch::kFloat32).contiguous();
-  NamedTensor nt;
-  nt.shape.assign(c.sizes().begin(), c.sizes().end());
-  nt.data.assign(c.data_ptr<float>(), c.data_ptr<float>() + c.numel());
-  return nt;
-}
-
 torch::Tensor FromNamed(const NamedTensor& nt) {
   return torch::from_blob(const_cast<float*>(nt.data.data()), nt.shape, torch::kFloat32).clone();
 }
@@ -96,8 +91,8 @@ void SaveMoments(torch::optim::Optimizer& opt, SafetensorsFile& f) {
     if (it == opt.state().end()) continue;  // no step taken yet
     const State& st = static_cast<const State&>(*it->second);
     const std::string prefix = "optimizer/" + std::to_string(i) + "/";
-    f.tensors[prefix + "exp_avg"] = ToNamed(st.exp_avg());
-    f.tensors[prefix + "exp_avg_sq"] = ToNamed(st.exp_avg_sq());
+    f.tensors[prefix + "exp_avg"] = ToNamed(st.exp_avg(), false);
+    f.tensors[prefix + "exp_avg_sq"] = ToNamed(st.exp_avg_sq(), false);
     f.metadata[prefix + "step"] = std::to_string(st.step());
   }
 }

@@ -100,10 +100,12 @@ EpochsDone RunEpochs(TrainingRun& run, const EpochLoop& loop, const std::functio
       for (size_t k = 0; k < n_terms; ++k) at.sums[k] += l[k];
       ++at.step;
       ++done.steps;
-      std::vector<std::pair<std::string, double>> terms;
-      for (size_t k = 1; k < n_terms; ++k) terms.emplace_back(loop.term_names[k - 1], at.sums[k] / at.step);
-      run.LogStep(epoch, loop.epochs, at.step - 1, loop.steps_per_epoch, at.sums[0] / at.step, run.Seconds() - epoch_start,
-                  terms);
+      if ((at.step - 1) % 20 == 0 || at.step == loop.steps_per_epoch) {  // LogStep's cadence: no work on other steps
+        std::vector<std::pair<std::string, double>> terms;
+        for (size_t k = 1; k < n_terms; ++k) terms.emplace_back(loop.term_names[k - 1], at.sums[k] / at.step);
+        run.LogStep(epoch, loop.epochs, at.step - 1, loop.steps_per_epoch, at.sums[0] / at.step,
+                    run.Seconds() - epoch_start, terms);
+      }
       if (run.OutOfTime(loop.max_minutes) || (loop.max_steps > 0 && done.steps >= loop.max_steps)) {
         done.stopped_early = at.step < loop.steps_per_epoch || epoch + 1 < loop.epochs;
         break;
