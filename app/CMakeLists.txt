@@ -1,6 +1,6 @@
 # app/: the `ainb` CLI and the `ainb-studio` GUI.
 find_package(CLI11 REQUIRED)
-add_executable(ainb cli/main.cpp cli/cmd_info.cpp cli/cmd_convert.cpp cli/cmd_render.cpp cli/cmd_bench.cpp cli/cmd_train.cpp cli/cmd_predict.cpp cli/cmd_eval.cpp)
+add_executable(ainb cli/main.cpp cli/cmd_info.cpp cli/cmd_convert.cpp cli/cmd_render.cpp cli/cmd_bench.cpp cli/cmd_train.cpp cli/cmd_predict.cpp cli/cmd_eval.cpp cli/eval_report.cpp)
 find_package(PkgConfig REQUIRED)
 pkg_check_modules(CAIRO REQUIRED IMPORTED_TARGET cairo)
 target_link_libraries(ainb PRIVATE ainb_ml ainb_renderer ainb_motion CLI11::CLI11 PkgConfig::CAIRO)

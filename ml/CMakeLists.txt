@@ -1,7 +1,7 @@
 # ml/: LibTorch models, training, sampling, metrics. Only ml/ sources include
 # <torch/torch.h>; its public headers expose no torch types.
 find_package(Torch REQUIRED)
-add_library(ainb_ml STATIC runtime.cpp safetensors.cpp nn.cpp ainb_vae.cpp checkpoint.cpp train_vae.cpp mdm.cpp train_mdm.cpp predictor.cpp bench_models.cpp sampler.cpp train_sampler.cpp train_common.cpp windows.cpp recognizer.cpp metrics.cpp transition_model.cpp evaluate.cpp wat.cpp rmi.cpp torch_fk.cpp)
+add_library(ainb_ml STATIC runtime.cpp safetensors.cpp nn.cpp ainb_vae.cpp checkpoint.cpp train_vae.cpp mdm.cpp train_mdm.cpp predictor.cpp bench_models.cpp sampler.cpp train_sampler.cpp train_common.cpp windows.cpp recognizer.cpp metrics.cpp stats.cpp eval_cell.cpp transition_model.cpp evaluate.cpp wat.cpp rmi.cpp torch_fk.cpp)
 target_include_directories(ainb_ml PUBLIC ${PROJECT_SOURCE_DIR})
 target_include_directories(ainb_ml SYSTEM PRIVATE ${TORCH_INCLUDE_DIRS})
 target_link_libraries(ainb_ml PUBLIC ainb_motion PRIVATE ${TORCH_LIBRARIES})

@@ -4,8 +4,11 @@
 #include <cmath>
 #include <filesystem>
 #include <map>
+#include <set>
 
+#include "ml/eval_cell.h"
 #include "ml/metrics.h"
+#include "ml/stats.h"
 #include "ml/predictor.h"
 #include "ml/recognizer.h"
 #include "ml/rmi.h"
@@ -25,61 +28,23 @@ using nlohmann::json;
 constexpr int kContext = 5;           // T_s = T_e of the models
 constexpr int kHistoryFrames = 10;    // the prediction table's history
 constexpr int kRealFeatureCap = 2000; // real windows per FID reference set
+constexpr size_t kMinBinReference = 128; // windows a per-bin FID reference needs (2x the feature dim)
 
-// Everything measured for one method in one setting.
-struct Accumulator {
-  std::vector<std::vector<float>> features;
-  int correct = 0, classified = 0;
-  double ade = 0, apd = 0;
-  int conditions = 0;
-  double sliding = 0, skating = 0;
-  int sliding_n = 0;
+// setting -> method -> what it measured.
+using Table = std::map<std::string, std::map<std::string, EvalCell>>;
 
-  void AddSamples(const std::vector<motion::Clip>& clips, const std::vector<std::vector<float>>& f, const std::vector<int>& pred,
-                  int label) {
-    for (size_t i = 0; i < clips.size(); ++i) {
-      features.push_back(f[i]);
-      correct += pred[i] == label;
-      ++classified;
-    }
-  }
-  void AddSliding(const std::vector<motion::Clip>& transitions) {
-    for (const motion::Clip& t : transitions) {
-      const motion::SlidingStats s = motion::AnalyzeContacts(t).stats;
-      sliding += s.mean_sliding_cm_s;
-      skating += s.skating_ratio;
-      ++sliding_n;
-    }
-  }
-  json Summary(const FeatureGaussian* real_train, const FeatureGaussian* real_test) const {
-    json j = {{"conditions", conditions}};
-    if (conditions > 0) {
-      j["ade"] = ade / conditions;
-      j["apd"] = apd / conditions;
-    }
-    if (sliding_n > 0) {
-      j["sliding_cm_s"] = sliding / sliding_n;
-      j["skating_ratio"] = skating / sliding_n;
-    }
-    if (classified > 0) j["af"] = static_cast<double>(correct) / classified;
-    // FID needs enough rows for a covariance worth the name.
-    if (features.size() >= 8) {
-      const FeatureGaussian g = FeatureGaussian::Fit(features);
-      if (real_train) j["fid_tr"] = FrechetDistance(g, *real_train);
-      if (real_test) j["fid_te"] = FrechetDistance(g, *real_test);
-    }
-    return j;
-  }
-};
+// The same bootstrap resamples for every method of a setting.
+uint64_t SettingSeed(const std::string& setting) {
+  uint64_t h = 1469598103934665603ull;
+  for (char c : setting) h = (h ^ static_cast<unsigned char>(c)) * 1099511628211ull;
+  return h;
+}
 
-// setting -> method -> accumulator.
-using Table = std::map<std::string, std::map<std::string, Accumulator>>;
-
-std::vector<motion::Split> SplitsFor(const std::string& split) {
-  if (split == "train") return {motion::Split::kTrain};
-  if (split == "test") return {motion::Split::kTest};
-  if (split == "all") return {motion::Split::kTrain, motion::Split::kTest};
-  throw motion::Error("eval: --split must be train, test or all (got '" + split + "')");
+json Summaries(const std::map<std::string, EvalCell>& methods, const std::string& setting, const FrechetReference* tr,
+               const FrechetReference* te) {
+  json out = json::object();
+  for (const auto& [method, cell] : methods) out[method] = cell.Summary(tr, te, SettingSeed(setting));
+  return out;
 }
 
 // At most n items, evenly spread (keeps order; deterministic).
@@ -121,10 +86,29 @@ std::unique_ptr<RmiModel> LoadRmi(const EvalOptions& o, const std::string& model
   return rmi;
 }
 
-FeatureGaussian RealFeatures(Recognizer& rec, const std::vector<motion::Clip>& clips) {
+FrechetReference RealFeatures(Recognizer& rec, const std::vector<motion::Clip>& clips) {
   std::vector<std::vector<float>> f;
   rec.Classify(Pointers(clips), &f);
-  return FeatureGaussian::Fit(f);
+  return FrechetReference(FeatureGaussian::Fit(f));
+}
+
+// Averages of per-sample figures.
+double Mean(const std::vector<double>& v) {
+  double s = 0.0;
+  for (double x : v) s += x;
+  return v.empty() ? NAN : s / static_cast<double>(v.size());
+}
+
+// Global quaternions (LaFAN1 features) of the transition frames of a
+// canonical window: rows [kContext, kContext + t_b).
+std::vector<float> TransitionQuats(const motion::Clip& window, int t_b) {
+  const std::vector<float> q = GlobalQuaternionFeatures(window);
+  const size_t per = q.size() / static_cast<size_t>(window.FrameCount());
+  return {q.begin() + static_cast<std::ptrdiff_t>(kContext * per), q.begin() + static_cast<std::ptrdiff_t>((kContext + t_b) * per)};
+}
+
+std::string SeedStage(const std::string& stage, size_t si, size_t seeds) {
+  return seeds > 1 ? stage + " (seed " + std::to_string(si + 1) + "/" + std::to_string(seeds) + ")" : stage;
 }
 
 float HeadingChangeDeg(const motion::Clip& c, int from, int to) {
@@ -163,7 +147,7 @@ void InbetweeningTable(const EvalOptions& o, const motion::Dataset& data, const 
 
   // Conditions and the real reference sets.
   std::vector<motion::ClipWindow> conds, train_w;
-  for (motion::Split s : SplitsFor(o.split)) {
+  for (motion::Split s : motion::SplitsNamed(o.split)) {
     auto w = motion::InbetweenWindows(data, s, kContext, t_b, kContext, o.stride);
     conds.insert(conds.end(), w.begin(), w.end());
   }
@@ -193,50 +177,92 @@ void InbetweeningTable(const EvalOptions& o, const motion::Dataset& data, const 
   for (const auto& [key, c] : chosen) cond_list.push_back(c);
   conds.clear();
   for (const auto& c : cond_list) conds.push_back(c.w);
-  train_w = Spread(motion::InbetweenWindows(data, motion::Split::kTrain, kContext, t_b, kContext, 10), kRealFeatureCap);
   if (conds.empty()) throw motion::Error(data.root + ": no " + T + " in-betweening windows in the " + o.split + " split");
+  for (const auto& c : cond_list) meta["styles"].push_back(data.clips[c.w.clip_index].dataset + "/" + data.clips[c.w.clip_index].style);
+  // FID references: real transitions of the train split (all, and per
+  // heading bin, since a bin's own distribution differs from the whole's)
+  // and of the evaluated split (all; a bin where it has enough windows).
   auto truth_of = [&](const motion::ClipWindow& w) { return data.clips[w.clip_index].clip.Slice(w.first + kContext, t_b); };
-  std::vector<motion::Clip> train_truth, test_truth;
-  for (const auto& w : train_w) train_truth.push_back(truth_of(w));
-  for (const auto& w : test_ref) test_truth.push_back(truth_of(w));
-  const FeatureGaussian real_tr = RealFeatures(gait_rec, train_truth), real_te = RealFeatures(gait_rec, test_truth);
+  const std::vector<motion::ClipWindow> train_all = motion::InbetweenWindows(data, motion::Split::kTrain, kContext, t_b, kContext, 10);
+  auto reference = [&](const std::vector<motion::ClipWindow>& windows) {
+    std::vector<motion::Clip> truth;
+    for (const auto& w : Spread(windows, kRealFeatureCap)) truth.push_back(truth_of(w));
+    return std::make_unique<FrechetReference>(RealFeatures(gait_rec, truth));
+  };
+  const auto real_tr = reference(train_all), real_te = reference(test_ref);
+  std::vector<std::vector<motion::ClipWindow>> train_by_bin(HeadingBinNames().size());
+  for (const auto& w : train_all) train_by_bin[bin_of(w)].push_back(w);
+  std::map<std::string, std::unique_ptr<FrechetReference>> bin_tr, bin_te;
+  for (size_t b = 0; b < HeadingBinNames().size(); ++b) {
+    const std::string key = T + "_" + HeadingBinNames()[b];
+    if (train_by_bin[b].size() >= kMinBinReference) bin_tr[key] = reference(train_by_bin[b]);
+    if (by_bin[b].size() >= kMinBinReference) bin_te[key] = reference(by_bin[b]);
+  }
+  // LaFAN1's position statistics: real training transitions, canonical.
+  std::vector<motion::Clip> canon_train;
+  for (const auto& w : Spread(train_all, kRealFeatureCap))
+    canon_train.push_back(motion::Canonicalize(data.clips[w.clip_index].clip.Slice(w.first, w.length), kContext - 1).Slice(kContext, t_b));
+  const PositionStats lafan_stats = PositionStats::Compute(canon_train);
 
   Table table;
-  for (size_t ci = 0; ci < conds.size(); ++ci) {
-    if (o.progress) o.progress("in-betweening " + T, static_cast<int>(ci), static_cast<int>(conds.size()));
-    const motion::ClipWindow& w = conds[ci];
-    const motion::DatasetClip& dc = data.clips[w.clip_index];
-    const motion::Clip win = dc.clip.Slice(w.first, w.length);
-    const motion::Clip before = win.Slice(0, kContext), truth = win.Slice(kContext, t_b), after = win.Slice(kContext + t_b, kContext);
-    const int label = static_cast<int>(*dc.gait);
-    const std::string bin = T + "_" + HeadingBinNames()[HeadingBin(HeadingChangeDeg(win, kContext - 1, kContext + t_b - 1))];
-    std::vector<std::string> settings;
-    if (cond_list[ci].overall) settings.push_back(T);
-    if (cond_list[ci].in_bin) settings.push_back(bin);
-    auto record = [&](const std::string& method, const std::vector<motion::Clip>& samples) {
-      std::vector<std::vector<float>> f;
-      const std::vector<int> pred = gait_rec.Classify(Pointers(samples), &f);
-      const double ade = AverageDisplacementError(Pointers(samples), truth), apd = AveragePairwiseDistance(Pointers(samples));
-      for (const std::string& setting : settings) {
-        Accumulator& a = table[setting][method];
-        a.AddSamples(samples, f, pred, label);
-        a.AddSliding(samples);
-        a.ade += ade;
-        a.apd += apd;
-        ++a.conditions;
+  for (size_t si = 0; si < o.seeds.size(); ++si)
+    for (size_t ci = 0; ci < conds.size(); ++ci) {
+      if (o.progress) o.progress(SeedStage("in-betweening " + T, si, o.seeds.size()), static_cast<int>(ci), static_cast<int>(conds.size()));
+      const motion::ClipWindow& w = conds[ci];
+      const motion::DatasetClip& dc = data.clips[w.clip_index];
+      const motion::Clip win = dc.clip.Slice(w.first, w.length);
+      const motion::Clip before = win.Slice(0, kContext), truth = win.Slice(kContext, t_b), after = win.Slice(kContext + t_b, kContext);
+      const int label = static_cast<int>(*dc.gait);
+      const std::string bin = T + "_" + HeadingBinNames()[HeadingBin(HeadingChangeDeg(win, kContext - 1, kContext + t_b - 1))];
+      std::vector<std::string> settings;
+      if (cond_list[ci].overall) settings.push_back(T);
+      if (cond_list[ci].in_bin) settings.push_back(bin);
+      const motion::Clip truth_canon = motion::Canonicalize(win, kContext - 1);
+      const std::vector<float> truth_quats = TransitionQuats(truth_canon, t_b);
+      auto record = [&](const std::string& method, const std::vector<motion::Clip>& samples) {
+        std::vector<std::vector<float>> f;
+        const std::vector<int> pred = gait_rec.Classify(Pointers(samples), &f);
+        const double ade = AverageDisplacementError(Pointers(samples), truth), apd = AveragePairwiseDistance(Pointers(samples));
+        std::vector<JoinedFeet> feet;
+        std::vector<double> l2p, l2q;
+        NpssTerms npss;
+        for (const motion::Clip& s : samples) {
+          const motion::Clip whole = motion::ConcatClips({&before, &s, &after}, "window");
+          feet.push_back(MeasureJoinedFeet(whole, kContext, kContext + t_b));
+          const motion::Clip canon = motion::Canonicalize(whole, kContext - 1);
+          l2p.push_back(L2P(canon.Slice(kContext, t_b), truth_canon.Slice(kContext, t_b), lafan_stats));
+          const std::vector<float> q = TransitionQuats(canon, t_b);
+          l2q.push_back(L2Q(q, truth_quats, t_b));
+          const NpssTerms n = Npss(q, truth_quats, t_b, static_cast<int>(q.size() / t_b));
+          npss.weighted_emd += n.weighted_emd / samples.size();
+          npss.power += n.power / samples.size();
+        }
+        for (const std::string& setting : settings) {
+          EvalCell& cell = table[setting][method];
+          const int u = cell.AddUnit(static_cast<int>(ci));
+          cell.AddFeatures(u, f, pred, label);
+          cell.SetFeet(u, feet);
+          EvalCell::Unit& un = cell.At(u);
+          un.value[kAde] = ade, un.value[kApd] = apd, un.value[kL2p] = Mean(l2p), un.value[kL2q] = Mean(l2q);
+          un.npss_emd = npss.weighted_emd, un.npss_power = npss.power, un.has_npss = true;
+        }
+      };
+      const uint64_t seed = o.seeds[si] * 1000003ull + ci;
+      for (const auto& [key, model] : models) {
+        const std::vector<motion::Clip> targets(o.samples, after);
+        record(key, model->Generate(before, targets, *dc.gait, seed, key == "ainb_sampler", true).transitions);
       }
-    };
-    const uint64_t seed = o.seed * 1000003ull + ci;
-    for (const auto& [key, model] : models) {
-      const std::vector<motion::Clip> targets(o.samples, after);
-      record(key, model->Generate(before, targets, *dc.gait, seed, key == "ainb_sampler", true).transitions);
+      if (rmi) record("rmi", rmi->Generate(before, std::vector<motion::Clip>(o.samples, after), *dc.gait, seed, true));
+      if (si > 0) continue;  // the rest is deterministic: measured once
+      for (motion::TransitionMethod m : baselines) record(motion::TransitionMethodName(m), {motion::MakeTransition(m, before, after, t_b)});
+      if (Wanted(o, "real")) record("real", {truth});
     }
-    if (rmi) record("rmi", rmi->Generate(before, std::vector<motion::Clip>(o.samples, after), *dc.gait, seed, true));
-    for (motion::TransitionMethod m : baselines) record(motion::TransitionMethodName(m), {motion::MakeTransition(m, before, after, t_b)});
-    if (Wanted(o, "real")) record("real", {truth});
+  for (auto& [setting, methods] : table) {
+    const bool is_bin = setting != T;
+    const FrechetReference* tr = is_bin ? (bin_tr.count(setting) ? bin_tr[setting].get() : nullptr) : real_tr.get();
+    const FrechetReference* te = is_bin ? (bin_te.count(setting) ? bin_te[setting].get() : nullptr) : real_te.get();
+    result["inbetweening"][setting] = Summaries(methods, setting, tr, te);
   }
-  for (auto& [setting, methods] : table)
-    for (auto& [method, acc] : methods) result["inbetweening"][setting][method] = acc.Summary(&real_tr, &real_te);
 }
 
 // ---- Table 2: action-driven prediction ----
@@ -256,11 +282,12 @@ void PredictionTable(const EvalOptions& o, const motion::Dataset& data, const st
   // Histories: 10 frames of gait clips of the split; the future action
   // cycles through the vocabulary, the heading change through all bins.
   std::vector<motion::ClipWindow> hist;
-  for (motion::Split s : SplitsFor(o.split)) {
+  for (motion::Split s : motion::SplitsNamed(o.split)) {
     auto w = motion::InbetweenWindows(data, s, kHistoryFrames, 0, 0, 60);
     hist.insert(hist.end(), w.begin(), w.end());
   }
   hist = Spread(hist, o.max_conditions);
+  for (const auto& w : hist) meta["styles"].push_back(data.clips[w.clip_index].dataset + "/" + data.clips[w.clip_index].style);
   if (hist.empty()) throw motion::Error(data.root + ": no history windows in the " + o.split + " split");
   // Real target windows per action (FID references and ADE candidates).
   const int frames = 60;
@@ -268,14 +295,14 @@ void PredictionTable(const EvalOptions& o, const motion::Dataset& data, const st
   std::map<std::string, std::vector<motion::Clip>> real_by_action;
   for (const auto& w : Spread(motion::TargetWindows(data, motion::Split::kTrain, frames, 15), kRealFeatureCap))
     real_train.push_back(data.clips[w.clip_index].clip.Slice(w.first, w.length));
-  for (motion::Split s : SplitsFor(o.split))
+  for (motion::Split s : motion::SplitsNamed(o.split))
     for (const auto& w : motion::TargetWindows(data, s, frames, 30)) {
       motion::Clip c = motion::Canonicalize(data.clips[w.clip_index].clip.Slice(w.first, w.length), 0);
       real_test.push_back(c);
       real_by_action[data.clips[w.clip_index].content].push_back(std::move(c));
     }
   real_test = Spread(real_test, kRealFeatureCap);
-  const FeatureGaussian real_tr = RealFeatures(action_rec, real_train), real_te = RealFeatures(action_rec, real_test);
+  const FrechetReference real_tr = RealFeatures(action_rec, real_train), real_te = RealFeatures(action_rec, real_test);
   const std::vector<std::string> methods = {"ainb", "interp", "inertialization", "hard_cut"};
   // WAT-style predicts the whole future (its own transition and target).
   std::unique_ptr<WatModel> wat;
@@ -292,131 +319,153 @@ void PredictionTable(const EvalOptions& o, const motion::Dataset& data, const st
   const std::unique_ptr<RmiModel> rmi = LoadRmi(o, model_dir, t_b, "prediction", meta);
   std::vector<std::string> methods_here = methods;
   if (rmi) methods_here.insert(methods_here.begin() + 1, "rmi");
+  const std::string T = "T" + std::to_string(t_b);
   Table table;
   // The target part alone: its feet (shared MDM targets, WAT's own, real).
-  std::map<std::string, Accumulator> target_table;
+  std::map<std::string, EvalCell> target_table;
   std::map<std::string, std::pair<int, int>> per_action;  // action -> (correct, total)
-  for (size_t ci = 0; ci < hist.size(); ++ci) {
-    if (o.progress) o.progress("prediction", static_cast<int>(ci), static_cast<int>(hist.size()));
-    const motion::ClipWindow& w = hist[ci];
-    const motion::DatasetClip& dc = data.clips[w.clip_index];
-    const motion::Clip history = dc.clip.Slice(w.first, w.length);
-    const std::string& action = actions[ci % actions.size()];
-    PredictOptions po;
-    po.samples = o.samples;
-    po.diffusion_steps = o.diffusion_steps;
-    po.guidance = o.guidance;
-    po.seed = o.seed * 7919ull + ci;
-    po.turn_deg = -180.0f + 360.0f * static_cast<float>(std::fmod(ci * 0.6180339887, 1.0));
-    const Prediction p = predictor->Predict(history, action, *dc.gait, po);
-    const std::string bin = "T" + std::to_string(t_b) + "_" + HeadingBinNames()[HeadingBin(po.turn_deg)];
-    // Target part: the same for every method.
-    std::vector<motion::Clip> targets, targets_canon;
-    for (const auto& s : p.samples) {
-      targets.push_back(s.clip.Slice(s.segments[2].first, s.segments[2].count));
-      targets_canon.push_back(motion::Canonicalize(targets.back(), 0));
-    }
-    std::vector<std::vector<float>> f;
-    const std::vector<int> pred = action_rec.Classify(Pointers(targets), &f);
-    const int label = static_cast<int>(std::find(labels.begin(), labels.end(), action) - labels.begin());
-    for (int k : pred) {
-      per_action[action].first += k == label;
-      per_action[action].second += 1;
-    }
-    // ADE of the target part: to the closest real motion of the action
-    // (there is no single ground-truth future for a re-paired condition).
-    const auto& reals = real_by_action[action];
-    auto closest_ade = [&](const std::vector<motion::Clip>& canon) {
-      double best = NAN;
-      for (const auto& r : reals) {
-        if (r.FrameCount() != canon[0].FrameCount()) continue;
-        const double e = AverageDisplacementError(Pointers(canon), r);
-        if (!(best <= e)) best = e;
+  const int h = kHistoryFrames;
+  for (size_t si = 0; si < o.seeds.size(); ++si)
+    for (size_t ci = 0; ci < hist.size(); ++ci) {
+      if (o.progress) o.progress(SeedStage("prediction", si, o.seeds.size()), static_cast<int>(ci), static_cast<int>(hist.size()));
+      const motion::ClipWindow& w = hist[ci];
+      const motion::DatasetClip& dc = data.clips[w.clip_index];
+      const motion::Clip history = dc.clip.Slice(w.first, w.length);
+      const std::string& action = actions[ci % actions.size()];
+      PredictOptions po;
+      po.samples = o.samples;
+      po.diffusion_steps = o.diffusion_steps;
+      po.guidance = o.guidance;
+      po.seed = o.seeds[si] * 7919ull + ci;
+      po.turn_deg = -180.0f + 360.0f * static_cast<float>(std::fmod(ci * 0.6180339887, 1.0));
+      const Prediction p = predictor->Predict(history, action, *dc.gait, po);
+      const std::string bin = T + "_" + HeadingBinNames()[HeadingBin(po.turn_deg)];
+      // Target part: the same for every method.
+      std::vector<motion::Clip> targets, targets_canon;
+      for (const auto& s : p.samples) {
+        targets.push_back(s.clip.Slice(s.segments[2].first, s.segments[2].count));
+        targets_canon.push_back(motion::Canonicalize(targets.back(), 0));
       }
-      return best;
-    };
-    const double ade = closest_ade(targets_canon);
-    // One condition's targets (their feet, spread and recognised action).
-    auto add_targets = [&](Accumulator& a, const std::vector<motion::Clip>& clips, const std::vector<std::vector<float>>& features,
-                           const std::vector<int>& predicted, double target_ade) {
-      a.AddSamples(clips, features, predicted, label);
-      a.AddSliding(clips);
-      if (std::isfinite(target_ade)) a.ade += target_ade;
-      a.apd += AveragePairwiseDistance(Pointers(clips));
-      ++a.conditions;
-    };
-    add_targets(target_table["mdm"], targets, f, pred, ade);
-    if (wat) {
-      const std::vector<motion::Clip> fut = wat->Predict(history, action, o.samples, po.seed);
-      std::vector<motion::Clip> tr, tg, tg_canon;
-      for (const auto& future : fut) {
-        tr.push_back(future.Slice(0, t_b));
-        tg.push_back(future.Slice(t_b, future.FrameCount() - t_b));
-        tg_canon.push_back(motion::Canonicalize(tg.back(), 0));
+      std::vector<std::vector<float>> f;
+      const std::vector<int> pred = action_rec.Classify(Pointers(targets), &f);
+      const int label = static_cast<int>(std::find(labels.begin(), labels.end(), action) - labels.begin());
+      for (int k : pred) {
+        per_action[action].first += k == label;
+        per_action[action].second += 1;
       }
-      std::vector<std::vector<float>> wf;
-      const std::vector<int> wp = action_rec.Classify(Pointers(tg), &wf);
-      const double wade = closest_ade(tg_canon), wapd = AveragePairwiseDistance(Pointers(fut));
-      add_targets(target_table["wat"], tg, wf, wp, wade);
-      for (const std::string& setting : {"T" + std::to_string(t_b), bin}) {
-        Accumulator& a = table[setting]["wat"];
-        a.AddSamples(tg, wf, wp, label);
-        a.AddSliding(tr);
-        if (std::isfinite(wade)) a.ade += wade;
-        a.apd += wapd;
-        ++a.conditions;
-      }
-    }
-    for (const std::string& m : methods_here) {
-      if (!Wanted(o, m)) continue;
-      std::vector<motion::Clip> transitions, whole;
-      if (m == "rmi") {
-        transitions = rmi->Generate(history, targets, *dc.gait, po.seed, true);
-      } else {
-        for (size_t s = 0; s < p.samples.size(); ++s) {
-          const auto& ps = p.samples[s];
-          transitions.push_back(m == "ainb" ? ps.clip.Slice(ps.segments[1].first, t_b)
-                                            : motion::MakeTransition(motion::ParseTransitionMethod(m), history, targets[s], t_b));
+      // ADE of the target part: to the closest real motion of the action
+      // (there is no single ground-truth future for a re-paired condition).
+      const auto& reals = real_by_action[action];
+      auto closest_ade = [&](const std::vector<motion::Clip>& canon) {
+        double best = NAN;
+        for (const auto& r : reals) {
+          if (r.FrameCount() != canon[0].FrameCount()) continue;
+          const double e = AverageDisplacementError(Pointers(canon), r);
+          if (!(best <= e)) best = e;
         }
+        return best;
+      };
+      const double ade = closest_ade(targets_canon);
+      // One condition's targets alone: their own feet (no seams), spread and action.
+      auto add_targets = [&](EvalCell& cell, const std::vector<motion::Clip>& clips, const std::vector<std::vector<float>>& features,
+                             const std::vector<int>& predicted, double target_ade) {
+        const int u = cell.AddUnit(static_cast<int>(ci));
+        cell.AddFeatures(u, features, predicted, label);
+        std::vector<double> sl, sk;
+        for (const motion::Clip& c : clips) {
+          const motion::SlidingStats st = motion::AnalyzeContacts(c).stats;
+          sl.push_back(st.mean_sliding_cm_s);
+          sk.push_back(st.skating_ratio);
+        }
+        EvalCell::Unit& un = cell.At(u);
+        un.value[kSliding] = Mean(sl), un.value[kSkating] = Mean(sk), un.value[kApd] = AveragePairwiseDistance(Pointers(clips));
+        if (std::isfinite(target_ade)) un.value[kAde] = target_ade;
+      };
+      add_targets(target_table["mdm"], targets, f, pred, ade);
+      // A method's row: the targets' features and ADE, APD over transition +
+      // target, feet over the transition and its two seams.
+      auto add_method = [&](const std::string& m, const std::vector<motion::Clip>& wholes, const std::vector<std::vector<float>>& features,
+                            const std::vector<int>& predicted, double row_ade) {
+        std::vector<JoinedFeet> feet;
+        std::vector<motion::Clip> futures;
+        for (const motion::Clip& c : wholes) {
+          feet.push_back(MeasureJoinedFeet(c, h, h + t_b));
+          futures.push_back(c.Slice(h, c.FrameCount() - h));
+        }
+        const double apd = AveragePairwiseDistance(Pointers(futures));
+        for (const std::string& setting : {T, bin}) {
+          EvalCell& cell = table[setting][m];
+          const int u = cell.AddUnit(static_cast<int>(ci));
+          cell.AddFeatures(u, features, predicted, label);
+          cell.SetFeet(u, feet);
+          EvalCell::Unit& un = cell.At(u);
+          un.value[kApd] = apd;
+          if (std::isfinite(row_ade)) un.value[kAde] = row_ade;
+        }
+      };
+      if (wat) {
+        const std::vector<motion::Clip> fut = wat->Predict(history, action, o.samples, po.seed);
+        std::vector<motion::Clip> tg, tg_canon, wholes;
+        for (const auto& future : fut) {
+          tg.push_back(future.Slice(t_b, future.FrameCount() - t_b));
+          tg_canon.push_back(motion::Canonicalize(tg.back(), 0));
+          wholes.push_back(motion::ConcatClips({&history, &future}, "prediction"));
+        }
+        std::vector<std::vector<float>> wf;
+        const std::vector<int> wp = action_rec.Classify(Pointers(tg), &wf);
+        const double wade = closest_ade(tg_canon);
+        add_targets(target_table["wat"], tg, wf, wp, wade);
+        add_method("wat", wholes, wf, wp, wade);
       }
-      for (size_t s = 0; s < transitions.size(); ++s) whole.push_back(motion::ConcatClips({&transitions[s], &targets[s]}, "prediction"));
-      const double apd = AveragePairwiseDistance(Pointers(whole));
-      for (const std::string& setting : {"T" + std::to_string(t_b), bin}) {
-        Accumulator& a = table[setting][m];
-        a.AddSamples(targets, f, pred, label);
-        a.AddSliding(transitions);
-        if (std::isfinite(ade)) a.ade += ade;
-        a.apd += apd;
-        ++a.conditions;
+      for (const std::string& m : methods_here) {
+        if (!Wanted(o, m)) continue;
+        std::vector<motion::Clip> wholes;
+        if (m == "ainb") {
+          for (const auto& ps : p.samples) {
+            if (ps.segments[1].first != h) throw motion::Error("eval: the prediction's history is not " + std::to_string(h) + " frames");
+            wholes.push_back(ps.clip.Slice(0, h + t_b + ps.segments[2].count));
+          }
+        } else {
+          std::vector<motion::Clip> transitions;
+          if (m == "rmi") transitions = rmi->Generate(history, targets, *dc.gait, po.seed, true);
+          else
+            for (const auto& tgt : targets) transitions.push_back(motion::MakeTransition(motion::ParseTransitionMethod(m), history, tgt, t_b));
+          for (size_t s = 0; s < transitions.size(); ++s)
+            wholes.push_back(motion::ConcatClips({&history, &transitions[s], &targets[s]}, "prediction"));
+        }
+        add_method(m, wholes, f, pred, ade);
       }
     }
-  }
-  for (auto& [setting, ms] : table)
-    for (auto& [method, acc] : ms) result["prediction"][setting][method] = acc.Summary(&real_tr, &real_te);
+  for (auto& [setting, ms] : table) result["prediction"][setting] = Summaries(ms, setting, &real_tr, &real_te);
   for (const auto& [a, ct] : per_action) result["per_action_af"][a] = static_cast<double>(ct.first) / ct.second;
   // Real target windows of the split, labelled by their content: the
   // recogniser's own accuracy and the feet a generator should approach.
   {
-    Accumulator& a = target_table["real"];
+    EvalCell& cell = target_table["real"];
+    int k = 0;
     for (const auto& [action_name, clips] : real_by_action) {
       const auto at = std::find(labels.begin(), labels.end(), action_name);
       if (at == labels.end()) continue;
-      const std::vector<motion::Clip> some = Spread(clips, 40);
-      std::vector<std::vector<float>> rf;
-      const std::vector<int> rp = action_rec.Classify(Pointers(some), &rf);
-      a.AddSamples(some, rf, rp, static_cast<int>(at - labels.begin()));
-      a.AddSliding(some);
+      for (const motion::Clip& c : Spread(clips, 40)) {
+        std::vector<std::vector<float>> rf;
+        const std::vector<int> rp = action_rec.Classify({&c}, &rf);
+        const int u = cell.AddUnit(k++);
+        cell.AddFeatures(u, rf, rp, static_cast<int>(at - labels.begin()));
+        const motion::SlidingStats st = motion::AnalyzeContacts(c).stats;
+        cell.At(u).value[kSliding] = st.mean_sliding_cm_s, cell.At(u).value[kSkating] = st.skating_ratio;
+      }
     }
   }
-  for (auto& [method, acc] : target_table) result["prediction_targets"]["T" + std::to_string(t_b)][method] = acc.Summary(&real_tr, &real_te);
+  result["prediction_targets"][T] = Summaries(target_table, T, &real_tr, &real_te);
   meta["prediction_conditions"] = hist.size();
 }
 
 }  // namespace
 
 json RunEvaluation(const EvalOptions& o) {
-  SplitsFor(o.split);  // validates before any work
+  motion::SplitsNamed(o.split);  // validates before any work
   if (o.samples < 1) throw motion::Error("eval: --samples must be >= 1");
+  if (o.seeds.empty()) throw motion::Error("eval: needs at least one seed");
   const std::string model_dir = o.model_dir.empty() ? DefaultModelDir() : o.model_dir;
   const std::string gait_path = model_dir + "/recognizer_gait.safetensors", action_path = model_dir + "/recognizer_action.safetensors";
   for (const std::string& p : {gait_path, action_path}) {
@@ -431,11 +480,14 @@ json RunEvaluation(const EvalOptions& o) {
   dopt.root = o.data_dir;
   const motion::Dataset data = motion::LoadDataset(dopt);
   json result;
-  json meta = {{"data", data.root}, {"split", o.split}, {"seed", o.seed}, {"samples", o.samples},
+  json meta = {{"data", data.root}, {"split", o.split}, {"seeds", o.seeds}, {"samples", o.samples},
                {"diffusion_steps", o.diffusion_steps}, {"stride", o.stride}, {"max_conditions", o.max_conditions},
                {"model_dir", model_dir}, {"missing", json::array()}, {"models", json::object()}};
   for (int t_b : {40, 20}) InbetweeningTable(o, data, model_dir, t_b, *gait_rec, result, meta);
   if (o.prediction_table) PredictionTable(o, data, model_dir, *action_rec, result, meta);
+  std::set<std::string> styles;
+  for (const auto& st : meta["styles"]) styles.insert(st.get<std::string>());
+  meta["styles"] = styles;
   result["meta"] = meta;
   return result;
 }

@@ -16,9 +16,11 @@ namespace ainb::ml {
 struct EvalOptions {
   std::string data_dir;            // "" = motion::DefaultDataRoot()
   std::string model_dir;           // "" = DefaultModelDir()
-  std::string split = "test";      // "train", "test" or "all"
+  std::string split = "test";      // "train", "val", "test" or "all" (motion::SplitsNamed)
   int samples = 10;                // S per condition for stochastic methods
-  uint64_t seed = 1;
+  // One run of every condition per seed; the intervals resample seeds too.
+  // Deterministic methods run once.
+  std::vector<uint64_t> seeds = {1};
   int max_conditions = 0;          // > 0: at most this many per setting (evenly spread)
   int stride = 20;                 // frames between in-betweening conditions
   int diffusion_steps = 50;        // MDM sampling steps (prediction table)
@@ -32,10 +34,13 @@ struct EvalOptions {
 // inertialization, hard_cut, hold, real (in-betweening); ainb, interp,
 // inertialization, hard_cut (prediction: the same MDM targets with each
 // transition). Metric keys: fid_tr, fid_te, af, ade, apd, skating_ratio,
-// sliding_cm_s, conditions. Settings: T40, T20 and T40_turn0_45 etc.
-// Also fills "meta" (data, split, seed, samples, models, missing methods)
-// and "per_action_af" (prediction: action -> af). Throws motion::Error for
-// missing data or models.
+// sliding_cm_s, seam_pos_jump_cm, seam_vel_jump_cm_s, l2p, l2q, npss
+// (in-betweening), conditions; each cell also has "ci95": {metric: [low,
+// high]} (ml/eval_cell.h). Settings: T40, T20 and T40_turn0_45 etc.; a
+// heading bin's FID_tr is against real training transitions of that bin.
+// Also fills "meta" (data, split, seeds, samples, models, styles evaluated,
+// missing methods) and "per_action_af" (prediction: action -> af). Throws
+// motion::Error for missing data or models.
 nlohmann::json RunEvaluation(const EvalOptions& options);
 
 }  // namespace ainb::ml

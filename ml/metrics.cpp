@@ -6,6 +6,7 @@
 
 #include "motion/error.h"
 #include "motion/kinematics.h"
+#include "motion/rotation.h"
 
 namespace ainb::ml {
 
@@ -51,6 +52,35 @@ double FrechetDistance(const FeatureGaussian& a, const FeatureGaussian& b) {
   return std::max(0.0, mean_term + s1.trace().item<double>() + s2.trace().item<double>() - 2.0 * tr_sqrt);
 }
 
+FrechetReference::FrechetReference(const FeatureGaussian& reference) : ref_(reference) {
+  const int d = ref_.dim;
+  if (d == 0) throw motion::Error("FID: empty reference");
+  auto opts = torch::TensorOptions().dtype(torch::kFloat64);
+  const torch::Tensor s = torch::from_blob(ref_.cov.data(), {d, d}, opts).clone();
+  const auto [w, v] = torch::linalg::eigh(0.5 * (s + s.t()), "L");
+  const torch::Tensor r = v.matmul(torch::diag(w.clamp_min(0.0).sqrt())).matmul(v.t()).contiguous();
+  sqrt_cov_.assign(r.data_ptr<double>(), r.data_ptr<double>() + static_cast<size_t>(d) * d);
+  trace_ = s.trace().item<double>();
+}
+
+double FrechetReference::DistanceTo(const FeatureGaussian& g) const {
+  const int d = ref_.dim;
+  if (g.dim != d) throw motion::Error("FID: feature dimensions differ");
+  auto opts = torch::TensorOptions().dtype(torch::kFloat64);
+  const torch::Tensor r = torch::from_blob(const_cast<double*>(sqrt_cov_.data()), {d, d}, opts);
+  const torch::Tensor s2 = torch::from_blob(const_cast<double*>(g.cov.data()), {d, d}, opts);
+  torch::Tensor m = r.matmul(s2).matmul(r);
+  m = 0.5 * (m + m.t());
+  const double tr_sqrt = torch::linalg::eigvalsh(m, "L").clamp_min(0.0).sqrt().sum().item<double>();
+  double mean_term = 0.0, tr2 = 0.0;
+  for (int i = 0; i < d; ++i) {
+    const double e = g.mean[i] - ref_.mean[i];
+    mean_term += e * e;
+    tr2 += g.cov[static_cast<size_t>(i) * d + i];
+  }
+  return std::max(0.0, mean_term + trace_ + tr2 - 2.0 * tr_sqrt);
+}
+
 std::vector<float> JointVectors(const motion::Clip& clip) { return motion::FlattenPoints(motion::GlobalPositions(clip)); }
 
 double AverageDisplacementError(const std::vector<const motion::Clip*>& samples, const motion::Clip& truth) {
@@ -90,6 +120,112 @@ double AveragePairwiseDistance(const std::vector<const motion::Clip*>& samples) 
       ++pairs;
     }
   return sum / pairs;
+}
+
+PositionStats PositionStats::Compute(const std::vector<motion::Clip>& clips) {
+  PositionStats st;
+  std::vector<double> sum, sq;
+  size_t n = 0;
+  for (const motion::Clip& c : clips) {
+    const std::vector<float> v = JointVectors(c);
+    const size_t per = static_cast<size_t>(c.JointCount()) * 3;
+    if (sum.empty()) sum.assign(per, 0.0), sq.assign(per, 0.0);
+    if (per != sum.size()) throw motion::Error("L2P: clips differ in joint count");
+    for (size_t i = 0; i < v.size(); ++i) {
+      sum[i % per] += v[i];
+      sq[i % per] += static_cast<double>(v[i]) * v[i];
+    }
+    n += static_cast<size_t>(c.FrameCount());
+  }
+  if (n < 2) throw motion::Error("L2P: need at least 2 frames for the statistics");
+  for (size_t i = 0; i < sum.size(); ++i) {
+    const double m = sum[i] / n;
+    st.mean.push_back(m);
+    st.std.push_back(std::max(std::sqrt(std::max(sq[i] / n - m * m, 0.0)), 1e-3));
+  }
+  return st;
+}
+
+std::vector<float> GlobalQuaternionFeatures(const motion::Clip& clip) {
+  const std::vector<glm::quat> g = motion::GlobalRotations(clip);
+  const int frames = clip.FrameCount(), joints = clip.JointCount();
+  std::vector<float> out(static_cast<size_t>(frames) * joints * 4);
+  for (int j = 0; j < joints; ++j) {
+    glm::quat prev(1, 0, 0, 0);
+    for (int f = 0; f < frames; ++f) {
+      glm::quat q = g[static_cast<size_t>(f) * joints + j];
+      if (f == 0 ? q.w < 0.0f : glm::dot(q, prev) < 0.0f) q = -q;
+      prev = q;
+      float* o = &out[(static_cast<size_t>(f) * joints + j) * 4];
+      o[0] = q.w, o[1] = q.x, o[2] = q.y, o[3] = q.z;
+    }
+  }
+  return out;
+}
+
+double L2P(const motion::Clip& prediction, const motion::Clip& truth, const PositionStats& stats) {
+  if (prediction.FrameCount() != truth.FrameCount() || prediction.JointCount() != truth.JointCount())
+    throw motion::Error("L2P: prediction and truth differ in shape");
+  const std::vector<float> p = JointVectors(prediction), t = JointVectors(truth);
+  const size_t per = stats.mean.size();
+  if (per != static_cast<size_t>(truth.JointCount()) * 3) throw motion::Error("L2P: statistics of another skeleton");
+  double sum = 0.0;
+  for (int f = 0; f < truth.FrameCount(); ++f) {
+    double sq = 0.0;
+    for (size_t i = 0; i < per; ++i) {
+      const double e = (p[f * per + i] - t[f * per + i]) / stats.std[i];  // the means cancel
+      sq += e * e;
+    }
+    sum += std::sqrt(sq);
+  }
+  return sum / truth.FrameCount();
+}
+
+double L2Q(const std::vector<float>& p, const std::vector<float>& t, int frames) {
+  if (frames < 1 || p.size() != t.size() || t.size() % static_cast<size_t>(frames) != 0)
+    throw motion::Error("L2Q: prediction and truth differ in shape");
+  const size_t per = t.size() / frames;
+  double sum = 0.0;
+  for (int f = 0; f < frames; ++f) {
+    double sq = 0.0;
+    for (size_t i = 0; i < per; ++i) {
+      const double e = p[f * per + i] - t[f * per + i];
+      sq += e * e;
+    }
+    sum += std::sqrt(sq);
+  }
+  return sum / frames;
+}
+
+NpssTerms Npss(const std::vector<float>& p, const std::vector<float>& t, int frames, int dim) {
+  if (frames < 1 || dim < 1 || p.size() != t.size() || t.size() != static_cast<size_t>(frames) * dim)
+    throw motion::Error("NPSS: prediction and truth differ in shape");
+  NpssTerms out;
+  std::vector<double> pp(frames), tp(frames);
+  for (int d = 0; d < dim; ++d) {
+    // Power of the real part of the DFT at each frequency k.
+    double p_total = 0.0, t_total = 0.0;
+    for (int k = 0; k < frames; ++k) {
+      double pr = 0.0, tr = 0.0;
+      for (int n = 0; n < frames; ++n) {
+        const double c = std::cos(2.0 * M_PI * k * n / frames);
+        pr += p[static_cast<size_t>(n) * dim + d] * c;
+        tr += t[static_cast<size_t>(n) * dim + d] * c;
+      }
+      pp[k] = pr * pr, tp[k] = tr * tr;
+      p_total += pp[k], t_total += tp[k];
+    }
+    if (t_total <= 0.0) continue;  // weight 0: a feature the truth keeps at 0
+    double cp = 0.0, ct = 0.0, emd = 0.0;
+    for (int k = 0; k < frames; ++k) {
+      cp += p_total > 0.0 ? pp[k] / p_total : 0.0;
+      ct += tp[k] / t_total;
+      emd += std::fabs(cp - ct);
+    }
+    out.weighted_emd += emd * t_total;
+    out.power += t_total;
+  }
+  return out;
 }
 
 const std::vector<std::string>& HeadingBinNames() {

@@ -180,7 +180,7 @@ RmiTrainReport TrainRmi(const RmiTrainOptions& o) {
   windows.t_e = 5;
   const int t_e = static_cast<int>(windows.t_e);
   std::vector<motion::ClipWindow> train = motion::InbetweenWindows(data, motion::Split::kTrain, c.t_s, c.t_b, t_e, o.stride);
-  std::vector<motion::ClipWindow> test = motion::InbetweenWindows(data, motion::Split::kTest, c.t_s, c.t_b, t_e, std::max(o.stride, 10));
+  std::vector<motion::ClipWindow> test = motion::InbetweenWindows(data, motion::Split::kVal, c.t_s, c.t_b, t_e, std::max(o.stride, 10));
   if (train.empty()) throw motion::Error(data.root + ": no in-betweening windows in the train split");
   std::shuffle(train.begin(), train.end(), run.rng);
   if (o.max_windows > 0 && static_cast<int>(train.size()) > o.max_windows) train.resize(o.max_windows);
@@ -251,7 +251,7 @@ RmiTrainReport TrainRmi(const RmiTrainOptions& o) {
                 "stride %d (the AinB-VAE's windows), canonicalised on the last start frame\n"
                 "- Loss: L1 (root translation x%g) on the transition and target frames + %g * L1 on their frame-to-frame steps\n"
                 "- Training: Adam lr %g, batch %d, seed %llu, %d of %d epochs, %.1f min on %d CPU threads; final loss %.4f; "
-                "test-split mean |error| %.4f (normalised transition features, no noise)\n"
+                "validation-split mean |error| %.4f (normalised transition features, no noise)\n"
                 "- Command: `%s`\n\nData: Bandai-Namco Research Motion Dataset (Kobayashi et al. 2023), CC BY-NC 4.0: the "
                 "weights are derived from it and inherit its non-commercial terms.\n",
                 static_cast<long long>(c.t_b), std::filesystem::path(o.out).filename().c_str(),

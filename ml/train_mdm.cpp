@@ -49,7 +49,7 @@ MdmTrainReport TrainMdm(const MdmTrainOptions& o) {
   c.actions = data.Contents();
   c.null_action = o.cfg_dropout > 0.0;
   std::vector<motion::ClipWindow> train = motion::TargetWindows(data, motion::Split::kTrain, o.frames, o.stride);
-  std::vector<motion::ClipWindow> test = motion::TargetWindows(data, motion::Split::kTest, o.frames, std::max(o.stride, 20));
+  std::vector<motion::ClipWindow> test = motion::TargetWindows(data, motion::Split::kVal, o.frames, std::max(o.stride, 20));
   if (train.empty()) throw motion::Error(data.root + ": no " + std::to_string(o.frames) + "-frame windows in the train split");
   std::shuffle(train.begin(), train.end(), rng);
   if (o.max_windows > 0 && static_cast<int>(train.size()) > o.max_windows) train.resize(o.max_windows);
@@ -167,7 +167,7 @@ MdmTrainReport TrainMdm(const MdmTrainOptions& o) {
                 "- Data: %s, all contents (%zu actions), train split by style (docs/data.md); %d windows of %d frames at 30 fps, "
                 "stride %d, canonicalised on their first frame\n"
                 "- Training: AdamW lr %g, batch %d, %s, seed %llu, %d epoch(s), %lld steps, %.1f min on %d CPU threads\n"
-                "- Final: train loss %.4f, MSE %.4f (last epoch means), test-split MSE %.4f (normalised features, random t)\n"
+                "- Final: train loss %.4f, MSE %.4f (last epoch means), validation-split MSE %.4f (normalised features, random t)\n"
                 "- Command: `%s`\n\nData: Bandai-Namco Research Motion Dataset (Kobayashi et al. 2023), CC BY-NC 4.0: the "
                 "weights are derived from it and inherit its non-commercial terms.\n",
                 std::filesystem::path(o.out).filename().c_str(), static_cast<long long>(c.dim), static_cast<long long>(c.heads),

@@ -43,7 +43,7 @@ SamplerTrainReport TrainSampler(const SamplerTrainOptions& o) {
     return BuildInbetweenWindows(data, w, stats, vc);
   };
   const WindowTensor train_windows = build(motion::Split::kTrain, o.stride, o.max_windows > 0 ? o.max_windows : 0);
-  const WindowTensor test_windows = build(motion::Split::kTest, 20, 256);
+  const WindowTensor test_windows = build(motion::Split::kVal, 20, 256);
   const torch::Tensor &x = train_windows.x, &g_train = train_windows.gait;
   const torch::Tensor &tx = test_windows.x, &g_test = test_windows.gait;
   if (x.size(0) == 0) throw motion::Error(data.root + ": no gait windows in the train split");
@@ -107,7 +107,7 @@ SamplerTrainReport TrainSampler(const SamplerTrainOptions& o) {
                 "- Loss: %g * mean exp(-d_min / %g) (d_min: minimum pairwise distance of the L decoded transitions, "
                 "normalised features) + %g * sum_l KL(N(b_l, a_l^2) || learnable prior)\n"
                 "- Training: Adam lr %g, batch %d, seed %llu, %d of %d epoch(s), %lld steps, %.1f min, data %s (train split)\n"
-                "- Test split (256 conditions): mean minimum pairwise distance %.3f with the sampler vs %.3f with L "
+                "- Validation split (256 conditions): mean minimum pairwise distance %.3f with the sampler vs %.3f with L "
                 "independent prior draws\n- Command: `%s`\n",
                 std::filesystem::path(o.out).filename().c_str(), std::filesystem::path(o.vae_path).filename().c_str(),
                 static_cast<long long>(sc.samples), static_cast<long long>(sc.hidden), o.w_div, sc.min_distance_scale, o.w_kl,

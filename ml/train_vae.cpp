@@ -46,7 +46,7 @@ VaeTrainReport TrainVae(const VaeTrainOptions& o) {
   std::vector<motion::ClipWindow> train =
       motion::InbetweenWindows(data, motion::Split::kTrain, c.t_s, c.t_b, c.t_e, o.stride);
   std::vector<motion::ClipWindow> test =
-      motion::InbetweenWindows(data, motion::Split::kTest, c.t_s, c.t_b, c.t_e, std::max(o.stride, 10));
+      motion::InbetweenWindows(data, motion::Split::kVal, c.t_s, c.t_b, c.t_e, std::max(o.stride, 10));
   if (train.empty()) throw motion::Error(data.root + ": no gait windows in the train split");
   std::shuffle(train.begin(), train.end(), rng);
   if (o.max_windows > 0 && static_cast<int>(train.size()) > o.max_windows) train.resize(o.max_windows);
@@ -67,7 +67,7 @@ VaeTrainReport TrainVae(const VaeTrainOptions& o) {
   const torch::Tensor stats_mean = torch::tensor(stats.mean), stats_std = torch::tensor(stats.std);
   const WindowTensor vw = test.empty() ? WindowTensor{} : BuildInbetweenWindows(data, test, stats, c);
   log("train vae (" + c.VariantName() + ", T_b=" + std::to_string(c.t_b) + "): " + std::to_string(train.size()) +
-      " train windows, " + std::to_string(test.size()) + " test windows from " + std::to_string(data.clips.size()) + " clips");
+      " train windows, " + std::to_string(test.size()) + " validation windows from " + std::to_string(data.clips.size()) + " clips");
 
   AinbVae model(c);
   torch::optim::Adam opt(model->parameters(), torch::optim::AdamOptions(o.lr));
@@ -160,7 +160,7 @@ VaeTrainReport TrainVae(const VaeTrainOptions& o) {
                 "frames at stride %d, canonicalised on the last start frame\n"
                 "- Training: Adam lr %g, batch %d, loss %g*MSE + %g*KL (root-translation features weighted x%g in the MSE)%s, seed %llu, %d of %d epoch(s)%s, %lld steps, %.1f min on %d CPU threads\n"
                 "- Heading change across the training windows: 95th percentile %.0f deg (the predictor's default turn range)\n"
-                "- Final (last epoch means): loss %.4f, MSE %.4f, KL %.3f; test-split reconstruction MSE %.4f (normalised features)\n"
+                "- Final (last epoch means): loss %.4f, MSE %.4f, KL %.3f; validation-split reconstruction MSE %.4f (normalised features)\n"
                 "- Command: `%s`\n",
                 std::filesystem::path(o.out).filename().c_str(), static_cast<long long>(c.dim), static_cast<long long>(c.heads),
                 static_cast<long long>(c.layers), static_cast<long long>(c.ffn), static_cast<long long>(c.period),

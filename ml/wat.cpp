@@ -179,7 +179,7 @@ WatTrainReport TrainWat(const WatTrainOptions& o) {
   c.actions = data.Contents();
   const int th = o.history_frames, T = static_cast<int>(c.Future()), L = th + T;
   std::vector<motion::ClipWindow> train = motion::TargetWindows(data, motion::Split::kTrain, L, o.stride);
-  std::vector<motion::ClipWindow> test = motion::TargetWindows(data, motion::Split::kTest, L, std::max(o.stride, 20));
+  std::vector<motion::ClipWindow> test = motion::TargetWindows(data, motion::Split::kVal, L, std::max(o.stride, 20));
   if (train.empty()) throw motion::Error(data.root + ": no " + std::to_string(L) + "-frame windows in the train split");
   std::shuffle(train.begin(), train.end(), rng);
   if (o.max_windows > 0 && static_cast<int>(train.size()) > o.max_windows) train.resize(o.max_windows);
@@ -300,7 +300,7 @@ WatTrainReport TrainWat(const WatTrainOptions& o) {
                 "- Loss: %g * reconstruction (re-paired windows: only after the %lld transition frames) + %g * KL + %g * "
                 "DCT smoothness (coefficients >= %d of the future) + %g * last-frame velocity continuity\n"
                 "- Training: Adam lr %g, batch %d, seed %llu, %d of %d epochs, %.1f min on %d CPU threads; final loss %.4f; "
-                "test reconstruction MSE %.4f (normalised, posterior z)\n"
+                "validation reconstruction MSE %.4f (normalised, posterior z)\n"
                 "- Command: `%s`\n\nData: Bandai-Namco Research Motion Dataset (Kobayashi et al. 2023), CC BY-NC 4.0: the "
                 "weights are derived from it and inherit its non-commercial terms.\n",
                 std::filesystem::path(o.out).filename().c_str(), static_cast<long long>(c.hidden), static_cast<long long>(c.latent),

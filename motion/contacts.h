@@ -29,11 +29,17 @@ struct ContactParams {
   float contact_speed_threshold_m_s = 1.0f;
   // Height of the floor, metres.
   float floor_height_m = 0.0f;
-  // GMD's skating ratio: a frame pair skates when a toe joint is below
-  // skate_height_threshold_m in both frames and moves faster than
-  // skate_speed_threshold_m_s horizontally between them.
+  // GMD's skating ratio (Karunratanakul et al. 2023, calculate_skating_ratio
+  // in guided-motion-diffusion's metrics), exactly: a frame pair (f-1, f)
+  // skates when a toe joint is below skate_height_threshold_m in both frames
+  // and both its horizontal speed over the pair and the running mean of that
+  // speed over skate_average_pairs pairs centred on it (pairs outside the clip
+  // count as 0, scipy's uniform_filter1d mode='constant') exceed
+  // skate_speed_threshold_m_s. GMD measures at 20 fps (HumanML3D); we at the
+  // clip's rate (30 fps), so its 5-pair mean spans 0.17 s here, 0.25 s there.
   float skate_height_threshold_m = 0.05f;
   float skate_speed_threshold_m_s = 0.5f;
+  int skate_average_pairs = 5;
 };
 
 // Per-frame contact and slide of the four foot joints. Allocates nothing.
@@ -67,11 +73,34 @@ struct SlidingStats {
 struct ContactAnalysis {
   std::vector<uint8_t> contact;   // frames * 4
   std::vector<float> slide_m;     // frames * 4
-  SlidingStats stats;
+  // Per frame f: 1 when the pair (f-1, f) skates (GMD, either toe); [0] = 0.
+  std::vector<uint8_t> skating;   // frames
+  SlidingStats stats;             // over every frame pair of the clip
 };
 ContactAnalysis AnalyzeContacts(const Clip& clip, const ContactParams& params = {});
 // Same, from precomputed global positions (frames * 24).
 ContactAnalysis AnalyzeContacts(Span<const glm::vec3> global_positions_m, int frame_count, float fps,
                                 const ContactParams& params = {});
+
+// Sliding and skating of the frame pairs (f-1, f) for f in [first, last] of
+// an analysed clip whose other frames are context (they only feed the
+// contact speed and GMD's running mean). With `seams`, the pairs f = first
+// and f = last are joins: there a joint is in contact when it is below its
+// height threshold in both frames, whatever its speed, so the jump of a
+// planted foot across a join counts as sliding. 1 <= first <= last < frames.
+SlidingStats SlidingOverPairs(const ContactAnalysis& analysis, Span<const glm::vec3> global_positions_m, int frame_count,
+                              float fps, int first, int last, bool seams, const ContactParams& params = {});
+
+// The jump at a join between frames k-1 and k (k >= 2, k + 1 < frames), for
+// the root and the four foot joints: the position deviation of frame k from
+// the constant-velocity continuation 2 p[k-1] - p[k-2], and the velocity
+// deviation of the first velocity after the join, (p[k+1] - p[k]) * fps,
+// from the last one before it, (p[k-1] - p[k-2]) * fps. Means over the five
+// joints, in cm and cm/s.
+struct SeamJump {
+  double pos_cm = 0.0;
+  double vel_cm_s = 0.0;
+};
+SeamJump MeasureSeam(Span<const glm::vec3> global_positions_m, int frame_count, float fps, int k);
 
 }  // namespace ainb::motion

@@ -188,16 +188,49 @@ const std::vector<std::string>& KnownContents() {
   return c;
 }
 
-const char* SplitName(Split s) { return s == Split::kTest ? "test" : "train"; }
+const char* SplitName(Split s) {
+  switch (s) {
+    case Split::kTrain: return "train";
+    case Split::kTest: return "test";
+    case Split::kVal: return "val";
+  }
+  return "?";
+}
 
-Split SplitForStyle(const std::string& dataset, const std::string& style) {
-  static const std::set<std::string> d1 = {"masculinity", "proud", "tired"};
-  static const std::set<std::string> d2 = {"masculine"};
-  if (dataset == "dataset-2") return d2.count(style) ? Split::kTest : Split::kTrain;
-  if (d1.count(style)) return Split::kTest;
+std::vector<Split> SplitsNamed(const std::string& name) {
+  if (name == "all") return {Split::kTrain, Split::kVal, Split::kTest};
+  for (Split s : {Split::kTrain, Split::kVal, Split::kTest})
+    if (name == SplitName(s)) return {s};
+  throw Error("split must be train, val, test or all (got '" + name + "')");
+}
+
+Split SplitForClip(const std::string& dataset, const std::string& style, int take) {
+  static const std::set<std::string> d1_test = {"masculinity", "proud", "tired"};
+  static const std::set<std::string> d1_val = {"angry", "childish"};
+  static const std::set<std::string> d2_test = {"masculine"};
+  if (dataset == "dataset-2") {
+    if (d2_test.count(style)) return Split::kTest;
+    return take % 5 == 0 ? Split::kVal : Split::kTrain;
+  }
+  if (d1_test.count(style)) return Split::kTest;
+  if (d1_val.count(style)) return Split::kVal;
   if (dataset == "dataset-1") return Split::kTrain;
-  // Unknown folders: a stable hash of the style name, one in five to test.
-  return (Fnv1a(style) % 5 == 2) ? Split::kTest : Split::kTrain;
+  // Unknown folders: a stable hash of the style name, one in five to test
+  // and one in five to validation.
+  const uint64_t h = Fnv1a(style) % 5;
+  return h == 2 ? Split::kTest : h == 4 ? Split::kVal : Split::kTrain;
+}
+
+int TakeNumber(const std::string& path) {
+  const std::string stem = fs::path(path).stem().string();
+  const size_t us = stem.rfind('_');
+  if (us == std::string::npos || us + 1 >= stem.size() || stem.size() - us - 1 > 9) return 0;
+  int n = 0;
+  for (size_t i = us + 1; i < stem.size(); ++i) {
+    if (stem[i] < '0' || stem[i] > '9') return 0;
+    n = n * 10 + (stem[i] - '0');
+  }
+  return n;
 }
 
 std::vector<std::string> Dataset::Contents() const {
@@ -310,7 +343,7 @@ Dataset LoadDataset(const DatasetOptions& options) {
       ++ds.parsed_from_source;
     }
     ds.clips.push_back(DatasetClip{s.bvh.string(), dataset, content, style, GaitForContent(content),
-                                   SplitForStyle(dataset, style), std::move(*clip)});
+                                   SplitForClip(dataset, style, TakeNumber(s.rel)), std::move(*clip)});
     if (options.progress) options.progress(static_cast<int>(i + 1), static_cast<int>(sources.size()));
   }
 

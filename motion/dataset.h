@@ -25,15 +25,28 @@ std::optional<Gait> GaitForContent(const std::string& content);
 // included although its file is absent from the shared copy).
 const std::vector<std::string>& KnownContents();
 
-enum class Split : int { kTrain = 0, kTest = 1 };
-// "train" / "test".
+enum class Split : int { kTrain = 0, kTest = 1, kVal = 2 };
+// "train" / "test" / "val".
 const char* SplitName(Split s);
-// The deterministic split by style: whole styles are held out, so no
-// performer-style appears in both. dataset-1 tests on styles "masculinity",
-// "proud" and "tired" (3 of 15); dataset-2 on "masculine" (1 of 5).
-// Folders not named dataset-1/dataset-2 use the dataset-1 rule for those
-// style names, else every fifth style in sorted order.
-Split SplitForStyle(const std::string& dataset, const std::string& style);
+// The splits a name selects: "train", "val", "test", or "all" (the three).
+// Throws Error naming the valid names otherwise.
+std::vector<Split> SplitsNamed(const std::string& name);
+// The deterministic split of a clip. Whole performer styles are held out, so
+// no style of the test or the dataset-1 validation split appears in another
+// split (docs/data.md has the counts):
+// - test: dataset-1 styles "masculinity", "proud", "tired" (3 of 15) and
+//   dataset-2 style "masculine" (1 of 5);
+// - val: dataset-1 styles "angry", "childish" (2 of 15), and every fifth
+//   take (take % 5 == 0) of dataset-2's other styles: dataset-2 holds nearly
+//   all turning walks, so a take-level hold-out costs the least of them;
+// - train: the rest.
+// `take` is the clip's number (the digits after the file name's last '_').
+// Folders not named dataset-1/dataset-2 use the dataset-1 style names, else
+// the FNV-1a hash of the style: 2 mod 5 -> test, 4 mod 5 -> val.
+Split SplitForClip(const std::string& dataset, const std::string& style, int take);
+// The take number in a file name like "dataset-2_walk_active_015.bvh" (15);
+// 0 when the stem does not end in '_' and digits.
+int TakeNumber(const std::string& path);
 
 struct DatasetClip {
   std::string path;        // the BVH file

@@ -1,6 +1,7 @@
-# `ainb eval` end to end on a few conditions with few samples: report.md,
-# metrics.json (keyed table/setting/method/metric) and the plots; bad
-# arguments fail with a message.
+# `ainb eval` end to end on a few conditions of the validation split with
+# few samples and two seeds: report.md, metrics.json (keyed
+# table/setting/method/metric, with 95% intervals) and the plots; only
+# validation styles are used; bad arguments fail with a message.
 file(REMOVE_RECURSE ${OUT})
 set(DATA ${SRC}/../shared/data/bandai-namco)
 if(NOT EXISTS ${DATA}/dataset-1)
@@ -10,7 +11,8 @@ if(NOT EXISTS ${DATA}/dataset-1)
   message(STATUS "SKIPPED: shared data not found at ${DATA}")
   return()
 endif()
-set(cmd ${AINB} eval --data ${DATA} --split test --samples 3 --seed 1 --max-conditions 8 --steps 5 --threads 2 --out ${OUT})
+set(cmd ${AINB} eval --data ${DATA} --split val --samples 3 --seeds 1,2 --max-conditions 8 --steps 5 --threads 2
+    --image-prefix results/ --out ${OUT})
 execute_process(COMMAND ${cmd} RESULT_VARIABLE rc OUTPUT_VARIABLE out ERROR_VARIABLE err TIMEOUT 900)
 string(REPLACE ";" " " cmd_text "${cmd}")
 if(NOT rc EQUAL 0)
@@ -24,7 +26,11 @@ endforeach()
 file(READ ${OUT}/metrics.json m)
 foreach(path "inbetweening;T40;ainb;sliding_cm_s" "inbetweening;T40;interp;fid_tr" "inbetweening;T40;inertialization;ade"
              "inbetweening;T40;real;af" "inbetweening;T20;interp;apd" "prediction;T40;ainb;fid_te" "prediction;T40;interp;skating_ratio"
-             "inbetweening;T40;rmi;fid_tr" "inbetweening;T20;rmi;ade" "prediction;T40;rmi;sliding_cm_s")
+             "inbetweening;T40;rmi;fid_tr" "inbetweening;T20;rmi;ade" "prediction;T40;rmi;sliding_cm_s"
+             "inbetweening;T40;ainb;l2p" "inbetweening;T40;ainb;l2q" "inbetweening;T40;ainb;npss"
+             "inbetweening;T40;hard_cut;seam_pos_jump_cm" "prediction;T40;ainb;seam_vel_jump_cm_s"
+             "inbetweening;T40;ainb;ci95;fid_tr;1" "inbetweening;T40;ainb;ci95;sliding_cm_s;0"
+             "prediction;T40;ainb;ci95;af;1" "prediction_targets;T40;mdm;ci95;skating_ratio;1")
   string(JSON v ERROR_VARIABLE e GET "${m}" ${path})
   if(e)
     message(FATAL_ERROR "metrics.json lacks ${path}: ${e}\nreproduce: ${cmd_text}")
@@ -37,9 +43,36 @@ string(JSON ade GET "${m}" inbetweening T40 real ade)
 if(NOT apd EQUAL 0 OR NOT ade EQUAL 0)
   message(FATAL_ERROR "interp APD (${apd}) and real ADE (${ade}) should be 0\nreproduce: ${cmd_text}")
 endif()
+# A hard cut jumps at its seam; real motion does not.
+string(JSON cut_jump GET "${m}" inbetweening T40 hard_cut seam_pos_jump_cm)
+string(JSON real_jump GET "${m}" inbetweening T40 real seam_pos_jump_cm)
+if(NOT cut_jump GREATER 20 OR NOT real_jump LESS 5)
+  message(FATAL_ERROR "seam jumps: hard_cut ${cut_jump} cm, real ${real_jump} cm\nreproduce: ${cmd_text}")
+endif()
+# Only validation styles (docs/data.md) were evaluated; the seeds are recorded.
+string(JSON n_styles LENGTH "${m}" meta styles)
+math(EXPR last "${n_styles} - 1")
+foreach(i RANGE ${last})
+  string(JSON st GET "${m}" meta styles ${i})
+  if(NOT st MATCHES "^dataset-1/(angry|childish)$" AND NOT st MATCHES "^dataset-2/(active|elderly|exhausted|feminine)$")
+    message(FATAL_ERROR "--split val evaluated a clip of style ${st}\nreproduce: ${cmd_text}")
+  endif()
+endforeach()
+string(JSON n_seeds LENGTH "${m}" meta seeds)
+if(NOT n_seeds EQUAL 2)
+  message(FATAL_ERROR "meta.seeds should list 2 seeds\nreproduce: ${cmd_text}")
+endif()
 file(READ ${OUT}/report.md report)
+if(NOT report MATCHES "Too few to rank" OR NOT report MATCHES "What differs from the paper"
+   OR NOT report MATCHES "\\(results/sliding_vs_heading_T40.png\\)" OR NOT report MATCHES "\\[[0-9.]+, [0-9.]+\\]")
+  message(FATAL_ERROR "report.md lacks the intervals, the ranking rule, the departures or the prefixed plot links\nreproduce: ${cmd_text}")
+endif()
 if(NOT report MATCHES "Table 1: in-betweening, T40" OR NOT report MATCHES "Table 2: action-driven prediction")
   message(FATAL_ERROR "report.md lacks its tables\nreproduce: ${cmd_text}")
+endif()
+execute_process(COMMAND ${AINB} eval --data ${DATA} --seeds 1,x --out ${OUT}/bad RESULT_VARIABLE rc ERROR_VARIABLE err)
+if(rc EQUAL 0 OR NOT err MATCHES "--seeds")
+  message(FATAL_ERROR "ainb eval accepted --seeds 1,x: ${err}")
 endif()
 execute_process(COMMAND ${AINB} eval --split sideways --out ${OUT}/bad RESULT_VARIABLE rc ERROR_VARIABLE err)
 if(rc EQUAL 0)

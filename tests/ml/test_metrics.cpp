@@ -89,6 +89,72 @@ TEST(Metrics, HeadingBins) {
   EXPECT_EQ(HeadingBinNames()[2], "turn90_180");
 }
 
+TEST(Metrics, L2pIsTheNormalisedPositionError) {
+  // Frame 1 of the prediction is moved 10 cm along X: every one of the 24
+  // joints is off by 0.1 m in x. With every std at 0.05 m the normalised
+  // frame error is sqrt(24 x 2^2); frame 0 has none: L2P = sqrt(96) / 2.
+  const motion::Clip truth = Shifted(0, 2, glm::vec3(0));
+  motion::ClipData d = truth.Data();
+  d.root_translation_m[1].x += 0.1f;
+  const motion::Clip pred = motion::Clip::Create(std::move(d));
+  PositionStats st;
+  st.mean.assign(72, 3.0);  // the means cancel
+  st.std.assign(72, 0.05);
+  EXPECT_NEAR(L2P(pred, truth, st), std::sqrt(96.0) / 2.0, 1e-4);
+  EXPECT_NEAR(L2P(truth, truth, st), 0.0, 1e-12);
+  // The statistics: per number over all frames, std floored at 1 mm.
+  const PositionStats s2 = PositionStats::Compute({truth, truth});
+  ASSERT_EQ(s2.mean.size(), 72u);
+  EXPECT_NEAR(s2.mean[0], truth.RootTranslation(0).x * 0.5 + truth.RootTranslation(1).x * 0.5, 1e-4);
+  for (double v : s2.std) EXPECT_GE(v, 1e-3);
+}
+
+TEST(Metrics, L2qAndQuaternionContinuity) {
+  // Two frames of one joint: identical, then (1,0,0,0) vs (0,1,0,0).
+  EXPECT_NEAR(L2Q({1, 0, 0, 0, 0, 1, 0, 0}, {1, 0, 0, 0, 1, 0, 0, 0}, 2), std::sqrt(2.0) / 2.0, 1e-12);
+  EXPECT_THROW(L2Q({1, 0, 0, 0}, {1, 0, 0, 0, 1, 0, 0, 0}, 2), motion::Error);
+  // A root whose stored sign flips every frame reads as one continuous
+  // sequence starting with w >= 0.
+  motion::ClipData d = motion::MakeBuiltinWalk().Slice(0, 4).Data();
+  for (int f = 0; f < 4; ++f) d.local_rotations[static_cast<size_t>(f) * 24] = (f % 2 ? -1.0f : 1.0f) * glm::angleAxis(0.1f * f, glm::vec3(0, 1, 0));
+  const std::vector<float> q = GlobalQuaternionFeatures(motion::Clip::Create(std::move(d)));
+  ASSERT_EQ(q.size(), 4u * 24 * 4);
+  EXPECT_GE(q[0], 0.0f);
+  for (int f = 1; f < 4; ++f) {
+    float dot = 0;
+    for (int k = 0; k < 4; ++k) dot += q[f * 96 + k] * q[(f - 1) * 96 + k];
+    EXPECT_GT(dot, 0.9f) << f;
+  }
+}
+
+TEST(Metrics, NpssHandComputedAndAgainstTheDefinition) {
+  // One feature, two frames: truth [1, 1] has all its power at frequency 0,
+  // prediction [1, -1] all at frequency 1: cumulative spectra [1, 1] vs
+  // [0, 1], EMD 1, weighted by the truth's power 4.
+  const NpssTerms a = Npss({1, -1}, {1, 1}, 2, 1);
+  EXPECT_NEAR(a.weighted_emd, 4.0, 1e-9);
+  EXPECT_NEAR(a.power, 4.0, 1e-9);
+  const NpssTerms same = Npss({0.3f, 0.1f, -0.2f}, {0.3f, 0.1f, -0.2f}, 3, 1);
+  EXPECT_NEAR(same.weighted_emd, 0.0, 1e-9);
+  // 5 frames x 2 features, the published definition evaluated with numpy
+  // (np.real(np.fft.fft) squared, normalised, cumsum, L1, np.average with the
+  // truth's power as weights): NPSS 0.142883277, sum of EMD x power
+  // 1.786040962, total power 12.5.
+  const std::vector<float> t = {0.5f, 1.0f, 0.2f, 0.9f, -0.1f, 0.7f, 0.3f, 0.4f, 0.0f, 0.2f};
+  const std::vector<float> p = {0.4f, 1.0f, 0.3f, 0.8f, 0.1f, 0.6f, 0.1f, 0.5f, 0.2f, 0.1f};
+  const NpssTerms n = Npss(p, t, 5, 2);
+  EXPECT_NEAR(n.weighted_emd / n.power, 0.142883277, 1e-6);
+  EXPECT_NEAR(n.weighted_emd, 1.786040962, 1e-5);
+  EXPECT_NEAR(n.power, 12.5, 1e-5);
+  EXPECT_THROW(Npss({1, 2}, {1, 2, 3}, 1, 3), motion::Error);
+}
+
+TEST(Metrics, FrechetReferenceEqualsTheDirectDistance) {
+  const auto a = FeatureGaussian::Fit(Normal(300, {0, 1, 2}, {1, 2, 0.5f}, 1));
+  const auto b = FeatureGaussian::Fit(Normal(300, {0.5f, 0, 2}, {1.5f, 1, 1}, 2));
+  EXPECT_NEAR(FrechetReference(b).DistanceTo(a), FrechetDistance(a, b), 1e-8);
+}
+
 TEST(Recognizer, InputIsCanonicalisedOnTheFirstFrame) {
   const motion::Clip a = Shifted(30, 10, glm::vec3(0)), b = Shifted(30, 10, glm::vec3(3, 0, -2));
   const std::vector<float> va = RecognizerInput(a), vb = RecognizerInput(b);

@@ -1,5 +1,6 @@
 #include <chrono>
 #include <filesystem>
+#include <map>
 #include <set>
 
 #include <gtest/gtest.h>
@@ -47,12 +48,25 @@ TEST(Labels, GaitMappingAndVocabulary) {
   EXPECT_EQ(KnownContents().size(), 19u);
 }
 
-TEST(Labels, SplitIsByStyleAndDeterministic) {
-  EXPECT_EQ(SplitForStyle("dataset-1", "proud"), Split::kTest);
-  EXPECT_EQ(SplitForStyle("dataset-1", "happy"), Split::kTrain);
-  EXPECT_EQ(SplitForStyle("dataset-2", "masculine"), Split::kTest);
-  EXPECT_EQ(SplitForStyle("dataset-2", "feminine"), Split::kTrain);
-  EXPECT_EQ(SplitForStyle("mine", "x"), SplitForStyle("mine", "x"));
+TEST(Labels, SplitIsByStyleAndTakeAndDeterministic) {
+  EXPECT_EQ(SplitForClip("dataset-1", "proud", 1), Split::kTest);
+  EXPECT_EQ(SplitForClip("dataset-1", "happy", 1), Split::kTrain);
+  EXPECT_EQ(SplitForClip("dataset-1", "angry", 1), Split::kVal);
+  EXPECT_EQ(SplitForClip("dataset-1", "childish", 5), Split::kVal);
+  EXPECT_EQ(SplitForClip("dataset-1", "normal", 5), Split::kTrain);  // dataset-1: whole styles only
+  EXPECT_EQ(SplitForClip("dataset-2", "masculine", 5), Split::kTest);
+  EXPECT_EQ(SplitForClip("dataset-2", "feminine", 4), Split::kTrain);
+  EXPECT_EQ(SplitForClip("dataset-2", "feminine", 5), Split::kVal);
+  EXPECT_EQ(SplitForClip("dataset-2", "feminine", 10), Split::kVal);
+  EXPECT_EQ(SplitForClip("mine", "x", 3), SplitForClip("mine", "x", 3));
+  EXPECT_EQ(TakeNumber("/d/dataset-2_walk-turn-left_active_015.bvh"), 15);
+  EXPECT_EQ(TakeNumber("dataset-2/dataset-2_walk_active_100.bvh"), 100);
+  EXPECT_EQ(TakeNumber("walk.bvh"), 0);
+  EXPECT_EQ(TakeNumber("walk_x1.bvh"), 0);
+  EXPECT_EQ(SplitsNamed("val"), std::vector<Split>{Split::kVal});
+  EXPECT_EQ(SplitsNamed("all").size(), 3u);
+  EXPECT_THROW(SplitsNamed("sideways"), Error);
+  EXPECT_STREQ(SplitName(Split::kVal), "val");
 }
 
 TEST(Dataset, MiniFolderLoadsCachesAndInvalidates) {
@@ -150,15 +164,37 @@ TEST(Dataset, SharedDataLoadsLabelsSplitAndCache) {
   const auto contents = d.Contents();
   for (const char* c : {"walk", "run", "dash", "kick", "bow", "walk-turn-left", "dance-short"})
     EXPECT_TRUE(std::count(contents.begin(), contents.end(), c)) << c;
-  std::set<std::string> train_styles, test_styles;
-  int gait_clips = 0;
+  // Every clip is in exactly one split; test styles and dataset-1's
+  // validation styles appear in no other split; dataset-2's validation
+  // takes come from training styles, one in five of them.
+  std::map<Split, std::set<std::string>> styles;
+  std::map<Split, int> count;
+  std::set<std::string> paths;
+  int gait_clips = 0, d2_train_style_clips = 0, d2_val = 0, val_turning = 0;
   for (const DatasetClip& c : d.clips) {
-    (c.split == Split::kTest ? test_styles : train_styles).insert(c.dataset + "/" + c.style);
+    EXPECT_TRUE(paths.insert(c.path).second) << c.path << " listed twice";
+    EXPECT_EQ(c.split, SplitForClip(c.dataset, c.style, TakeNumber(c.path))) << c.path;
+    if (c.dataset == "dataset-1" || c.split == Split::kTest) styles[c.split].insert(c.dataset + "/" + c.style);
+    ++count[c.split];
+    if (c.dataset == "dataset-2" && c.split != Split::kTest) {
+      ++d2_train_style_clips;
+      d2_val += c.split == Split::kVal;
+    }
+    val_turning += c.split == Split::kVal && c.content.rfind("walk-turn", 0) == 0;
     EXPECT_FLOAT_EQ(c.clip.Fps(), 30.0f);
     gait_clips += c.gait ? 1 : 0;
   }
-  for (const std::string& s : test_styles) EXPECT_EQ(train_styles.count(s), 0u) << s << " in both splits";
-  EXPECT_FALSE(test_styles.empty());
+  for (Split a : {Split::kTrain, Split::kVal, Split::kTest})
+    for (Split b : {Split::kTrain, Split::kVal, Split::kTest})
+      if (a != b) {
+        for (const std::string& s : styles[a]) EXPECT_EQ(styles[b].count(s), 0u) << s << " in " << SplitName(a) << " and " << SplitName(b);
+      }
+  EXPECT_EQ(styles[Split::kVal], (std::set<std::string>{"dataset-1/angry", "dataset-1/childish"}));
+  EXPECT_EQ(count[Split::kTrain] + count[Split::kVal] + count[Split::kTest], static_cast<int>(d.clips.size()));
+  EXPECT_NEAR(static_cast<double>(d2_val) / d2_train_style_clips, 0.2, 0.03);
+  EXPECT_GT(val_turning, 40);
+  std::printf("clips: train %d, val %d, test %d (val turning walks %d)\n", count[Split::kTrain], count[Split::kVal],
+              count[Split::kTest], val_turning);
   EXPECT_GT(gait_clips, 700);
   const auto t0 = std::chrono::steady_clock::now();
   const Dataset again = LoadDataset(o);
