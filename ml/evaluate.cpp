@@ -17,6 +17,7 @@
 #include "motion/contacts.h"
 #include "motion/dataset.h"
 #include "motion/error.h"
+#include "motion/foot_lock.h"
 #include "motion/kinematics.h"
 #include "motion/rotation.h"
 #include "motion/transitions.h"
@@ -105,6 +106,12 @@ std::vector<float> TransitionQuats(const motion::Clip& window, int t_b) {
   const std::vector<float> q = GlobalQuaternionFeatures(window);
   const size_t per = q.size() / static_cast<size_t>(window.FrameCount());
   return {q.begin() + static_cast<std::ptrdiff_t>(kContext * per), q.begin() + static_cast<std::ptrdiff_t>((kContext + t_b) * per)};
+}
+
+motion::FootLockParams LockParams(const EvalOptions& o) {
+  motion::FootLockParams p;
+  if (std::isfinite(o.foot_lock_speed)) p.contact_speed_m_s = static_cast<float>(o.foot_lock_speed);
+  return p;
 }
 
 std::string SeedStage(const std::string& stage, size_t si, size_t seeds) {
@@ -219,7 +226,7 @@ void InbetweeningTable(const EvalOptions& o, const motion::Dataset& data, const 
       if (cond_list[ci].in_bin) settings.push_back(bin);
       const motion::Clip truth_canon = motion::Canonicalize(win, kContext - 1);
       const std::vector<float> truth_quats = TransitionQuats(truth_canon, t_b);
-      auto record = [&](const std::string& method, const std::vector<motion::Clip>& samples) {
+      auto record_one = [&](const std::string& method, const std::vector<motion::Clip>& samples) {
         std::vector<std::vector<float>> f;
         const std::vector<int> pred = gait_rec.Classify(Pointers(samples), &f);
         const double ade = AverageDisplacementError(Pointers(samples), truth), apd = AveragePairwiseDistance(Pointers(samples));
@@ -246,6 +253,18 @@ void InbetweeningTable(const EvalOptions& o, const motion::Dataset& data, const 
           un.value[kAde] = ade, un.value[kApd] = apd, un.value[kL2p] = Mean(l2p), un.value[kL2q] = Mean(l2q);
           un.npss_emd = npss.weighted_emd, un.npss_power = npss.power, un.has_npss = true;
         }
+      };
+      // Each method as generated and, with --foot-lock, through the foot
+      // lock with both contexts fixed (row <method>_lock).
+      auto record = [&](const std::string& method, const std::vector<motion::Clip>& samples) {
+        record_one(method, samples);
+        if (!o.foot_lock) return;
+        std::vector<motion::Clip> locked;
+        for (const motion::Clip& s : samples) {
+          const motion::Clip whole = motion::ConcatClips({&before, &s, &after}, "window");
+          locked.push_back(motion::LockFeet(whole, kContext, {}, LockParams(o), kContext + t_b).clip.Slice(kContext, t_b));
+        }
+        record_one(method + "_lock", locked);
       };
       const uint64_t seed = o.seeds[si] * 1000003ull + ci;
       for (const auto& [key, model] : models) {
@@ -382,10 +401,20 @@ void PredictionTable(const EvalOptions& o, const motion::Dataset& data, const st
         if (std::isfinite(target_ade)) un.value[kAde] = target_ade;
       };
       add_targets(target_table["mdm"], targets, f, pred, ade);
+      if (o.foot_lock) {
+        std::vector<motion::Clip> lt, lt_canon;
+        for (const motion::Clip& t : targets) {
+          lt.push_back(motion::LockFeet(t, 0, {}, LockParams(o)).clip);
+          lt_canon.push_back(motion::Canonicalize(lt.back(), 0));
+        }
+        std::vector<std::vector<float>> lf;
+        const std::vector<int> lp = action_rec.Classify(Pointers(lt), &lf);
+        add_targets(target_table["mdm_lock"], lt, lf, lp, closest_ade(lt_canon));
+      }
       // A method's row: the targets' features and ADE, APD over transition +
       // target, feet over the transition and its two seams.
-      auto add_method = [&](const std::string& m, const std::vector<motion::Clip>& wholes, const std::vector<std::vector<float>>& features,
-                            const std::vector<int>& predicted, double row_ade) {
+      auto add_method_one = [&](const std::string& m, const std::vector<motion::Clip>& wholes, const std::vector<std::vector<float>>& features,
+                                const std::vector<int>& predicted, double row_ade) {
         std::vector<JoinedFeet> feet;
         std::vector<motion::Clip> futures;
         for (const motion::Clip& c : wholes) {
@@ -402,6 +431,23 @@ void PredictionTable(const EvalOptions& o, const motion::Dataset& data, const st
           un.value[kApd] = apd;
           if (std::isfinite(row_ade)) un.value[kAde] = row_ade;
         }
+      };
+      // Each method as generated and, with --foot-lock, through the foot lock
+      // after the history (row <method>_lock: its targets change too, so
+      // they are recognised and compared again).
+      auto add_method = [&](const std::string& m, const std::vector<motion::Clip>& wholes, const std::vector<std::vector<float>>& features,
+                            const std::vector<int>& predicted, double row_ade) {
+        add_method_one(m, wholes, features, predicted, row_ade);
+        if (!o.foot_lock) return;
+        std::vector<motion::Clip> locked, locked_targets, locked_canon;
+        for (const motion::Clip& c : wholes) {
+          locked.push_back(motion::LockFeet(c, h, {}, LockParams(o)).clip);
+          locked_targets.push_back(locked.back().Slice(h + t_b, locked.back().FrameCount() - h - t_b));
+          locked_canon.push_back(motion::Canonicalize(locked_targets.back(), 0));
+        }
+        std::vector<std::vector<float>> lf;
+        const std::vector<int> lp = action_rec.Classify(Pointers(locked_targets), &lf);
+        add_method_one(m + "_lock", locked, lf, lp, closest_ade(locked_canon));
       };
       if (wat) {
         const std::vector<motion::Clip> fut = wat->Predict(history, action, o.samples, po.seed);
@@ -458,6 +504,8 @@ void PredictionTable(const EvalOptions& o, const motion::Dataset& data, const st
   }
   result["prediction_targets"][T] = Summaries(target_table, T, &real_tr, &real_te);
   meta["prediction_conditions"] = hist.size();
+  meta["foot_lock"] = o.foot_lock;
+  if (o.foot_lock) meta["foot_lock_contact_speed_m_s"] = LockParams(o).contact_speed_m_s;
 }
 
 }  // namespace

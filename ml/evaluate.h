@@ -27,6 +27,12 @@ struct EvalOptions {
   double guidance = NAN;           // MDM guidance scale (NaN: the model's default)
   std::vector<std::string> methods;  // empty = every available one
   bool prediction_table = true;
+  // Also every method through the foot lock (motion/foot_lock.h), as rows
+  // "<method>_lock" (in-betweening: both contexts fixed; prediction: after
+  // the history; targets: mdm_lock).
+  bool foot_lock = false;
+  // The foot lock's contact speed limit (m/s; NaN = motion::FootLockParams').
+  double foot_lock_speed = NAN;
   std::function<void(const std::string& stage, int done, int total)> progress;
 };
 

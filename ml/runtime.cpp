@@ -6,9 +6,13 @@
 
 #include <torch/torch.h>
 
+#include "motion/error.h"
+
 namespace ainb::ml {
 
 int SetThreads(int n) {
+  if (n < 0 || n > kMaxThreads)
+    throw motion::Error("--threads must be 0 (all cores) to " + std::to_string(kMaxThreads) + " (got " + std::to_string(n) + ")");
   if (n <= 0) n = static_cast<int>(std::max(1u, std::thread::hardware_concurrency()));
   at::set_num_threads(n);
   return at::get_num_threads();

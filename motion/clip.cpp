@@ -32,7 +32,10 @@ std::string Clip::Validate(const ClipData& d) {
 
 Clip Clip::Create(ClipData data, const std::string& source) {
   if (std::string why = Validate(data); !why.empty()) throw Error((source.empty() ? "clip" : source) + ": " + why);
-  for (glm::quat& q : data.local_rotations) q = glm::normalize(q);
+  // Unit quaternions (within float rounding) are kept bit for bit, so that
+  // re-creating a clip from its own data changes nothing.
+  for (glm::quat& q : data.local_rotations)
+    if (std::fabs(glm::dot(q, q) - 1.0f) > 4e-7f) q = glm::normalize(q);
   return Clip(std::move(data));
 }
 

@@ -216,6 +216,9 @@ std::string WriteGlb(const std::vector<GltfAnimation>& animations, const GltfExp
       }
       add_channel(j, "rotation", rot, TINYGLTF_TYPE_VEC4, 4);
     }
+    // The frame rate always travels in extras (the key times carry it too).
+    tinygltf::Value::Object extras;
+    extras["fps"] = tinygltf::Value(static_cast<double>(c.Fps()));
     if (!a.segments.empty()) {
       tinygltf::Value::Array segs;
       for (const auto& s : a.segments) {
@@ -225,11 +228,9 @@ std::string WriteGlb(const std::vector<GltfAnimation>& animations, const GltfExp
         o["count"] = tinygltf::Value(s.count);
         segs.emplace_back(o);
       }
-      tinygltf::Value::Object extras;
       extras["segments"] = tinygltf::Value(segs);
-      extras["fps"] = tinygltf::Value(static_cast<double>(c.Fps()));
-      anim.extras = tinygltf::Value(extras);
     }
+    anim.extras = tinygltf::Value(extras);
     m.animations.push_back(anim);
   }
   m.buffers[0].data.resize((m.buffers[0].data.size() + 3) / 4 * 4, 0);

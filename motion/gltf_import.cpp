@@ -1,6 +1,8 @@
 #include "motion/gltf_import.h"
 
+#include <algorithm>
 #include <cmath>
+#include <cstdint>
 #include <cstring>
 
 #include <tiny_gltf.h>
@@ -10,6 +12,8 @@
 
 namespace ainb::motion {
 namespace {
+
+constexpr size_t kMaxJsonDepth = 256;  // the tool's own files nest 8 deep
 
 // Float data of an accessor (tightly packed or strided); throws on misuse.
 std::vector<float> ReadFloats(const tinygltf::Model& m, int accessor_index, int components, const std::string& path) {
@@ -33,14 +37,48 @@ std::vector<float> ReadFloats(const tinygltf::Model& m, int accessor_index, int 
   return out;
 }
 
+// The deepest nesting of arrays and objects in JSON text (strings skipped),
+// so that a hostile file is refused before the recursive parser sees it.
+size_t JsonDepth(const char* p, size_t n) {
+  size_t depth = 0, deepest = 0;
+  bool in_string = false;
+  for (size_t i = 0; i < n; ++i) {
+    const char c = p[i];
+    if (in_string) {
+      if (c == '\\') ++i;
+      else if (c == '"') in_string = false;
+    } else if (c == '"') {
+      in_string = true;
+    } else if (c == '[' || c == '{') {
+      deepest = std::max(deepest, ++depth);
+    } else if ((c == ']' || c == '}') && depth > 0) {
+      --depth;
+    }
+  }
+  return deepest;
+}
+
+// The JSON text of a .gltf (the whole file) or a .glb (its first chunk).
+std::pair<const char*, size_t> JsonText(const std::string& bytes, bool binary) {
+  if (!binary) return {bytes.data(), bytes.size()};
+  if (bytes.size() < 20) return {bytes.data(), 0};
+  uint32_t chunk = 0;
+  std::memcpy(&chunk, bytes.data() + 12, 4);
+  return {bytes.data() + 20, std::min<size_t>(chunk, bytes.size() - 20)};
+}
+
 }  // namespace
 
-std::vector<ImportedAnimation> ReadGltfAnimations(const std::string& path) {
-  const std::string bytes = ReadFileBytes(path);
+std::vector<ImportedAnimation> ReadGltfAnimations(const std::string& path) { return ParseGltfAnimations(ReadFileBytes(path), path); }
+
+std::vector<ImportedAnimation> ParseGltfAnimations(const std::string& bytes, const std::string& path) {
   tinygltf::TinyGLTF loader;
   tinygltf::Model m;
   std::string err, warn;
   const bool binary = bytes.size() >= 4 && std::memcmp(bytes.data(), "glTF", 4) == 0;
+  const auto [json, json_size] = JsonText(bytes, binary);
+  if (JsonDepth(json, json_size) > kMaxJsonDepth)
+    throw FileError(path, "glTF JSON nests deeper than " + std::to_string(kMaxJsonDepth) + " levels");
   const bool ok = binary ? loader.LoadBinaryFromMemory(&m, &err, &warn, reinterpret_cast<const unsigned char*>(bytes.data()),
                                                        static_cast<unsigned>(bytes.size()))
                          : loader.LoadASCIIFromString(&m, &err, &warn, bytes.data(), static_cast<unsigned>(bytes.size()), "");
@@ -77,7 +115,9 @@ std::vector<ImportedAnimation> ReadGltfAnimations(const std::string& path) {
       }
     }
     if (!(fps > 0.0f) || fps > 1000.0f) throw FileError(path, "animation '" + anim.name + "' has a bad fps");
+    const bool fps_given = anim.extras.IsObject() && anim.extras.Has("fps");
     int frames = -1;
+    std::vector<float> key_times;
     ClipData d;
     d.fps = fps;
     d.skeleton = skel;
@@ -90,13 +130,28 @@ std::vector<ImportedAnimation> ReadGltfAnimations(const std::string& path) {
       if (j < 0 || ch.sampler < 0 || ch.sampler >= static_cast<int>(anim.samplers.size())) continue;
       const tinygltf::AnimationSampler& s = anim.samplers[ch.sampler];
       const std::vector<float> times = ReadFloats(m, s.input, 1, path);
-      if (frames < 0) frames = static_cast<int>(times.size());
+      if (frames < 0) frames = static_cast<int>(times.size()), key_times = times;
       if (static_cast<int>(times.size()) != frames)
         throw FileError(path, "animation '" + anim.name + "' mixes channels of different lengths (resample it first)");
-      if (ch.target_path == "rotation") rot[j] = ReadFloats(m, s.output, 4, path);
-      else if (ch.target_path == "translation" && j == 0) root = ReadFloats(m, s.output, 3, path);
+      std::vector<float>* target = ch.target_path == "rotation" ? &rot[j] : (ch.target_path == "translation" && j == 0) ? &root : nullptr;
+      if (!target) continue;
+      const int width = target == &root ? 3 : 4;
+      *target = ReadFloats(m, s.output, width, path);
+      if (target->size() != static_cast<size_t>(frames) * width)
+        throw FileError(path, "animation '" + anim.name + "': a sampler has " + std::to_string(target->size() / width) +
+                                  " output keys for " + std::to_string(frames) + " input times");
     }
     if (frames <= 0) throw FileError(path, "animation '" + anim.name + "' animates no canonical joint");
+    // Without an fps in extras the key times give it; they must be uniform.
+    if (frames >= 2) {
+      const double step = (static_cast<double>(key_times.back()) - key_times.front()) / (frames - 1);
+      if (!(step > 0.0)) throw FileError(path, "animation '" + anim.name + "': key times do not increase");
+      for (int f = 1; f < frames; ++f)
+        if (std::fabs((key_times[f] - key_times[f - 1]) - step) > 0.01 * step + 1e-6)
+          throw FileError(path, "animation '" + anim.name + "': key times are not evenly spaced (resample it first)");
+      if (!fps_given) d.fps = fps = static_cast<float>(1.0 / step);
+      if (!(fps > 0.0f) || fps > 1000.0f) throw FileError(path, "animation '" + anim.name + "' has a bad frame rate");
+    }
     d.root_translation_m.resize(frames);
     d.local_rotations.resize(static_cast<size_t>(frames) * kCanonicalJointCount);
     for (int f = 0; f < frames; ++f) {

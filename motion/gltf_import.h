@@ -20,5 +20,8 @@ struct ImportedAnimation {
 // times (the extras' fps, else 30). Throws Error naming the file when it is
 // not a glTF, lacks the canonical joints, or has no animation.
 std::vector<ImportedAnimation> ReadGltfAnimations(const std::string& path);
+// The same from the file's bytes (`path` names it in errors). External
+// buffers are not resolved (only the tool's self-contained files are read).
+std::vector<ImportedAnimation> ParseGltfAnimations(const std::string& bytes, const std::string& path);
 
 }  // namespace ainb::motion

@@ -10,6 +10,17 @@
 
 namespace ainb::motion {
 
+namespace {
+// Resampling errors (an absurd frame rate) name the file.
+Clip ResampleOf(const Clip& c, float fps, const std::string& path) {
+  try {
+    return Resample(c, fps);
+  } catch (const Error& e) {
+    throw FileError(path, e.what());
+  }
+}
+}  // namespace
+
 ImportedClip ImportClip(const std::string& path, const ImportOptions& options) {
   const std::string ext = FileExtension(path);
   if (ext == ".bvh") {
@@ -20,20 +31,20 @@ ImportedClip ImportClip(const std::string& path, const ImportOptions& options) {
     if (!options.joint_map_path.empty()) user = ReadJointMapFile(options.joint_map_path);
     const JointMap map = ResolveJointMap(raw, options.joint_map_path.empty() ? nullptr : &user);
     RetargetResult r = Retarget(raw, map);
-    Clip c = options.target_fps > 0.0f ? Resample(r.clip, options.target_fps) : r.clip;
+    Clip c = options.target_fps > 0.0f ? ResampleOf(r.clip, options.target_fps, path) : r.clip;
     return ImportedClip{std::move(c), "bvh", map.name, raw.fps, r.mean_position_error_m};
   }
   if (ext == ".npz") {
     Clip c = ReadAmassNpz(path);
     const float fps = c.Fps();
-    if (options.target_fps > 0.0f) c = Resample(c, options.target_fps);
+    if (options.target_fps > 0.0f) c = ResampleOf(c, options.target_fps, path);
     return ImportedClip{std::move(c), "amass-npz", "smpl", fps, 0.0f};
   }
   if (ext == ".glb" || ext == ".gltf") {
     auto anims = ReadGltfAnimations(path);
     Clip c = std::move(anims.front().clip);
     const float fps = c.Fps();
-    if (options.target_fps > 0.0f) c = Resample(c, options.target_fps);
+    if (options.target_fps > 0.0f) c = ResampleOf(c, options.target_fps, path);
     return ImportedClip{std::move(c), "gltf", "smpl", fps, 0.0f};
   }
   throw FileError(path, "unsupported file type '" + ext + "' (supported: .bvh, .npz, .glb, .gltf)");

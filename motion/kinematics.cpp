@@ -112,7 +112,13 @@ Clip Resample(const Clip& clip, float target_fps) {
   if (!(target_fps > 0.0f)) throw Error("resample: target fps must be > 0");
   if (std::fabs(target_fps - clip.Fps()) < 1e-6f) return clip;
   const int n = clip.JointCount();
-  const int frames = static_cast<int>(std::floor(clip.DurationS() * target_fps + 1e-4f)) + 1;
+  const double out_frames = std::floor(static_cast<double>(clip.DurationS()) * target_fps + 1e-4) + 1.0;
+  if (!(out_frames <= kMaxResampledFrames))
+    throw Error("resample: " + std::to_string(clip.FrameCount()) + " frames at " + std::to_string(clip.Fps()) + " fps last " +
+                std::to_string(clip.DurationS()) + " s, " + std::to_string(out_frames) + " frames at " +
+                std::to_string(target_fps) + " fps (more than " + std::to_string(kMaxResampledFrames) +
+                "): check the file's frame time");
+  const int frames = static_cast<int>(out_frames);
   ClipData d;
   d.fps = target_fps;
   d.skeleton = clip.GetSkeleton();

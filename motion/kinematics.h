@@ -45,6 +45,11 @@ Clip Canonicalize(const Clip& clip, int frame);
 // and then translates it by offset_m.
 Clip TransformClip(const Clip& clip, float yaw_rad, const glm::vec3& offset_m);
 
+// The most frames Resample makes: 1e6 frames (9.3 hours at 30 fps, ~400 MB
+// on the canonical skeleton); a longer result is an error naming the frame
+// rate, since a tiny file with an absurd frame time must not exhaust memory.
+constexpr double kMaxResampledFrames = 1e6;
+
 // Resamples to target_fps (> 0): root translations linearly, rotations by
 // slerp. Keeps the duration: frames = floor(duration * fps) + 1.
 Clip Resample(const Clip& clip, float target_fps);

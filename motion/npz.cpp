@@ -13,7 +13,11 @@
 namespace ainb::motion {
 namespace {
 
-constexpr uint64_t kMaxMemberBytes = 1ull << 30;  // 1 GiB per array
+// Caps on what one small file may make this reader allocate: a member is
+// read whole, then decoded to doubles, so both its bytes and its value count
+// are bounded (512 MiB of doubles at most, far above any real AMASS file).
+constexpr uint64_t kMaxMemberBytes = 512ull << 20;
+constexpr int64_t kMaxValues = static_cast<int64_t>(kMaxMemberBytes / sizeof(double));
 
 // Finds `'key':` in a numpy header dict and returns the text after it.
 std::string_view AfterKey(std::string_view header, std::string_view key, const std::string& what) {
@@ -106,7 +110,8 @@ NpyArray ParseNpy(std::string_view b, const std::string& what) {
   else throw Error(what + ": unsupported npy dtype '" + t + "' (need little-endian float or int)");
   int64_t count = 1;
   for (int64_t d : a.shape) {
-    if (d != 0 && count > static_cast<int64_t>(kMaxMemberBytes) / d) throw Error(what + ": npy array is too large");
+    if (d != 0 && count > kMaxValues / d)
+      throw Error(what + ": npy array has more than " + std::to_string(kMaxValues) + " values (a cap of this reader)");
     count *= d;
   }
   const size_t data_start = header_start + header_len;
@@ -175,7 +180,8 @@ std::map<std::string, NpyArray> ParseNpz(std::string_view bytes, const std::stri
         throw Error(what + ": unreadable zip entry " + std::to_string(i));
       std::string name = st.name;
       if (name.size() < 4 || name.compare(name.size() - 4, 4, ".npy") != 0) continue;
-      if (st.size > kMaxMemberBytes) throw Error(what + ": member " + name + " is larger than 1 GiB");
+      if (st.size > kMaxMemberBytes) throw Error(what + ": member " + name + " inflates to " + std::to_string(st.size) + " bytes, more than " +
+                                                   std::to_string(kMaxMemberBytes) + " (a cap of this reader)");
       zip_file_t* zf = zip_fopen_index(za, i, 0);
       if (!zf) throw Error(what + ": cannot open member " + name + " (" + zip_strerror(za) + ")");
       std::string data;

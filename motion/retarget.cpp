@@ -267,8 +267,9 @@ const std::vector<JointMap>& BuiltinJointMaps() {
   return maps;
 }
 
-JointMap ReadJointMapFile(const std::string& path) {
-  const std::string text = ReadFileBytes(path);
+JointMap ReadJointMapFile(const std::string& path) { return ParseJointMap(ReadFileBytes(path), path); }
+
+JointMap ParseJointMap(const std::string& text, const std::string& path) {
   nlohmann::json j;
   try {
     j = nlohmann::json::parse(text);

@@ -28,6 +28,8 @@ const std::vector<JointMap>& BuiltinJointMaps();
 // Reads a JSON joint map: {"pelvis": "Hips", "left_hip": "LeftUpLeg", ...}
 // with canonical names as keys. Throws Error naming the file.
 JointMap ReadJointMapFile(const std::string& path);
+// The same from the file's text (`path` names it in errors).
+JointMap ParseJointMap(const std::string& text, const std::string& path);
 
 // Chooses the map for a source skeleton: `user_map` when given (checked),
 // else the first built-in table whose required joints all exist, else a

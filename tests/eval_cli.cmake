@@ -12,7 +12,7 @@ if(NOT EXISTS ${DATA}/dataset-1)
   return()
 endif()
 set(cmd ${AINB} eval --data ${DATA} --split val --samples 3 --seeds 1,2 --max-conditions 8 --steps 5 --threads 2
-    --image-prefix results/ --out ${OUT})
+    --image-prefix results/ --foot-lock --out ${OUT})
 execute_process(COMMAND ${cmd} RESULT_VARIABLE rc OUTPUT_VARIABLE out ERROR_VARIABLE err TIMEOUT 900)
 string(REPLACE ";" " " cmd_text "${cmd}")
 if(NOT rc EQUAL 0)
@@ -30,7 +30,9 @@ foreach(path "inbetweening;T40;ainb;sliding_cm_s" "inbetweening;T40;interp;fid_t
              "inbetweening;T40;ainb;l2p" "inbetweening;T40;ainb;l2q" "inbetweening;T40;ainb;npss"
              "inbetweening;T40;hard_cut;seam_pos_jump_cm" "prediction;T40;ainb;seam_vel_jump_cm_s"
              "inbetweening;T40;ainb;ci95;fid_tr;1" "inbetweening;T40;ainb;ci95;sliding_cm_s;0"
-             "prediction;T40;ainb;ci95;af;1" "prediction_targets;T40;mdm;ci95;skating_ratio;1")
+             "prediction;T40;ainb;ci95;af;1" "prediction_targets;T40;mdm;ci95;skating_ratio;1"
+             "inbetweening;T40;ainb_lock;sliding_cm_s" "inbetweening;T20;interp_lock;l2p" "prediction;T40;ainb_lock;fid_tr"
+             "prediction;T40;inertialization_lock;sliding_cm_s" "prediction_targets;T40;mdm_lock;skating_ratio")
   string(JSON v ERROR_VARIABLE e GET "${m}" ${path})
   if(e)
     message(FATAL_ERROR "metrics.json lacks ${path}: ${e}\nreproduce: ${cmd_text}")

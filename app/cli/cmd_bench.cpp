@@ -185,7 +185,7 @@ void AddBenchCommand(CLI::App& app) {
   cmd->add_option("--only", args->only, "Comma-separated keys to run (threads, bvh_parse_mb_s, dataset_load_cached_s, render_frame_ms, render_frame_msaa4_ms, skin_10_bodies_ms, render_10_bodies_ms, filmstrip_10_ms, vae_decode_10_ms, mdm_50steps_10samples_ms, mdm_1000steps_1sample_ms, predict_end_to_end_ms, denoiser_gflops, machine_gemm_gflops)");
   cmd->add_option("--data", args->data, "Data folder for dataset figures (default: ../shared/data/bandai-namco)");
   cmd->add_option("--repeats", args->repeats, "Runs per figure")->check(CLI::Range(1, 100));
-  cmd->add_option("--threads", args->threads, "LibTorch threads (0 = all cores)");
+  cmd->add_option("--threads", args->threads, "LibTorch threads (0 = all cores)")->check(CLI::Range(0, ml::kMaxThreads));
   cmd->callback([args] { RunBench(*args); });
 }
 

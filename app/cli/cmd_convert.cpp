@@ -5,8 +5,10 @@
 
 #include "app/cli/commands.h"
 #include "motion/bvh.h"
+#include "motion/contacts.h"
 #include "motion/error.h"
 #include "motion/file_util.h"
+#include "motion/foot_lock.h"
 #include "motion/gltf_export.h"
 #include "motion/kinematics.h"
 #include "motion/npz.h"
@@ -18,6 +20,7 @@ namespace {
 struct ConvertArgs {
   std::string in, out, joint_map;
   float fps = 0.0f;
+  bool foot_lock = false;
 };
 
 // SMPL-style .npz: poses N x 72 axis-angle (Z-up world as AMASS), trans N x 3,
@@ -48,6 +51,13 @@ void RunConvert(const ConvertArgs& a) {
     throw motion::FileError(a.out, "unsupported output type '" + ext + "' (use .bvh, .glb or .npz)");
   motion::ImportedClip in = LoadClipArg(a.in, a.joint_map, false);
   motion::Clip clip = a.fps > 0.0f ? motion::Resample(in.clip, a.fps) : in.clip;
+  if (a.foot_lock) {
+    const float before = motion::AnalyzeContacts(clip).stats.mean_sliding_cm_s;
+    motion::FootLockResult r = motion::LockFeet(clip, 0);
+    clip = std::move(r.clip);
+    std::printf("foot lock: sliding in contact %.1f -> %.1f cm/s, %d frame(s) out of the legs' reach\n", before,
+                motion::AnalyzeContacts(clip).stats.mean_sliding_cm_s, r.unreachable_frames);
+  }
   if (ext == ".bvh") motion::WriteBvhFile(clip, a.out);
   else if (ext == ".glb") motion::WriteGlbFile(a.out, {motion::GltfAnimation{"clip", &clip, {}}});
   else WriteSmplNpz(clip, a.out);
@@ -65,6 +75,8 @@ void AddConvertCommand(CLI::App& app) {
   cmd->add_option("OUT", args->out, "Output file (.bvh, .glb, .npz)")->required();
   cmd->add_option("--joint-map", args->joint_map, "JSON joint map for unknown BVH skeletons");
   cmd->add_option("--fps", args->fps, "Resample to this frame rate (default: keep)")->check(CLI::PositiveNumber);
+  cmd->add_flag("--foot-lock", args->foot_lock,
+                "Hold planted feet where they landed (leg IK; contacts by the height/speed rule), root kept");
   cmd->callback([args] { RunConvert(*args); });
 }
 

@@ -18,6 +18,7 @@
 
 #include "app/cli/commands.h"
 #include "app/cli/eval_report.h"
+#include "app/cli/options.h"
 #include "ml/evaluate.h"
 #include "ml/metrics.h"
 #include "ml/runtime.h"
@@ -150,7 +151,7 @@ void RunEval(EvalArgs& a) {
   if (!a.methods.empty()) {
     std::stringstream ss(a.methods);
     for (std::string m; std::getline(ss, m, ',');) {
-      if (std::find(EvalMethodOrder().begin(), EvalMethodOrder().end(), m) == EvalMethodOrder().end())
+      if (std::find(EvalMethods().begin(), EvalMethods().end(), m) == EvalMethods().end())
         throw motion::Error("eval: unknown method '" + m + "' (valid: ainb, ainb_sampler, ainb_mhsa, ainb_no_ofe, rmi, wat, "
                             "interp, inertialization, hard_cut, hold, real)");
       a.o.methods.push_back(m);
@@ -238,10 +239,13 @@ void AddEvalCommand(CLI::App& app, int argc, char** argv) {
   cmd->add_option("--stride", a->o.stride, "Frames between in-betweening conditions")->check(CLI::PositiveNumber);
   cmd->add_option("--steps", a->o.diffusion_steps, "MDM sampling steps in the prediction table")->check(CLI::Range(1, 1000));
   cmd->add_option("--guidance", a->o.guidance, "MDM classifier-free guidance scale (default: the model's)")
-      ->check(CLI::Range(0.0, 20.0));
+      ->check(FiniteIn(0.0, 20.0));
   cmd->add_option("--models", a->o.model_dir, "Model folder (default assets/models)");
-  cmd->add_option("--threads", a->threads, "CPU threads (0 = all cores)");
+  cmd->add_option("--threads", a->threads, "CPU threads (0 = all cores)")->check(CLI::Range(0, ml::kMaxThreads));
   cmd->add_flag("--no-prediction", a->no_prediction, "Skip the prediction table (MDM)");
+  cmd->add_flag("--foot-lock", a->o.foot_lock, "Also every method through the foot lock, as rows <method>_lock");
+  cmd->add_option("--foot-lock-speed", a->o.foot_lock_speed, "The foot lock's contact speed limit, m/s (default: its own)")
+      ->check(FiniteIn(0.1, 10.0));
   cmd->callback([a] { RunEval(*a); });
 }
 

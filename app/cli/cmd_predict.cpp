@@ -7,11 +7,14 @@
 #include <nlohmann/json.hpp>
 
 #include "app/cli/commands.h"
+#include "app/cli/options.h"
 #include "ml/predictor.h"
 #include "ml/runtime.h"
 #include "motion/bvh.h"
+#include "motion/contacts.h"
 #include "motion/error.h"
 #include "motion/file_util.h"
+#include "motion/foot_lock.h"
 #include "motion/gltf_export.h"
 #include "renderer/clip_view.h"
 #include "renderer/render_job.h"
@@ -22,7 +25,7 @@ namespace {
 
 struct PredictArgs {
   std::string history = "builtin", joint_map, action, transition = "Walk", out, bvh_dir, json, render, models, mdm, vae, sampler;
-  bool no_sampler = false, no_join_correction = false;
+  bool no_sampler = false, no_join_correction = false, no_foot_lock = false;
   std::vector<std::string> then;
   int history_frames = 10, history_end = -1, samples = 10, steps = 50, length = 0, threads = 0;
   uint64_t seed = 0;
@@ -98,8 +101,32 @@ void RunPredict(const PredictArgs& a) {
     last_pct = pct;
     return true;
   };
-  const ml::Prediction p = predictor->PredictChain(history, stages, o);
+  ml::Prediction p = predictor->PredictChain(history, stages, o);
   std::fprintf(stderr, "\n");
+  // Foot lock (motion/foot_lock.h) on everything after the history, with the
+  // contacts the height/speed rule finds in the generated frames; the raw
+  // model output stays measurable in the report.
+  struct Feet {
+    motion::SlidingStats transition_raw, target_raw, transition, target;
+    int unreachable_frames = 0;
+  };
+  auto part = [](const motion::Clip& c, const ml::PredictedSample& s, const char* name) {
+    for (const auto& seg : s.segments)
+      if (seg.name == name) return motion::AnalyzeContacts(c.Slice(seg.first, seg.count)).stats;
+    return motion::SlidingStats{};
+  };
+  std::vector<Feet> feet(p.samples.size());
+  for (size_t i = 0; i < p.samples.size(); ++i) {
+    ml::PredictedSample& s = p.samples[i];
+    feet[i].transition_raw = feet[i].transition = part(s.clip, s, "transition");
+    feet[i].target_raw = feet[i].target = part(s.clip, s, "target");
+    if (a.no_foot_lock) continue;
+    motion::FootLockResult locked = motion::LockFeet(s.clip, s.history_frames);
+    s.clip = std::move(locked.clip);
+    feet[i].unreachable_frames = locked.unreachable_frames;
+    feet[i].transition = part(s.clip, s, "transition");
+    feet[i].target = part(s.clip, s, "target");
+  }
 
   std::vector<motion::GltfAnimation> anims;
   for (size_t i = 0; i < p.samples.size(); ++i) {
@@ -126,6 +153,7 @@ void RunPredict(const PredictArgs& a) {
     j["guidance"] = std::isnan(a.guidance) ? predictor->DefaultGuidance() : a.guidance;
     j["diversity_sampler"] = predictor->HasSampler();
     j["join_correction"] = !a.no_join_correction;
+    j["foot_lock"] = !a.no_foot_lock;
     j["timings_ms"] = {{"target_mdm", p.mdm_ms}, {"transition_vae", p.vae_ms}, {"total", p.total_ms}};
     for (const auto& s : p.samples) {
       nlohmann::ordered_json js;
@@ -133,10 +161,18 @@ void RunPredict(const PredictArgs& a) {
       js["placement"] = {{"turn_deg", s.turn_deg}, {"distance_m", s.distance_m}};
       js["transition_heading_change_deg"] = s.transition_heading_change_deg;
       js["raw_join_gap_m"] = {{"start", s.raw_start_gap_m}, {"end", s.raw_end_gap_m}};
-      js["transition_sliding"] = {{"mean_sliding_cm_s", s.transition_sliding.mean_sliding_cm_s},
-                                  {"skating_ratio", s.transition_sliding.skating_ratio},
-                                  {"contact_frames_left", s.transition_sliding.contact_frames_left},
-                                  {"contact_frames_right", s.transition_sliding.contact_frames_right}};
+      const Feet& ft = feet[j["samples"].size()];
+      auto stats = [](const motion::SlidingStats& st) {
+        return nlohmann::ordered_json{{"mean_sliding_cm_s", st.mean_sliding_cm_s}, {"skating_ratio", st.skating_ratio},
+                                      {"contact_frames_left", st.contact_frames_left},
+                                      {"contact_frames_right", st.contact_frames_right}};
+      };
+      js["foot_lock"] = !a.no_foot_lock;
+      js["transition_sliding"] = stats(ft.transition);          // what was written
+      js["transition_sliding_raw"] = stats(ft.transition_raw);  // the model's own frames
+      js["target_sliding"] = stats(ft.target);
+      js["target_sliding_raw"] = stats(ft.target_raw);
+      js["foot_lock_unreachable_frames"] = ft.unreachable_frames;
       j["samples"].push_back(js);
     }
     motion::WriteFileAtomic(a.json, j.dump(2) + "\n");
@@ -164,16 +200,19 @@ void AddPredictCommand(CLI::App& app) {
   CLI::App* cmd = app.add_subcommand("predict", "Predict S futures: MDM target for the action, AinB-VAE transition in the gait");
   cmd->add_option("--history", a->history, "History clip (BVH / AMASS npz / glb; default: the built-in walk)");
   cmd->add_option("--history-frames", a->history_frames, "History length in frames (30 fps)")->check(CLI::PositiveNumber);
-  cmd->add_option("--history-end", a->history_end, "Last history frame (default: the clip's last): the 'now'");
+  cmd->add_option("--history-end", a->history_end, "Last history frame (default: the clip's last): the 'now'")
+      ->check(CLI::NonNegativeNumber);
   cmd->add_option("--action", a->action, "Future action (the MDM's vocabulary; an unknown name lists them)")->required();
   cmd->add_option("--transition", a->transition, "Transition gait: Walk, Jog, Run or Step");
-  cmd->add_option("--turn", a->turn, "Target heading change, degrees (+ = left; default: random per sample in +-90)");
-  cmd->add_option("--distance", a->distance, "Target distance, metres (default: gait speed x transition time)");
+  cmd->add_option("--turn", a->turn, "Target heading change, degrees (+ = left; default: random per sample in +-90)")
+      ->check(FiniteIn(-180.0, 180.0));
+  cmd->add_option("--distance", a->distance, "Target distance, metres (default: gait speed x transition time)")
+      ->check(FiniteIn(0.0, 20.0));
   cmd->add_option("--samples", a->samples, "Number of futures")->check(CLI::Range(1, 64));
   cmd->add_option("--steps", a->steps, "Diffusion steps (1000 = full DDPM)")->check(CLI::Range(1, 1000));
   cmd->add_option("--guidance", a->guidance,
                   "Classifier-free guidance scale for the target (1 = none; default: the MDM's, see its model card)")
-      ->check(CLI::Range(0.0, 20.0));
+      ->check(FiniteIn(0.0, 20.0));
   cmd->add_option("--seed", a->seed, "Random seed (a prediction is reproducible from clip, actions, options, seed)");
   cmd->add_option("--length", a->length, "Target length in frames (default: the MDM's 60)")->check(CLI::NonNegativeNumber);
   cmd->add_option("--then", a->then, "Further stages ACTION:GAIT, each continuing the previous prediction");
@@ -187,9 +226,11 @@ void AddPredictCommand(CLI::App& app) {
   cmd->add_option("--sampler", a->sampler, "Diversity sampler weights (default MODELS/ainb_sampler.safetensors when present)");
   cmd->add_flag("--no-join-correction", a->no_join_correction,
                 "Keep the transition exactly as the model decoded it (joins may jump; the report gives the gaps)");
+  cmd->add_flag("--no-foot-lock", a->no_foot_lock,
+                "Write the models' raw frames (default: planted feet held by leg IK after the history; the report gives both)");
   cmd->add_flag("--no-sampler", a->no_sampler, "Sample the VAE's prior directly instead of the diversity sampler");
   cmd->add_option("--joint-map", a->joint_map, "JSON joint map for unknown BVH skeletons");
-  cmd->add_option("--threads", a->threads, "CPU threads (0 = all cores)");
+  cmd->add_option("--threads", a->threads, "CPU threads (0 = all cores)")->check(CLI::Range(0, ml::kMaxThreads));
   cmd->callback([a] { RunPredict(*a); });
 }
 

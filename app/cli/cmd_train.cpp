@@ -3,6 +3,7 @@
 
 #include <CLI/CLI.hpp>
 
+#include "ml/runtime.h"
 #include "app/cli/commands.h"
 #include "ml/recognizer.h"
 #include "ml/rmi.h"
@@ -131,7 +132,7 @@ void AddTrainCommand(CLI::App& app, int argc, char** argv) {
   vae->add_option("--epochs", a->epochs, "Epochs")->check(CLI::PositiveNumber);
   vae->add_option("--batch", a->batch, "Batch size")->check(CLI::PositiveNumber);
   vae->add_option("--lr", a->lr, "Adam learning rate")->check(CLI::PositiveNumber);
-  vae->add_option("--threads", a->threads, "CPU threads (0 = all cores)");
+  vae->add_option("--threads", a->threads, "CPU threads (0 = all cores)")->check(CLI::Range(0, ml::kMaxThreads));
   vae->add_option("--seed", a->seed, "Random seed (training is deterministic for a seed and thread count)");
   vae->add_option("--tb", a->tb, "Transition length T_b in frames (40 or 20)")->check(CLI::Range(4, 120));
   vae->add_option("--variant", a->variant, "ainb (full), mhsa (ablation w. MHSA), no_ofe (ablation w.o. OFE)");
@@ -169,7 +170,7 @@ void AddTrainCommand(CLI::App& app, int argc, char** argv) {
   mdm->add_option("--epochs", m->epochs, "Epochs")->check(CLI::PositiveNumber);
   mdm->add_option("--batch", m->batch, "Batch size")->check(CLI::PositiveNumber);
   mdm->add_option("--lr", m->lr, "AdamW learning rate")->check(CLI::PositiveNumber);
-  mdm->add_option("--threads", m->threads, "CPU threads (0 = all cores)");
+  mdm->add_option("--threads", m->threads, "CPU threads (0 = all cores)")->check(CLI::Range(0, ml::kMaxThreads));
   mdm->add_option("--seed", m->seed, "Random seed");
   mdm->add_option("--frames", *frames, "Window length in frames (30 fps)")->check(CLI::Range(8, 240));
   mdm->add_option("--stride", m->stride, "Frames between training windows")->check(CLI::PositiveNumber);
@@ -206,7 +207,7 @@ void AddTrainCommand(CLI::App& app, int argc, char** argv) {
   smp->add_option("--epochs", sa->epochs, "Epochs (the paper: 30)")->check(CLI::PositiveNumber);
   smp->add_option("--batch", sa->batch, "Batch size")->check(CLI::PositiveNumber);
   smp->add_option("--lr", sa->lr, "Adam learning rate (the paper: 0.01)")->check(CLI::PositiveNumber);
-  smp->add_option("--threads", sa->threads, "CPU threads (0 = all cores)");
+  smp->add_option("--threads", sa->threads, "CPU threads (0 = all cores)")->check(CLI::Range(0, ml::kMaxThreads));
   smp->add_option("--seed", sa->seed, "Random seed");
   smp->add_option("--w-div", sa->w_div, "Weight of the diversity term (the paper: 200)")->check(CLI::NonNegativeNumber);
   smp->add_option("--w-kl", sa->w_kl, "Weight of the summed KL to the VAE prior (the paper: 1)")->check(CLI::NonNegativeNumber);
@@ -231,7 +232,7 @@ void AddTrainCommand(CLI::App& app, int argc, char** argv) {
   rec->add_option("--batch", ra->batch, "Batch size")->check(CLI::PositiveNumber);
   rec->add_option("--lr", ra->lr, "Adam learning rate")->check(CLI::PositiveNumber);
   rec->add_option("--hidden", ra->dim, "GRU hidden size")->check(CLI::PositiveNumber);
-  rec->add_option("--threads", ra->threads, "CPU threads (0 = all cores)");
+  rec->add_option("--threads", ra->threads, "CPU threads (0 = all cores)")->check(CLI::Range(0, ml::kMaxThreads));
   rec->add_option("--seed", ra->seed, "Random seed");
   rec->add_option("--stride", ra->stride, "Frames between training windows")->check(CLI::PositiveNumber);
   rec->add_option("--max-minutes", ra->max_minutes, "Stop after this much time (0 = no limit)");
@@ -250,7 +251,7 @@ void AddTrainCommand(CLI::App& app, int argc, char** argv) {
   wat->add_option("--hidden", wa->dim, "GRU hidden size")->check(CLI::PositiveNumber);
   wat->add_option("--latent", wa->latent, "Latent size")->check(CLI::PositiveNumber);
   wat->add_option("--tb", wa->tb, "Transition frames (unsupervised in re-paired windows)")->check(CLI::Range(4, 120));
-  wat->add_option("--threads", wa->threads, "CPU threads (0 = all cores)");
+  wat->add_option("--threads", wa->threads, "CPU threads (0 = all cores)")->check(CLI::Range(0, ml::kMaxThreads));
   wat->add_option("--seed", wa->seed, "Random seed");
   wat->add_option("--stride", wa->stride, "Frames between training windows")->check(CLI::PositiveNumber);
   wat->add_option("--max-minutes", wa->max_minutes, "Stop after this much time (0 = no limit)");
@@ -281,7 +282,7 @@ void AddTrainCommand(CLI::App& app, int argc, char** argv) {
   rmi->add_option("--tb", ia->tb, "Transition frames")->check(CLI::Range(4, 120));
   rmi->add_option("--w-root", ia->w_root, "Weight of the root-translation features in the L1 loss")->check(CLI::NonNegativeNumber);
   rmi->add_option("--target-noise", *noise, "Std of the scheduled target noise (normalised units)")->check(CLI::NonNegativeNumber);
-  rmi->add_option("--threads", ia->threads, "CPU threads (0 = all cores)");
+  rmi->add_option("--threads", ia->threads, "CPU threads (0 = all cores)")->check(CLI::Range(0, ml::kMaxThreads));
   rmi->add_option("--seed", ia->seed, "Random seed");
   rmi->add_option("--stride", ia->stride, "Frames between training windows")->check(CLI::PositiveNumber);
   rmi->add_option("--max-minutes", ia->max_minutes, "Stop after this much time (0 = no limit)");

@@ -173,9 +173,18 @@ std::string Departures(const json& meta) {
 
 }  // namespace
 
-const std::vector<std::string>& EvalMethodOrder() {
+const std::vector<std::string>& EvalMethods() {
   static const std::vector<std::string> o = {"ainb", "ainb_sampler", "ainb_mhsa", "ainb_no_ofe", "rmi", "mdm", "wat",
                                              "interp", "inertialization", "hard_cut", "hold", "real"};
+  return o;
+}
+
+const std::vector<std::string>& EvalMethodOrder() {
+  static const std::vector<std::string> o = [] {
+    std::vector<std::string> v;
+    for (const std::string& m : EvalMethods()) v.insert(v.end(), {m, m + "_lock"});
+    return v;
+  }();
   return o;
 }
 
@@ -240,6 +249,11 @@ std::string EvalReport(const json& r, const ReportInfo& info) {
        "foot's jump at a join counts; seam pos / vel jump = deviation of the first frame (velocity) after each join "
        "from a constant-velocity continuation, mean over the root and four foot joints and both joins. `real` is "
        "the ground truth itself: its figures are the floor a model should approach.\n\n";
+  if (meta.value("foot_lock", false))
+    s << "**Foot lock.** Every method also appears as `<method>_lock`: its frames through the foot lock "
+         "(motion/foot_lock.h; contacts by the height/speed rule; in-betweening with both contexts fixed, prediction "
+         "after the history, `mdm_lock` = the MDM targets alone), beside the raw rows, so post-processing is "
+         "compared for every method alike.\n\n";
   if (r.contains("inbetweening")) {
     s << "In-betweening methods: ainb = AinB-VAE (prior samples), ainb_sampler = with the diversity sampler, ainb_mhsa / "
          "ainb_no_ofe = the ablations, rmi = RMI-style recurrent transition network, interp = LERP root + SLERP "

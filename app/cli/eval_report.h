@@ -10,7 +10,9 @@
 
 namespace ainb::cli {
 
-// Method order in tables and plots.
+// The methods `--methods` may name, in table order.
+const std::vector<std::string>& EvalMethods();
+// Row order in tables and plots: each method, then its "_lock" row.
 const std::vector<std::string>& EvalMethodOrder();
 
 struct ReportInfo {

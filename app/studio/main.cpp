@@ -5,6 +5,7 @@
 #include <CLI/CLI.hpp>
 
 #include "app/studio/studio_app.h"
+#include "ml/runtime.h"
 
 int main(int argc, char** argv) {
   CLI::App app{"AinB Studio: action-driven human motion prediction (load a history, choose actions, predict, inspect, export)"};
@@ -26,7 +27,7 @@ int main(int argc, char** argv) {
   app.add_option("--mdm", a.mdm, "MDM weights (default MODELS/mdm.safetensors)");
   app.add_option("--vae", a.vae, "AinB-VAE weights (default MODELS/ainb_vae_t40.safetensors)");
   app.add_option("--sampler", a.sampler, "Diversity sampler weights (default MODELS/ainb_sampler.safetensors when present)");
-  app.add_option("--threads", a.threads, "CPU threads for the prediction worker (0 = cores - 1)");
+  app.add_option("--threads", a.threads, "CPU threads for the prediction worker (0 = cores - 1)")->check(CLI::Range(0, ainb::ml::kMaxThreads));
   app.add_flag("--no-autosave", no_autosave, "Do not autosave the session (also the default in scripted and offscreen runs)");
   CLI11_PARSE(app, argc, argv);
   a.autosave = !no_autosave && a.script.empty() && !a.headless;

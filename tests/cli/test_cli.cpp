@@ -197,3 +197,52 @@ TEST(Cli, TrainingResumedFromItsCheckpointEqualsAnUninterruptedRun) {
         << "ainb train " << kind << data << " --max-steps 3 --out B; ainb train " << kind << data << " --resume --out B";
   }
 }
+
+TEST(Cli, ThreadsHaveARangeAndReproFilesFailCleanly) {
+  // --threads past ml::kMaxThreads is a usage error, not a 22 s slow-down.
+  for (const char* cmd : {"predict --action kick --out /tmp/x.glb --threads 1000", "eval --out /tmp/x --threads 1000",
+                          "bench --threads 65"}) {
+    const CliRun r = Ainb(cmd);
+    EXPECT_NE(r.code, 0) << cmd << ": " << r.out;
+    EXPECT_NE(r.out.find("--threads"), std::string::npos) << cmd << ": " << r.out;
+  }
+  // The hostile-input campaign's files (tests/fuzz/regressions): one line
+  // naming the file, exit 1..123, no crash.
+  const std::string dir = std::string(AINB_SOURCE_DIR) + "/tests/fuzz/regressions/";
+  for (const char* f : {"glb_in_400k_out_181.glb", "glb_out_shorter_than_in.glb", "gl_deep_json.gltf", "bomb_u1.npz"}) {
+    const CliRun r = Ainb("info " + dir + f);
+    ExpectCleanFailure(r, dir + f);
+    EXPECT_GE(r.code, 1) << f;
+    EXPECT_LE(r.code, 123) << f;
+  }
+}
+
+TEST(Cli, PredictRefusesNonFiniteAndOutOfRangeOptionsUpFront) {
+  fs::remove("/tmp/never.glb");
+  for (const char* bad : {"--turn nan", "--turn inf", "--turn 1e9", "--distance -5", "--distance nan", "--guidance nan",
+                          "--history-end -5"}) {
+    const CliRun r = Ainb(std::string("predict --action kick --out /tmp/never.glb ") + bad);
+    EXPECT_NE(r.code, 0) << bad << ": " << r.out;
+    EXPECT_NE(r.out.find(std::string(bad).substr(0, std::string(bad).find(' '))), std::string::npos) << bad << ": " << r.out;
+    EXPECT_FALSE(fs::exists("/tmp/never.glb")) << bad;
+  }
+}
+
+TEST(Cli, ConvertWithFootLockHoldsPlantedFeet) {
+  // BVH in, BVH out, on what the models made: a raw predicted sample (the
+  // shipped models' feet slide) loses most of its sliding, same frames.
+  const std::string dir = ainb::test::ScratchDir("cli_foot_lock");
+  const CliRun p = Ainb("predict --action bow --samples 1 --steps 10 --seed 3 --turn 90 --no-foot-lock --threads 2 --out " + dir +
+                        "/raw.glb --bvh " + dir);
+  ASSERT_EQ(p.code, 0) << p.out;
+  const CliRun r = Ainb("convert " + dir + "/sample_0.bvh " + dir + "/locked.bvh --foot-lock");
+  ASSERT_EQ(r.code, 0) << r.out;
+  EXPECT_NE(r.out.find("foot lock: sliding in contact"), std::string::npos) << r.out;
+  const CliRun locked = Ainb("info " + dir + "/locked.bvh --json"), raw = Ainb("info " + dir + "/sample_0.bvh --json");
+  ASSERT_EQ(locked.code, 0) << locked.out;
+  const auto jl = nlohmann::json::parse(locked.out.substr(locked.out.find('{')));
+  const auto jr = nlohmann::json::parse(raw.out.substr(raw.out.find('{')));
+  EXPECT_EQ(jl["frames"], jr["frames"]);
+  EXPECT_GT(jr["mean_sliding_cm_s"].get<double>(), 15.0) << raw.out;
+  EXPECT_LT(jl["mean_sliding_cm_s"].get<double>(), 0.5 * jr["mean_sliding_cm_s"].get<double>()) << locked.out;
+}

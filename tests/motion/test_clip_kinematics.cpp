@@ -150,3 +150,18 @@ TEST(Join, SpreadsBothGapsOverTheTransition) {
   EXPECT_LT(glm::length(same.RootTranslation(15) - truth.RootTranslation(15)), 0.08f);
   EXPECT_THROW(JoinTransition(truth.Slice(0, 1), before, after), Error);
 }
+
+TEST(Kinematics, ResampleRefusesAnAbsurdFrameRate) {
+  // 19 frames with a frame time of 100000 s (a hostile BVH): resampled to
+  // 30 fps that would be 54 million frames (~21 GB); refused by name.
+  ClipData d = MakeBuiltinWalk().Slice(0, 19).Data();
+  d.fps = 1e-5f;
+  const Clip slow = Clip::Create(std::move(d));
+  try {
+    Resample(slow, 30.0f);
+    FAIL() << "resampled";
+  } catch (const Error& e) {
+    EXPECT_NE(std::string(e.what()).find("frame time"), std::string::npos) << e.what();
+  }
+  EXPECT_EQ(Resample(MakeBuiltinWalk(), 60.0f).Fps(), 60.0f);
+}

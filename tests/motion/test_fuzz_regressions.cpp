@@ -7,6 +7,7 @@
 #include "motion/bvh.h"
 #include "motion/error.h"
 #include "motion/file_util.h"
+#include "motion/gltf_import.h"
 #include "motion/npz.h"
 #include "motion/retarget.h"
 
@@ -34,8 +35,46 @@ TEST(FuzzRegressions, EveryStoredInputFailsCleanlyOrParses) {
         ParseNpy(bytes, e.path().string());
       } catch (const Error&) {
       }
+      const std::string ext = FileExtension(e.path().string());
+      if (ext == ".glb" || ext == ".gltf") {
+        try {
+          ReadGltfAnimations(e.path().string());
+        } catch (const Error&) {
+        }
+      }
       ++files;
     }
   }
   EXPECT_GE(files, 3);
+}
+
+// The hostile-input campaign's files (../shared/repro, copied here): each one
+// clean error naming the file, no crash, no huge allocation.
+TEST(FuzzRegressions, ReproFilesGiveOneCleanError) {
+  const fs::path dir = fs::path(AINB_SOURCE_DIR) / "tests/fuzz/regressions";
+  const std::vector<std::pair<std::string, std::string>> cases = {
+      {"glb_in_400k_out_181.glb", "output keys"},
+      {"glb_out_shorter_than_in.glb", "output keys"},
+      {"gl_deep_json.gltf", "nests deeper"},
+  };
+  for (const auto& [file, why] : cases) {
+    const std::string path = (dir / file).string();
+    try {
+      ReadGltfAnimations(path);
+      ADD_FAILURE() << file << " was accepted";
+    } catch (const Error& e) {
+      const std::string m = e.what();
+      EXPECT_NE(m.find(path), std::string::npos) << m;
+      EXPECT_NE(m.find(why), std::string::npos) << m;
+      EXPECT_EQ(m.find('\n'), std::string::npos) << m;
+    }
+  }
+  const std::string bomb = (dir / "bomb_u1.npz").string();
+  try {
+    ReadAmassNpz(bomb);
+    ADD_FAILURE() << "bomb_u1.npz was accepted";
+  } catch (const Error& e) {
+    EXPECT_NE(std::string(e.what()).find(bomb), std::string::npos) << e.what();
+    EXPECT_NE(std::string(e.what()).find("cap of this reader"), std::string::npos) << e.what();
+  }
 }

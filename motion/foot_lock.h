@@ -1,0 +1,82 @@
+// Foot-lock cleanup: keeps each planted foot where it landed, by two-bone leg
+// IK, on clips of the canonical skeleton. Runtime maths only (no files).
+//
+// For each leg, a contact run of its toe (contact flags as from
+// motion/contacts.h or a model's own contact head) fixes the toe's
+// horizontal position where the run began (its height stays as generated:
+// within the contact band while planted, free to rise at lift-off), and the ankle sits where the generated foot orientation puts it
+// around the held toe (flat foot and heel-off alike: the sole keeps its
+// generated attitude); a run of the ankle before the toe lands (heel strike)
+// fixes the ankle horizontally, and the toe's run then starts where the held ankle puts
+// the toe, so the hand-over does not jump. After a run ends its lock eases out
+// over `blend_frames` (smoothstep), so the foot rejoins the generated motion
+// without a pop; a run starts where the foot already is, so no ease-in is
+// needed. The hip-knee-ankle chain is solved
+// analytically with the knee kept on the side the input pose bends it to
+// (its pole); bone lengths never change (only rotations are written), and a
+// target beyond the leg's reach is approached as far as the leg allows and
+// reported. The root, the spine, the arms and every frame before
+// `first_editable` (the history) are copied unchanged.
+#pragma once
+
+#include <cstdint>
+#include <vector>
+
+#include "motion/clip.h"
+#include "motion/span.h"
+
+namespace ainb::motion {
+
+struct FootLockParams {
+  // Frames over which a lock eases out after its contact run ends (>= 0);
+  // more where the foot must travel farther to rejoin the generated motion.
+  int blend_frames = 4;
+  // The fastest the foot may travel, beyond its generated motion, while a
+  // lock eases out (m/s): a foot held far behind catches up over more frames
+  // instead of popping.
+  float max_catch_up_m_s = 1.5f;
+  // A target farther from the hip than this fraction of the thigh + shin
+  // length is out of reach: the leg extends to it and the frame is reported.
+  float max_reach_fraction = 0.999f;
+  // LockFeet without contact flags finds them with motion/contacts.h's rule
+  // with this horizontal speed limit (m/s) instead of the rule's 1 m/s:
+  // generated feet skate faster than real planted ones ever move, and a low
+  // toe is planted, not flying. Chosen on the validation split (README).
+  float contact_speed_m_s = 2.0f;
+};
+
+// One clip through the lock. Allocates nothing.
+struct FootLockJob {
+  FootLockParams params;
+  const Skeleton* skeleton = nullptr;       // canonical topology
+  int frame_count = 0;                      // >= 1
+  float fps = 30.0f;                        // > 0
+  int first_editable = 0;                   // frames [0, first_editable) are copied (a history)
+  // Frames [end_editable, frame_count) are copied too (an end context); -1 =
+  // none. A contact run lasting into them moves its lock evenly from where
+  // it began to where the end context holds the foot.
+  int end_editable = -1;
+  Span<const glm::vec3> root_translation_m; // frame_count
+  Span<const glm::quat> local_rotations;    // frame_count * 24, input
+  Span<const uint8_t> contact;              // frame_count * 4: L ankle, L toe, R ankle, R toe (0/1)
+  Span<glm::quat> out_local_rotations;      // out: frame_count * 24 (may not alias the input)
+  Span<uint8_t> unreachable;                // out: frame_count * 2 (left, right leg): 1 = out of reach
+  // Work space for two poses' forward kinematics.
+  Span<glm::vec3> scratch_positions;        // >= 48
+  Span<glm::quat> scratch_rotations;        // >= 48
+
+  bool Validate() const;
+  // Returns false (writing nothing) when Validate() fails.
+  bool Run() const;
+};
+
+struct FootLockResult {
+  Clip clip;
+  int unreachable_frames = 0;  // frames where either leg could not reach its lock
+};
+// The job on a whole clip (allocating wrapper). `contact` as for the job;
+// empty = the height/speed rule of motion/contacts.h on the clip itself.
+FootLockResult LockFeet(const Clip& clip, int first_editable, const std::vector<uint8_t>& contact = {},
+                        const FootLockParams& params = {}, int end_editable = -1);
+
+}  // namespace ainb::motion

@@ -1,0 +1,173 @@
+// motion/foot_lock.h on hand-made clips: a sliding planted foot ends still,
+// out-of-reach targets are reported, bones keep their lengths, the history
+// and the root are untouched, the job validates its spans.
+#include <gtest/gtest.h>
+
+#include <cmath>
+
+#include "motion/builtin_clip.h"
+#include "motion/contacts.h"
+#include "motion/error.h"
+#include "motion/foot_lock.h"
+#include "motion/kinematics.h"
+
+using namespace ainb::motion;
+
+namespace {
+// The built-in walk lowered 6 cm (its stance legs are nearly straight; this
+// gives them the slack real stances have) with its root drifting sideways at
+// `speed` m/s: every planted foot then slides at that speed (below the 1 m/s
+// contact limit).
+Clip Drifting(float speed, int frames = 90) {
+  ClipData d = MakeBuiltinWalk().Slice(0, frames).Data();
+  for (size_t f = 0; f < d.root_translation_m.size(); ++f) {
+    d.root_translation_m[f].x += speed * f / d.fps;
+    d.root_translation_m[f].y -= 0.06f;
+  }
+  return Clip::Create(std::move(d));
+}
+
+// One stride of the built-in walk whose legs swing outwards about the hips
+// at `rad_s` (abduction): each planted foot slides sideways at about
+// 0.77 m x rad_s while staying as far from its hip as before, so a lock can
+// hold it exactly.
+Clip Swinging(float rad_s) {
+  ClipData d = MakeBuiltinWalk().Slice(0, 33).Data();
+  for (size_t f = 0; f < d.root_translation_m.size(); ++f)
+    for (int hip : {kLeftHip, kRightHip}) {
+      glm::quat& q = d.local_rotations[f * 24 + hip];
+      q = glm::angleAxis((hip == kLeftHip ? 1.0f : -1.0f) * rad_s * f / d.fps, glm::vec3(0, 0, 1)) * q;
+    }
+  return Clip::Create(std::move(d));
+}
+
+float Dist(const glm::vec3& a, const glm::vec3& b) { return glm::length(a - b); }
+}  // namespace
+
+TEST(FootLock, ASlidingPlantedFootEndsStill) {
+  const Clip in = Swinging(0.4f);
+  const ContactAnalysis before = AnalyzeContacts(in);
+  ASSERT_GT(before.stats.mean_sliding_cm_s, 15.0f);
+  const FootLockResult r = LockFeet(in, 0, before.contact);
+  EXPECT_EQ(r.unreachable_frames, 0);
+  // Held by the input's own contact flags: a planted toe does not move, nor
+  // a planted ankle whose toe is up.
+  const std::vector<glm::vec3> p = GlobalPositions(r.clip);
+  double worst = 0.0;
+  auto planted = [&](int f, int slot) { return before.contact[f * 4 + slot] && before.contact[(f - 1) * 4 + slot]; };
+  for (int f = 1; f < in.FrameCount(); ++f)
+    for (int leg = 0; leg < 2; ++leg) {
+      const int ankle = leg ? kRightAnkleSlot : kLeftAnkleSlot, toe = leg ? kRightToeSlot : kLeftToeSlot;
+      const bool toe_up = !before.contact[f * 4 + toe] && !before.contact[(f - 1) * 4 + toe];
+      const int slot = planted(f, toe) ? toe : (planted(f, ankle) && toe_up) ? ankle : -1;
+      if (slot < 0) continue;
+      const int j = FootSlotJoint(slot);
+      const glm::vec3 a = p[f * 24 + j], b = p[(f - 1) * 24 + j];
+      worst = std::max(worst, static_cast<double>(std::hypot(a.x - b.x, a.z - b.z)));
+    }
+  EXPECT_LT(worst, 1e-3) << "a held foot joint moved";
+  // Where the rootward drift of the built-in walk's nearly straight stance
+  // legs makes a lock unreachable, the foot is approached and reported.
+  const FootLockResult drift = LockFeet(Drifting(0.3f), 0);
+  EXPECT_GT(drift.unreachable_frames, 0);
+  EXPECT_LT(AnalyzeContacts(drift.clip).stats.mean_sliding_cm_s, AnalyzeContacts(Drifting(0.3f)).stats.mean_sliding_cm_s);
+  // The rule measured on the result agrees: far less sliding.
+  EXPECT_LT(AnalyzeContacts(r.clip).stats.mean_sliding_cm_s, 0.3f * before.stats.mean_sliding_cm_s);
+}
+
+TEST(FootLock, BonesKeepTheirLengthsAndTheRootIsAsGenerated) {
+  const Clip in = Drifting(0.6f);
+  const Clip out = LockFeet(in, 0).clip;
+  const std::vector<glm::vec3> p = GlobalPositions(out);
+  const Skeleton& s = in.GetSkeleton();
+  for (int f = 0; f < out.FrameCount(); ++f) {
+    EXPECT_EQ(out.RootTranslation(f), in.RootTranslation(f));
+    for (int j = 1; j < 24; ++j)
+      ASSERT_NEAR(Dist(p[f * 24 + j], p[f * 24 + s.parents[j]]), glm::length(s.rest_offsets_m[j]), 1e-4) << f << " " << j;
+    for (int j : {kPelvis, kSpine1, kSpine2, kSpine3, kNeck, kHead, kLeftShoulder, kRightWrist})
+      EXPECT_EQ(out.Rotation(f, j), in.Rotation(f, j)) << "joint " << j << " changed at " << f;
+  }
+}
+
+TEST(FootLock, HistoryFramesAreNeverChanged) {
+  const Clip in = Drifting(0.5f);
+  const Clip out = LockFeet(in, 30).clip;
+  for (int f = 0; f < 30; ++f)
+    for (int j = 0; j < 24; ++j) ASSERT_EQ(out.Rotation(f, j), in.Rotation(f, j)) << f;
+  bool changed = false;
+  for (int f = 30; f < in.FrameCount() && !changed; ++f)
+    for (int j = 0; j < 24; ++j) changed |= out.Rotation(f, j) != in.Rotation(f, j);
+  EXPECT_TRUE(changed);
+}
+
+TEST(FootLock, AnUnreachableTargetIsReportedNotStretched) {
+  // The root rises 60 cm in the middle of the clip while the contact flags
+  // say both feet stay planted: no leg reaches the floor.
+  ClipData d = MakeBuiltinWalk().Slice(0, 40).Data();
+  for (int f = 20; f < 40; ++f) d.root_translation_m[f].y += 0.6f;
+  const Clip in = Clip::Create(std::move(d));
+  const std::vector<uint8_t> planted(40 * 4, 1);
+  const FootLockResult r = LockFeet(in, 0, planted);
+  EXPECT_GT(r.unreachable_frames, 10);
+  const std::vector<glm::vec3> p = GlobalPositions(r.clip);
+  const Skeleton& s = in.GetSkeleton();
+  for (int f = 20; f < 40; ++f)
+    for (int j : {kLeftKnee, kLeftAnkle, kRightKnee, kRightAnkle})
+      EXPECT_NEAR(Dist(p[f * 24 + j], p[f * 24 + s.parents[j]]), glm::length(s.rest_offsets_m[j]), 1e-4);
+}
+
+TEST(FootLock, EasesOutWithoutAPop) {
+  // The largest frame-to-frame ankle step of the locked clip stays within
+  // that of the input plus what easing a lock out can add.
+  const Clip in = Drifting(0.5f);
+  const Clip out = LockFeet(in, 0).clip;
+  const std::vector<glm::vec3> a = GlobalPositions(in), b = GlobalPositions(out);
+  float step_in = 0, step_out = 0;
+  for (int f = 1; f < in.FrameCount(); ++f)
+    for (int j : {kLeftAnkle, kRightAnkle}) {
+      step_in = std::max(step_in, Dist(a[f * 24 + j], a[(f - 1) * 24 + j]));
+      step_out = std::max(step_out, Dist(b[f * 24 + j], b[(f - 1) * 24 + j]));
+    }
+  EXPECT_LT(step_out, step_in * 1.6f + 0.01f) << "in " << step_in << " out " << step_out;
+}
+
+TEST(FootLock, JobValidatesItsSpans) {
+  const Clip in = MakeBuiltinWalk().Slice(0, 3);
+  std::vector<glm::quat> rot(in.Data().local_rotations), out(rot.size());
+  std::vector<glm::vec3> root(in.Data().root_translation_m), sp(48);
+  std::vector<glm::quat> sr(48);
+  std::vector<uint8_t> contact(12, 0), unreachable(6);
+  FootLockJob job;
+  job.skeleton = &in.GetSkeleton();
+  job.frame_count = 3;
+  job.root_translation_m = root;
+  job.local_rotations = rot;
+  job.contact = contact;
+  job.out_local_rotations = out;
+  job.unreachable = unreachable;
+  job.scratch_positions = sp;
+  job.scratch_rotations = sr;
+  EXPECT_TRUE(job.Run());
+  EXPECT_EQ(out, rot);  // no contact: nothing to hold
+  job.out_local_rotations = Span<glm::quat>(rot);  // aliasing the input
+  EXPECT_FALSE(job.Validate());
+  job.out_local_rotations = out;
+  job.contact = Span<const uint8_t>(contact.data(), 11);
+  EXPECT_FALSE(job.Run());
+  EXPECT_THROW(LockFeet(in, 0, std::vector<uint8_t>(5)), Error);
+}
+
+TEST(FootLock, AnEndContextStaysFixedAndIsJoinedWithoutAJump) {
+  // In-betweening: frames from 60 on are a fixed end context. A contact run
+  // lasting into it moves its lock evenly to where the context holds the
+  // foot, so the join at frame 60 jumps no more than the input's does.
+  const Clip in = Drifting(0.5f);
+  const Clip out = LockFeet(in, 10, {}, {}, 60).clip;
+  for (int f = 60; f < in.FrameCount(); ++f)
+    for (int j = 0; j < 24; ++j) ASSERT_EQ(out.Rotation(f, j), in.Rotation(f, j)) << f;
+  const std::vector<glm::vec3> a = GlobalPositions(in), b = GlobalPositions(out);
+  const SeamJump ji = MeasureSeam(Span<const glm::vec3>(a), in.FrameCount(), in.Fps(), 60);
+  const SeamJump jo = MeasureSeam(Span<const glm::vec3>(b), out.FrameCount(), out.Fps(), 60);
+  EXPECT_LT(jo.pos_cm, ji.pos_cm + 1.0) << "input " << ji.pos_cm << " cm, locked " << jo.pos_cm << " cm";
+  EXPECT_LT(AnalyzeContacts(out.Slice(10, 50)).stats.mean_sliding_cm_s, AnalyzeContacts(in.Slice(10, 50)).stats.mean_sliding_cm_s);
+}
