@@ -144,13 +144,14 @@ nlohmann::json EvalCell::Summary(const FrechetReference* fid_train, const Freche
     const torch::Tensor resampled = counts.matmul(mom), whole = mom.sum(0);
     for (const auto& [key, ref] : {std::make_pair("fid_tr", fid_train), std::make_pair("fid_te", fid_test)}) {
       if (!ref) continue;
-      j[key] = ref->DistanceTo(gaussian(whole).first);
+      const double point = ref->DistanceTo(gaussian(whole).first);
+      j[key] = point;
       std::vector<double> v;
       for (int64_t b = 0; b < resampled.size(0); ++b) {
         const auto [g, n] = gaussian(resampled[b]);
         v.push_back(n >= 8 ? ref->DistanceTo(g) : NAN);
       }
-      const Interval in = PercentileInterval(std::move(v));
+      const Interval in = BiasShiftedInterval(std::move(v), point);
       ci[key] = {in.low, in.high};
     }
   }

@@ -21,6 +21,17 @@ Interval PercentileInterval(std::vector<double> v, double level) {
   return {at((1.0 - level) / 2.0), at((1.0 + level) / 2.0)};
 }
 
+Interval BiasShiftedInterval(std::vector<double> values, double point, double level, double floor) {
+  double sum = 0.0;
+  int n = 0;
+  for (double v : values)
+    if (std::isfinite(v)) sum += v, ++n;
+  if (n == 0 || !std::isfinite(point)) return {NAN, NAN};
+  const double bias = sum / n - point;
+  const Interval p = PercentileInterval(std::move(values), level);
+  return {std::max(floor, p.low - bias), std::max(floor, p.high - bias)};
+}
+
 std::vector<std::vector<int>> BootstrapDraws(const std::vector<std::vector<int>>& groups, int resamples, uint64_t seed) {
   for (const auto& g : groups)
     if (g.empty()) throw motion::Error("bootstrap: a condition without measurements");

@@ -25,6 +25,13 @@ struct Interval {
 // values are dropped; an empty input gives {NaN, NaN}.
 Interval PercentileInterval(std::vector<double> values, double level = 0.95);
 
+// The percentile interval of bootstrap `values` shifted by their bias
+// estimate (their mean minus the full-sample `point`), floored at `floor`:
+// for statistics that resampling with replacement inflates, as FID (a
+// resample repeats whole conditions, so its covariance is noisier and its
+// distance larger), where the plain percentiles can miss the point itself.
+Interval BiasShiftedInterval(std::vector<double> values, double point, double level = 0.95, double floor = 0.0);
+
 // Percentile bootstrap. `groups[c]` lists the units (indices into the
 // caller's data) measured for condition c, one per seed. Each of `resamples`
 // draws picks as many conditions as there are, with replacement, and for each

@@ -91,6 +91,21 @@ if(NOT h1 STREQUAL h2)
   message(FATAL_ERROR "the reopened session's sample differs from the saved one (not deterministic)")
 endif()
 
+# The foot lock (on by default) changes what is shown and exported; off, the
+# export is the models' raw frames, and the session records the choice.
+file(WRITE ${OUT}/raw.txt "wait\nexpect_samples 3\nset foot_lock off\nexport_glb ${OUT}/raw.glb\nsave ${OUT}/raw_session.json\n")
+execute_process(COMMAND ${run} --session ${OUT}/session.json --script ${OUT}/raw.txt
+                RESULT_VARIABLE rc OUTPUT_VARIABLE out ERROR_VARIABLE err TIMEOUT 300)
+if(NOT rc EQUAL 0)
+  message(FATAL_ERROR "set foot_lock off failed (${rc}): ${out} ${err}")
+endif()
+file(SHA256 ${OUT}/raw.glb h3)
+file(READ ${OUT}/raw_session.json raw_session)
+string(JSON raw_lock GET "${raw_session}" foot_lock)
+if(h3 STREQUAL h1 OR raw_lock)
+  message(FATAL_ERROR "foot_lock off should export the raw frames and be saved (lock: ${raw_lock})")
+endif()
+
 # Bad scripts: a message naming the file and line, exit code 1, no crash.
 file(WRITE ${OUT}/bad.txt "load builtin\nset gait Crawl\n")
 execute_process(COMMAND ${run} --script ${OUT}/bad.txt RESULT_VARIABLE rc OUTPUT_VARIABLE out ERROR_VARIABLE err TIMEOUT 120)

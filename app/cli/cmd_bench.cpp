@@ -15,6 +15,7 @@
 #include "ml/bench_models.h"
 #include "ml/runtime.h"
 #include "motion/builtin_clip.h"
+#include "motion/foot_lock.h"
 #include "motion/bvh.h"
 #include "motion/dataset.h"
 #include "renderer/render_job.h"
@@ -70,6 +71,19 @@ void RunBench(const BenchArgs& a) {
   if (wanted("threads")) {
     out["threads"] = threads;
     if (!a.json) std::printf("%-26s %d\n", "threads", threads);
+  }
+  if (wanted("foot_lock_10_transitions_ms")) {
+    // The foot lock on 10 windows of 5 + 40 + 5 frames with both contexts
+    // fixed (as after an in-betweening), contacts by the rule included.
+    const motion::Clip walk = motion::MakeBuiltinWalk();
+    std::vector<motion::Clip> windows;
+    for (int i = 0; i < 10; ++i) windows.push_back(walk.Slice(i * 12, 50));
+    std::vector<double> ms;
+    for (int r = 0; r < std::max(a.repeats, 1); ++r)
+      ms.push_back(1e3 * Seconds([&] {
+        for (const motion::Clip& w : windows) motion::LockFeet(w, 5, {}, {}, 45);
+      }));
+    report("foot_lock_10_transitions_ms", Summarise(ms), "ms (10 x 40-frame transitions, contacts + leg IK)");
   }
   if (wanted("bvh_parse_mb_s")) {
     const std::string text = MakeBenchBvh();

@@ -235,7 +235,8 @@ std::string EvalReport(const json& r, const ReportInfo& info) {
        "**Intervals.** Each figure is followed by its 95% percentile-bootstrap interval [low, high] over conditions "
     << "(and seeds: each resampled condition draws one of its seeds), " << ml::kBootstrapResamples
     << " resamples (FIDs: " << ml::kFidBootstrapResamples
-    << "). A † marks a figure whose interval does not overlap the main method's (ainb; in the target table mdm) "
+    << ", their percentiles shifted by the bootstrap's own bias estimate and floored at 0: repeating whole "
+       "conditions inflates a resample's FID). A † marks a figure whose interval does not overlap the main method's (ainb; in the target table mdm) "
        "in the same column: only those differences are claimed. A setting with fewer than "
     << ml::kMinConditionsToRank << " conditions is printed but not ranked.\n\n"
        "**Metrics.** FID_tr / FID_te = Fréchet distance of recogniser features to real train / evaluated-split "

@@ -5,7 +5,8 @@
 // Commands (arguments are whitespace-separated; paths may not hold spaces):
 //   load PATH|builtin        now FRAME               history FRAMES
 //   set KEY VALUE            (action, gait, samples, seed, steps, turn DEG|random,
-//                             distance M|auto, sampler on|off, guidance S|auto)
+//                             distance M|auto, sampler on|off, guidance S|auto,
+//                             foot_lock on|off)
 //   predict                  wait                    cancel
 //   retransition [GAIT]      chain ACTION GAIT
 //   select SAMPLE            show_all on|off         compare none|interp|inertialization

@@ -55,6 +55,7 @@ std::string SessionToJson(const StudioSession& s) {
             {"auto_distance", s.auto_distance},
             {"distance_m", s.distance_m},
             {"use_sampler", s.use_sampler},
+            {"foot_lock", s.foot_lock},
             {"transition_seed", s.transition_seed},
             {"transition_gait", s.transition_gait},
             {"has_prediction", s.has_prediction},
@@ -92,6 +93,7 @@ StudioSession SessionFromJson(const std::string& text, const std::string& what) 
   Read(j, "auto_distance", s.auto_distance, what);
   Read(j, "distance_m", s.distance_m, what);
   Read(j, "use_sampler", s.use_sampler, what);
+  Read(j, "foot_lock", s.foot_lock, what);
   Read(j, "transition_seed", s.transition_seed, what);
   Read(j, "transition_gait", s.transition_gait, what);
   Read(j, "has_prediction", s.has_prediction, what);

@@ -35,6 +35,7 @@ struct StudioSession {
   bool auto_distance = true;   // distance from the gait's speed
   float distance_m = 1.6f;     // when !auto_distance, 0..20
   bool use_sampler = true;     // the diversity sampler, when one is loaded
+  bool foot_lock = true;       // planted feet held after the history (motion/foot_lock.h)
   uint64_t transition_seed = 0;  // > 0: transitions regenerated with this seed (targets kept)
   std::string transition_gait;   // non-empty: transitions regenerated with this gait
   std::vector<ChainedStage> chain;

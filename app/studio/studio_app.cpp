@@ -32,6 +32,7 @@
 #include "motion/bvh.h"
 #include "motion/error.h"
 #include "motion/file_util.h"
+#include "motion/foot_lock.h"
 #include "motion/gltf_export.h"
 #include "motion/import.h"
 #include "motion/kinematics.h"
@@ -118,6 +119,8 @@ class Studio {
   void ClearPrediction();
   void RebuildDisplay();
   void RebuildCompare();
+  // prediction_ from raw_prediction_ (locked or not), then the display.
+  void ApplyFootLock();
   void MarkDirty() { dirty_ = true; }
 
   // ---- prediction ----
@@ -173,6 +176,9 @@ class Studio {
   std::vector<std::string> actions_;
   std::unique_ptr<JobWorker<JobOutput>> worker_;
 
+  // The models' own output, and what is shown and exported: the same through
+  // the foot lock (motion/foot_lock.h) when session_.foot_lock is on.
+  std::optional<ml::Prediction> raw_prediction_;
   std::optional<ml::Prediction> prediction_;
   int prefix_frames_ = 0;  // source frames before the prediction's history window
   std::vector<DisplaySample> display_;
@@ -278,6 +284,7 @@ motion::Clip Studio::HistoryClip() const {
 }
 
 void Studio::ClearPrediction() {
+  raw_prediction_.reset();
   prediction_.reset();
   display_.clear();
   compare_ = CompareView{};
@@ -292,6 +299,16 @@ const motion::Clip& Studio::Displayed() const {
 }
 const renderer::PreparedClip& Studio::DisplayedPrepared() const {
   return display_.empty() ? *source_prepared_ : *display_[std::min<size_t>(session_.chosen_sample, display_.size() - 1)].prepared;
+}
+
+void Studio::ApplyFootLock() {
+  prediction_ = raw_prediction_;
+  if (prediction_ && session_.foot_lock)
+    for (ml::PredictedSample& s : prediction_->samples) {
+      s.clip = motion::LockFeet(s.clip, s.history_frames).clip;
+      s.transition_sliding = motion::AnalyzeContacts(s.clip.Slice(s.history_frames, s.transition_frames)).stats;
+    }
+  RebuildDisplay();
 }
 
 void Studio::RebuildDisplay() {
@@ -415,7 +432,7 @@ void Studio::StartRetransition(const std::string& gait) {
   StudioSession request = session_;
   request.transition_seed = session_.transition_seed + 1000 + session_.seed;  // a new z
   request.transition_gait = gait;
-  const ml::Prediction current = *prediction_;
+  const ml::Prediction current = *raw_prediction_;  // the models' own targets, re-locked after
   ml::Predictor* p = predictor_.get();
   worker_->Start([p, current, request, o = MakePredictOptions(request)](const JobContext& ctx) {
     JobOutput out;
@@ -475,9 +492,9 @@ void Studio::ApplyResult(JobOutput out) {
     session_.transition_gait = out.request.transition_gait;
     if (out.kind == JobOutput::Kind::kChain) session_.chosen_sample = 0;
   }
-  prediction_ = std::move(out.prediction);
+  raw_prediction_ = std::move(out.prediction);
   session_.has_prediction = true;
-  RebuildDisplay();
+  ApplyFootLock();
   playback_.Stop();
   playback_.Play();
   MarkDirty();
@@ -784,9 +801,19 @@ void Studio::DrawInspectPanel() {
       RebuildCompare();
       MarkDirty();
     }
+    if (ImGui::Checkbox("Foot lock", &session_.foot_lock)) {
+      ApplyFootLock();
+      MarkDirty();
+    }
+    if (ImGui::IsItemHovered())
+      ImGui::SetTooltip("Hold planted feet where they landed (leg IK after the history; the root stays as generated)");
     const ml::PredictedSample& s = prediction_->samples[session_.chosen_sample];
-    ImGui::Text("AinB-VAE transition: %.1f cm/s, skating %.0f%%", s.transition_sliding.mean_sliding_cm_s,
-                100.0f * s.transition_sliding.skating_ratio);
+    const motion::SlidingStats& raw = raw_prediction_->samples[session_.chosen_sample].transition_sliding;
+    if (session_.foot_lock)
+      ImGui::Text("AinB-VAE transition: %.1f cm/s, skating %.0f%% (raw %.1f cm/s, %.0f%%)", s.transition_sliding.mean_sliding_cm_s,
+                  100.0f * s.transition_sliding.skating_ratio, raw.mean_sliding_cm_s, 100.0f * raw.skating_ratio);
+    else
+      ImGui::Text("AinB-VAE transition (raw): %.1f cm/s, skating %.0f%%", raw.mean_sliding_cm_s, 100.0f * raw.skating_ratio);
     if (compare_.prepared)
       ImGui::Text("%s ghost: %.1f cm/s, skating %.0f%%", compare_.method.c_str(), compare_.sliding.mean_sliding_cm_s,
                   100.0f * compare_.sliding.skating_ratio);
@@ -1204,6 +1231,11 @@ void Studio::RunCommand(const ScriptCommand& c) {
       session_.auto_distance = val == "auto";
       if (!session_.auto_distance) session_.distance_m = std::clamp(arg_float(1), 0.0f, 20.0f);
     } else if (k == "sampler") session_.use_sampler = val == "on";
+    else if (k == "foot_lock") {
+      if (val != "on" && val != "off") throw motion::Error(where + "foot_lock is on or off (got '" + val + "')");
+      session_.foot_lock = val == "on";
+      ApplyFootLock();
+    }
     else throw motion::Error(where + "unknown setting '" + k + "'");
     MarkDirty();
   } else if (v == "predict") StartPredict();

@@ -38,6 +38,7 @@ TEST(Session, RoundTripsEveryField) {
   s.auto_distance = false;
   s.distance_m = 2.5f;
   s.use_sampler = false;
+  s.foot_lock = false;
   s.transition_seed = 9;
   s.transition_gait = "Step";
   s.chain = {{"bow", "Walk", 42, 3}};
@@ -50,6 +51,8 @@ TEST(Session, RoundTripsEveryField) {
   EXPECT_EQ(r.seed, 123456789012ull);
   ASSERT_EQ(r.chain.size(), 1u);
   EXPECT_EQ(r.chain[0].from_sample, 3);
+  EXPECT_FALSE(r.foot_lock);
+  EXPECT_TRUE(SessionFromJson("{\"format\": \"ainb-studio-session\"}", "mem").foot_lock);  // on by default
 }
 
 TEST(Session, ErrorsNameTheFileAndTheProblem) {

@@ -150,12 +150,13 @@ TEST(Cli, ErrorsAreOneLineAndLeaveNoFile) {
 }
 
 TEST(Cli, BenchReportsItsKeys) {
-  const CliRun r = Ainb("bench --json --only bvh_parse_mb_s,threads --repeats 2");
+  const CliRun r = Ainb("bench --json --only bvh_parse_mb_s,threads,foot_lock_10_transitions_ms --repeats 2");
   ASSERT_EQ(r.code, 0) << r.out;
   const auto j = nlohmann::json::parse(r.out);
   EXPECT_GT(j["threads"].get<int>(), 0);
   EXPECT_GT(j["bvh_parse_mb_s"]["median"].get<double>(), 0.0);
   EXPECT_LE(j["bvh_parse_mb_s"]["min"].get<double>(), j["bvh_parse_mb_s"]["max"].get<double>());
+  EXPECT_GT(j["foot_lock_10_transitions_ms"]["median"].get<double>(), 0.0);
 }
 
 // The tensor bytes of a safetensors file (everything after its JSON

@@ -68,6 +68,19 @@ TEST(Stats, SeedsWidenTheIntervalWhenTheyDisagree) {
   }
 }
 
+TEST(Stats, BiasShiftedIntervalCentresOnThePoint) {
+  // Resamples that run 2 above the point on average: the interval moves
+  // down by 2 (and never below the floor).
+  std::vector<double> v;
+  for (int i = 0; i <= 100; ++i) v.push_back(2.0 + i * 0.04);  // 2..6, mean 4
+  const Interval in = BiasShiftedInterval(v, 2.0);
+  EXPECT_NEAR(in.low, 2.1 - 2.0, 1e-9);
+  EXPECT_NEAR(in.high, 5.9 - 2.0, 1e-9);
+  const Interval floored = BiasShiftedInterval(v, 0.5);
+  EXPECT_DOUBLE_EQ(floored.low, 0.0);
+  EXPECT_TRUE(std::isnan(BiasShiftedInterval({}, 1.0).low));
+}
+
 TEST(Stats, DrawsPickOneUnitOfEachDrawnCondition) {
   const std::vector<std::vector<int>> groups = {{0, 1, 2}, {3}, {4, 5}};
   const auto draws = BootstrapDraws(groups, 50, 1);
