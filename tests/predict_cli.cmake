@@ -32,7 +32,8 @@ foreach(f builtin.json builtin.png bvh/sample_0.bvh bvh/sample_2.bvh)
   endif()
 endforeach()
 file(READ ${OUT}/builtin.json report)
-foreach(key segments transition_heading_change_deg mean_sliding_cm_s timings_ms)
+foreach(key segments transition_heading_change_deg mean_sliding_cm_s timings_ms
+            transition_sliding_raw target_sliding target_sliding_raw foot_lock_unreachable_frames)
   string(FIND "${report}" "\"${key}\"" at)
   if(at LESS 0)
     message(FATAL_ERROR "report lacks ${key}")
@@ -41,12 +42,6 @@ endforeach()
 # Foot lock: on by default, raw and written figures side by side; the written
 # transition of every sample slides less than the model's raw one, and
 # --no-foot-lock writes the raw frames.
-foreach(key transition_sliding_raw target_sliding target_sliding_raw foot_lock_unreachable_frames)
-  string(FIND "${report}" "\"${key}\"" at)
-  if(at LESS 0)
-    message(FATAL_ERROR "report lacks ${key}")
-  endif()
-endforeach()
 foreach(i 0 1 2)
   string(JSON lock GET "${report}" samples ${i} foot_lock)
   string(JSON locked GET "${report}" samples ${i} transition_sliding mean_sliding_cm_s)
