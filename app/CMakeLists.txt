@@ -14,7 +14,7 @@ find_package(Threads REQUIRED)
 target_link_libraries(ainb_studio_core PUBLIC ainb_motion Threads::Threads)
 target_compile_options(ainb_studio_core PRIVATE ${AINB_WARNINGS})
 
-add_executable(ainb-studio studio/main.cpp studio/studio_app.cpp)
+add_executable(ainb-studio studio/main.cpp studio/studio_app.cpp studio/studio_document.cpp studio/studio_panels.cpp)
 target_link_libraries(ainb-studio PRIVATE ainb_studio_core ainb_ml ainb_renderer ainb_motion CLI11::CLI11)
 target_compile_options(ainb-studio PRIVATE ${AINB_WARNINGS})
 set_target_properties(ainb-studio PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${PROJECT_BINARY_DIR}/bin)
