@@ -482,6 +482,23 @@ void PredictionTable(const EvalOptions& o, const motion::Dataset& data, const st
         add_method(m, wholes, f, pred, ade);
       }
     }
+  // The reference row: the real continuation of each history in its own
+  // clip (the requested gait, t_b frames and two more after it), its feet
+  // over the same frame pairs, in the heading bin it really turns by; it has
+  // no action target, so no FID or AF.
+  if (Wanted(o, "real"))
+    for (size_t ci = 0; ci < hist.size(); ++ci) {
+      const motion::ClipWindow& w = hist[ci];
+      const motion::Clip& clip = data.clips[w.clip_index].clip;
+      const int available = std::min(clip.FrameCount() - w.first, h + t_b + 30);
+      if (available < h + t_b + 2) continue;
+      const motion::Clip whole = clip.Slice(w.first, available);
+      const float turn = std::fabs(motion::WrapAngle(motion::RootHeadingRad(whole, h + t_b) - motion::RootHeadingRad(whole, h - 1)));
+      for (const std::string& setting : {T, T + "_" + HeadingBinNames()[HeadingBin(turn * 57.2957795f)]}) {
+        EvalCell& cell = table[setting]["real"];
+        cell.SetFeet(cell.AddUnit(static_cast<int>(ci)), {MeasureJoinedFeet(whole, h, h + t_b)});
+      }
+    }
   for (auto& [setting, ms] : table) result["prediction"][setting] = Summaries(ms, setting, &real_tr, &real_te);
   for (const auto& [a, ct] : per_action) result["per_action_af"][a] = static_cast<double>(ct.first) / ct.second;
   // Real target windows of the split, labelled by their content: the

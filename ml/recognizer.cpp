@@ -173,7 +173,7 @@ std::vector<float> RecognizerInput(const motion::Clip& clip) { return JointVecto
 std::unique_ptr<Recognizer> Recognizer::Load(const std::string& path) { return std::make_unique<LoadedRecognizer>(path); }
 
 RecognizerTrainReport TrainRecognizer(const RecognizerTrainOptions& o) {
-  TrainingRun run = StartTraining("train recognizer", o.out, o.threads, o.seed, o.data_dir, o.progress);
+  TrainingRun run = StartTraining("train recognizer", o.out, o.threads, o.seed, o.data_dir, o.progress, false);
   const motion::Dataset& data = run.data;
   std::mt19937_64& rng = run.rng;
   RecognizerConfig c;

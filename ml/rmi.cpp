@@ -164,7 +164,7 @@ class LoadedRmi final : public RmiModel {
 std::unique_ptr<RmiModel> RmiModel::Load(const std::string& path) { return std::make_unique<LoadedRmi>(path); }
 
 RmiTrainReport TrainRmi(const RmiTrainOptions& o) {
-  TrainingRun run = StartTraining("train rmi", o.out, o.threads, o.seed, o.data_dir, o.progress);
+  TrainingRun run = StartTraining("train rmi", o.out, o.threads, o.seed, o.data_dir, o.progress, o.mirror);
   const motion::Dataset& data = run.data;
   RmiConfig c;
   c.t_s = o.context_frames;

@@ -40,6 +40,7 @@ struct RmiTrainOptions {
   int stride = 5;
   double max_minutes = 0.0;
   int max_windows = 0;
+  bool mirror = true;              // add left-right mirrored copies of the train clips (motion/mirror.h)
   std::string command_line;
   std::function<void(const std::string&)> progress;
 };

@@ -1,5 +1,7 @@
 #include "ml/train_common.h"
 
+#include "motion/mirror.h"
+
 #include <algorithm>
 #include <cstdio>
 #include <filesystem>
@@ -143,7 +145,8 @@ EpochsDone RunEpochs(TrainingRun& run, int epochs, int64_t steps_per_epoch, doub
 }
 
 TrainingRun StartTraining(const std::string& command, const std::string& out, int threads, uint64_t seed,
-                          const std::string& data_dir, std::function<void(const std::string&)> progress) {
+                          const std::string& data_dir, std::function<void(const std::string&)> progress,
+                          bool mirror_train) {
   BeginTraining(command, out, threads, seed);
   TrainingRun run;
   run.rng.seed(seed);
@@ -151,7 +154,14 @@ TrainingRun StartTraining(const std::string& command, const std::string& out, in
   motion::DatasetOptions dopt;
   dopt.root = data_dir;
   run.data = motion::LoadDataset(dopt);
+  MirrorTrainClips(run, run.data, mirror_train);
   return run;
+}
+
+void MirrorTrainClips(TrainingRun& run, motion::Dataset& data, bool mirror) {
+  if (!mirror) return;
+  const int added = motion::AppendMirroredClips(data, motion::Split::kTrain);
+  run.Log("mirrored " + std::to_string(added) + " train clips (left-right) into the training data");
 }
 
 }  // namespace ainb::ml

@@ -94,8 +94,14 @@ EpochsDone RunEpochs(TrainingRun& run, const EpochLoop& loop, const std::functio
 EpochsDone RunEpochs(TrainingRun& run, int epochs, int64_t steps_per_epoch, double max_minutes,
                      const std::function<void()>& begin_epoch, const std::function<double(int64_t)>& step);
 
-// BeginTraining, then loads the data folder ("" = the default root).
+// BeginTraining, then loads the data folder ("" = the default root); with
+// mirror_train, mirrored copies of the train split's clips are appended
+// (motion::AppendMirroredClips; validation and test stay as recorded).
 TrainingRun StartTraining(const std::string& command, const std::string& out, int threads, uint64_t seed,
-                          const std::string& data_dir, std::function<void(const std::string&)> progress);
+                          const std::string& data_dir, std::function<void(const std::string&)> progress,
+                          bool mirror_train);
+
+// Appends mirrored copies of the train clips when `mirror` (logging how many).
+void MirrorTrainClips(TrainingRun& run, motion::Dataset& data, bool mirror);
 
 }  // namespace ainb::ml

@@ -37,7 +37,7 @@ torch::Tensor BuildTargets(const motion::Dataset& d, const std::vector<motion::C
 }  // namespace
 
 MdmTrainReport TrainMdm(const MdmTrainOptions& o) {
-  TrainingRun run = StartTraining("train mdm", o.out, o.threads, o.seed, o.data_dir, o.progress);
+  TrainingRun run = StartTraining("train mdm", o.out, o.threads, o.seed, o.data_dir, o.progress, o.mirror);
   const motion::Dataset& data = run.data;
   std::mt19937_64& rng = run.rng;
   MdmConfig c;

@@ -38,6 +38,7 @@ struct MdmTrainOptions {
   double checkpoint_minutes = 10.0;  // OUT.ckpt every so often (and at each epoch end)
   bool resume = false;               // continue from OUT.ckpt when it exists
   int max_windows = 0;
+  bool mirror = true;              // add left-right mirrored copies of the train clips (motion/mirror.h)
   std::string command_line;
   std::function<void(const std::string&)> progress;
 };

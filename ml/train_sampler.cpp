@@ -35,7 +35,8 @@ SamplerTrainReport TrainSampler(const SamplerTrainOptions& o) {
 
   motion::DatasetOptions dopt;
   dopt.root = o.data_dir;
-  const motion::Dataset data = motion::LoadDataset(dopt);
+  motion::Dataset data = motion::LoadDataset(dopt);
+  MirrorTrainClips(run, data, o.mirror);
   auto build = [&](motion::Split split, int stride, size_t cap) {
     std::vector<motion::ClipWindow> w = motion::InbetweenWindows(data, split, vc.t_s, vc.t_b, vc.t_e, stride);
     std::shuffle(w.begin(), w.end(), rng);

@@ -38,7 +38,7 @@ void SaveVae(AinbVae& model, const std::string& path, const VaeConfig& c, const 
 }  // namespace
 
 VaeTrainReport TrainVae(const VaeTrainOptions& o) {
-  TrainingRun run = StartTraining("train vae", o.out, o.threads, o.seed, o.data_dir, o.progress);
+  TrainingRun run = StartTraining("train vae", o.out, o.threads, o.seed, o.data_dir, o.progress, o.mirror);
   const motion::Dataset& data = run.data;
   std::mt19937_64& rng = run.rng;
   const VaeConfig& c = o.config;
@@ -55,14 +55,22 @@ VaeTrainReport TrainVae(const VaeTrainOptions& o) {
   // The heading changes the training windows span (last start frame to
   // first end frame): the predictor draws its default turns from this range.
   std::vector<float> turns;
-  for (const motion::ClipWindow& w : train) {
-    const motion::Clip& clip = data.clips[w.clip_index].clip;
-    turns.push_back(std::fabs(motion::WrapAngle(motion::RootHeadingRad(clip, w.first + static_cast<int>(c.t_s + c.t_b)) -
-                                                motion::RootHeadingRad(clip, w.first + static_cast<int>(c.t_s) - 1))) *
-                    57.29578f);
-  }
+  for (const motion::ClipWindow& w : train) turns.push_back(InbetweenTurnDeg(data, w, static_cast<int>(c.t_s), static_cast<int>(c.t_b)));
   std::sort(turns.begin(), turns.end());
   const float turn_p95_deg = turns[std::min(turns.size() - 1, static_cast<size_t>(0.95 * turns.size()))];
+  std::vector<int> bins_before, bins_after;
+  train = BalanceTurns(data, train, static_cast<int>(c.t_s), static_cast<int>(c.t_b), o.balance_turns, &bins_before, &bins_after);
+  auto bin_text = [](const std::vector<int>& n) {
+    std::string t;
+    for (size_t b = 0; b < n.size(); ++b) t += (b ? " / " : "") + std::to_string(n[b]);
+    return t;
+  };
+  const std::string balance_text =
+      "windows per heading-change bin (0-45 / 45-90 / 90-180 deg): " + bin_text(bins_before) +
+      (o.balance_turns > 1 ? ", balanced to " + bin_text(bins_after) + " (each window at most " +
+                                 std::to_string(o.balance_turns) + "x per epoch)"
+                           : " (not balanced)");
+  log(balance_text);
   const WindowTensor tw = BuildInbetweenWindows(data, train, stats, c);
   const torch::Tensor stats_mean = torch::tensor(stats.mean), stats_std = torch::tensor(stats.std);
   const WindowTensor vw = test.empty() ? WindowTensor{} : BuildInbetweenWindows(data, test, stats, c);
@@ -136,6 +144,8 @@ VaeTrainReport TrainVae(const VaeTrainOptions& o) {
                                              {"command", o.command_line}};
   std::snprintf(num, sizeof num, "%.1f", turn_p95_deg);
   meta["turn_range_deg"] = num;
+  meta["mirror"] = o.mirror ? "true" : "false";
+  meta["balance_turns"] = std::to_string(o.balance_turns);
   std::snprintf(num, sizeof num, "%.6f", rep.final_loss);
   meta["final_loss"] = num;
   SaveVae(model, o.out, c, stats, meta, true);
@@ -149,15 +159,15 @@ VaeTrainReport TrainVae(const VaeTrainOptions& o) {
     foot_text = f;
   }
   std::string card = "# AinB-VAE (" + c.VariantName() + ", T_b = " + std::to_string(c.t_b) + ")\n\n";
-  char buf[4096];
+  char buf[8192];
   std::snprintf(buf, sizeof buf,
                 "- Weights: `%s` (safetensors, F16; metadata holds the config and feature statistics)\n"
                 "- Architecture: start/end/in-betweening Transformer encoders (dim %lld, %lld heads, %lld layers, FFN %lld, "
                 "periodic positional encoding, period %lld; periodic causal bias in the in-betweening encoder), action MLP, "
                 "root translation decoded as an offset from the line between the contexts: %s, "
                 "posterior and learnable-prior MLPs (latent %lld), %s, output T_b x %lld features\n"
-                "- Data: %s, gait clips (Walk/Jog/Run/Step), train split by style (docs/data.md); %d windows of %lld+%lld+%lld "
-                "frames at stride %d, canonicalised on the last start frame\n"
+                "- Data: %s, gait clips (Walk/Jog/Run/Step), train split (docs/data.md)%s; %d windows of %lld+%lld+%lld "
+                "frames at stride %d, canonicalised on the last start frame; %s\n"
                 "- Training: Adam lr %g, batch %d, loss %g*MSE + %g*KL (root-translation features weighted x%g in the MSE)%s, seed %llu, %d of %d epoch(s)%s, %lld steps, %.1f min on %d CPU threads\n"
                 "- Heading change across the training windows: 95th percentile %.0f deg (the predictor's default turn range)\n"
                 "- Final (last epoch means): loss %.4f, MSE %.4f, KL %.3f; validation-split reconstruction MSE %.4f (normalised features)\n"
@@ -169,8 +179,9 @@ VaeTrainReport TrainVae(const VaeTrainOptions& o) {
                 c.decoder == VaeDecoder::kSelfAttention ? "self-attention decoder (ablation w. MHSA)"
                 : c.orientation_extractors          ? "orientation-warping module + cross-attention decoder"
                                                     : "OWM without orientation feature extractors (ablation w.o. OFE) + cross-attention decoder",
-                static_cast<long long>(c.feature_dim), data.root.c_str(), rep.windows, static_cast<long long>(c.t_s),
-                static_cast<long long>(c.t_b), static_cast<long long>(c.t_e), o.stride, o.lr, o.batch, o.w_mse, o.w_kl, o.w_root,
+                static_cast<long long>(c.feature_dim), data.root.c_str(),
+                o.mirror ? " with left-right mirrored copies of every train clip" : "", rep.windows, static_cast<long long>(c.t_s),
+                static_cast<long long>(c.t_b), static_cast<long long>(c.t_e), o.stride, balance_text.c_str(), o.lr, o.batch, o.w_mse, o.w_kl, o.w_root,
                 foot_text.c_str(), static_cast<unsigned long long>(o.seed), rep.epochs_done, o.epochs,
                 rep.epochs_done < o.epochs ? " (stopped by --max-minutes)" : "", static_cast<long long>(rep.steps),
                 rep.seconds / 60.0, Threads(), turn_p95_deg, rep.final_loss, rep.final_mse, rep.final_kl, rep.test_mse, o.command_line.c_str());

@@ -30,6 +30,10 @@ struct VaeTrainOptions {
   double max_minutes = 0.0;      // > 0: stop after this much training time (at a step boundary)
   int64_t max_steps = 0;         // > 0: stop after this many steps (OUT.ckpt continues it)
   int max_windows = 0;           // > 0: use only this many training windows (tests)
+  // > 1: turn-balanced windows (ml::BalanceTurns), no window repeated more
+  // than this many times per epoch; 1 = every window once.
+  int balance_turns = 1;
+  bool mirror = true;              // add left-right mirrored copies of the train clips (motion/mirror.h)
   std::string command_line;      // recorded in the model card
   std::function<void(const std::string&)> progress;  // one progress line at a time
 };

@@ -167,7 +167,7 @@ class LoadedWat final : public WatModel {
 std::unique_ptr<WatModel> WatModel::Load(const std::string& path) { return std::make_unique<LoadedWat>(path); }
 
 WatTrainReport TrainWat(const WatTrainOptions& o) {
-  TrainingRun run = StartTraining("train wat", o.out, o.threads, o.seed, o.data_dir, o.progress);
+  TrainingRun run = StartTraining("train wat", o.out, o.threads, o.seed, o.data_dir, o.progress, o.mirror);
   const motion::Dataset& data = run.data;
   std::mt19937_64& rng = run.rng;
   WatConfig c;

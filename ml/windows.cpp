@@ -1,6 +1,11 @@
 #include "ml/windows.h"
 
+#include <algorithm>
+#include <cmath>
+
+#include "ml/metrics.h"
 #include "motion/kinematics.h"
+#include "motion/rotation.h"
 #include "motion/transitions.h"
 
 namespace ainb::ml {
@@ -21,6 +26,35 @@ WindowTensor BuildInbetweenWindows(const motion::Dataset& d, const std::vector<m
     w.gait[i][static_cast<int>(*clip.gait)] = 1.0f;
   }
   return w;
+}
+
+float InbetweenTurnDeg(const motion::Dataset& d, const motion::ClipWindow& w, int t_s, int t_b) {
+  const motion::Clip& clip = d.clips[w.clip_index].clip;
+  const float change = motion::WrapAngle(motion::RootHeadingRad(clip, w.first + t_s + t_b) -
+                                         motion::RootHeadingRad(clip, w.first + t_s - 1));
+  return std::fabs(change) * 57.2957795f;
+}
+
+std::vector<motion::ClipWindow> BalanceTurns(const motion::Dataset& d, const std::vector<motion::ClipWindow>& windows,
+                                             int t_s, int t_b, int max_repeat, std::vector<int>* per_bin_before,
+                                             std::vector<int>* per_bin_after) {
+  const int bins = static_cast<int>(HeadingBinNames().size());
+  std::vector<std::vector<motion::ClipWindow>> by_bin(bins);
+  for (const motion::ClipWindow& w : windows) by_bin[HeadingBin(InbetweenTurnDeg(d, w, t_s, t_b))].push_back(w);
+  size_t largest = 0;
+  for (const auto& b : by_bin) largest = std::max(largest, b.size());
+  std::vector<motion::ClipWindow> out;
+  if (per_bin_before) per_bin_before->assign(bins, 0);
+  if (per_bin_after) per_bin_after->assign(bins, 0);
+  for (int b = 0; b < bins; ++b) {
+    const size_t n = by_bin[b].size();
+    if (n == 0) continue;
+    const size_t target = std::min(largest, n * static_cast<size_t>(std::max(1, max_repeat)));
+    for (size_t k = 0; k < target; ++k) out.push_back(by_bin[b][k % n]);
+    if (per_bin_before) (*per_bin_before)[b] = static_cast<int>(n);
+    if (per_bin_after) (*per_bin_after)[b] = static_cast<int>(target);
+  }
+  return out;
 }
 
 void AppendTransitionWindow(const motion::Clip& history, const motion::Clip& target, int t_s, int t_b, int t_e,

@@ -24,6 +24,21 @@ struct WindowTensor {
 WindowTensor BuildInbetweenWindows(const motion::Dataset& d, const std::vector<motion::ClipWindow>& windows,
                                    const motion::FeatureStats& stats, const VaeConfig& c);
 
+// |heading change| in degrees an in-betweening window asks for: from its
+// last start frame (first + t_s - 1) to its first end frame (first + t_s + t_b).
+float InbetweenTurnDeg(const motion::Dataset& d, const motion::ClipWindow& w, int t_s, int t_b);
+
+// Turn-balanced in-betweening windows: the windows of each heading-change
+// bin (ml::HeadingBin: 0-45, 45-90, 90-180 degrees) repeated until the bin
+// holds as many as the largest one, but no window more than max_repeat times
+// in all (1 = the input unchanged). Deterministic: every window of a bin
+// appears floor(target / n) times and the first target % n once more, so
+// shuffle the input first. per_bin_before/after (3 each, may be null) receive
+// the bin counts.
+std::vector<motion::ClipWindow> BalanceTurns(const motion::Dataset& d, const std::vector<motion::ClipWindow>& windows,
+                                             int t_s, int t_b, int max_repeat, std::vector<int>* per_bin_before,
+                                             std::vector<int>* per_bin_after);
+
 // Inference input of a transition model: the history's last t_s frames,
 // t_b copies of its last frame (placeholders) and the target's first t_e
 // frames, canonicalised on the last start frame and normalised. Appends

@@ -3,7 +3,7 @@
 add_library(ainb_motion STATIC
   rotation.cpp skeleton.cpp clip.cpp kinematics.cpp contacts.cpp
   file_util.cpp bvh.cpp retarget.cpp npz.cpp builtin_clip.cpp import.cpp dataset.cpp
-  gltf_export.cpp gltf_import.cpp join.cpp transitions.cpp foot_lock.cpp)
+  gltf_export.cpp gltf_import.cpp join.cpp transitions.cpp foot_lock.cpp mirror.cpp)
 target_include_directories(ainb_motion PUBLIC ${PROJECT_SOURCE_DIR})
 target_link_libraries(ainb_motion PUBLIC glm::glm nlohmann_json::nlohmann_json PRIVATE libzip::zip TinyGLTF::TinyGLTF)
 target_compile_options(ainb_motion PRIVATE ${AINB_WARNINGS})

@@ -184,12 +184,27 @@ float GuessUnitScale(const RawClip& clip) {
     longest = std::max(longest, leaf);
   }
   // A human's pelvis-to-hand or pelvis-to-head path is ~0.7-1.1 m.
+  if (longest > 300.0f) return 0.001f;  // millimetres
   if (longest > 30.0f) return 0.01f;   // centimetres
   if (longest > 4.0f) return 0.0254f;  // inches
   return 1.0f;                         // metres
 }
 
 }  // namespace
+
+const std::vector<std::string>& BvhUnitNames() {
+  static const std::vector<std::string> n = {"auto", "m", "cm", "mm", "in"};
+  return n;
+}
+
+float BvhUnitScaleM(const std::string& name) {
+  if (name == "auto") return 0.0f;
+  if (name == "m") return 1.0f;
+  if (name == "cm") return 0.01f;
+  if (name == "mm") return 0.001f;
+  if (name == "in") return 0.0254f;
+  throw Error("unknown length unit '" + name + "' (auto, m, cm, mm or in)");
+}
 
 int RawClip::Find(const std::string& name) const {
   for (size_t i = 0; i < joints.size(); ++i)

@@ -55,9 +55,15 @@ struct RawClip {
 // Import options.
 struct BvhImportOptions {
   // Metres per file unit; <= 0 means guess from the skeleton's size
-  // (centimetres, inches or metres).
+  // (millimetres, centimetres, inches or metres).
   float unit_scale_m = 0.0f;
 };
+
+// The length units a BVH may be in, by name: "m", "cm", "mm", "in" -> metres
+// per unit; "auto" -> 0 (guess). Throws Error naming the valid names.
+float BvhUnitScaleM(const std::string& name);
+// "auto, m, cm, mm, in": the names BvhUnitScaleM accepts.
+const std::vector<std::string>& BvhUnitNames();
 
 // Parses BVH text. Accepts any channel order, 3 or 6 channels per joint, End
 // Site, CRLF, tabs and scientific notation. Throws Error("SOURCE: ...") for

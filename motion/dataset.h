@@ -71,7 +71,7 @@ struct DatasetOptions {
 
 struct Dataset {
   std::string root;
-  std::vector<DatasetClip> clips;  // sorted by path
+  std::vector<DatasetClip> clips;  // sorted by path (mirrored copies, when appended, follow)
   int parsed_from_source = 0;      // clips read from BVH this load (0 = all from cache)
 
   // Contents present, sorted: the future-action vocabulary of this data.

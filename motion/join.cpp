@@ -7,6 +7,9 @@
 
 namespace ainb::motion {
 namespace {
+// The same rotation with w >= 0: the short way round.
+glm::quat Shortest(const glm::quat& q) { return q.w < 0.0f ? -q : q; }
+
 float SmoothStep(float t) {
   t = std::clamp(t, 0.0f, 1.0f);
   return t * t * (3.0f - 2.0f * t);
@@ -30,11 +33,16 @@ Clip JoinTransition(const Clip& tr, const Clip& before, const Clip& after, JoinG
   }
   std::vector<glm::quat> q_s(n), q_e(n);
   for (int j = 0; j < n; ++j) {
-    // The rotation a frame should have at each end: the neighbour's own
-    // (history's last, target's first), as the transition's frames are one
-    // step away.
-    q_s[j] = glm::normalize(before.Rotation(b1, j) * glm::inverse(tr.Rotation(0, j)));
-    q_e[j] = glm::normalize(after.Rotation(0, j) * glm::inverse(tr.Rotation(T - 1, j)));
+    // The rotation each end frame should have, consistent with the root:
+    // one step on from the history at its own angular velocity (and one
+    // step before the target at its), not the neighbour's pose itself,
+    // which would hold the body still for a frame while the root moves on.
+    const glm::quat b_last = before.Rotation(b1, j), b_prev = before.Rotation(b1 - 1, j);
+    const glm::quat a_first = after.Rotation(0, j), a_next = after.Rotation(1, j);
+    const glm::quat want_s = glm::normalize(Shortest(b_last * glm::inverse(b_prev)) * b_last);
+    const glm::quat want_e = glm::normalize(glm::inverse(Shortest(a_next * glm::inverse(a_first))) * a_first);
+    q_s[j] = glm::normalize(want_s * glm::inverse(tr.Rotation(0, j)));
+    q_e[j] = glm::normalize(want_e * glm::inverse(tr.Rotation(T - 1, j)));
   }
   ClipData d = tr.Data();
   const glm::quat id(1, 0, 0, 0);

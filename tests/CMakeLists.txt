@@ -4,7 +4,8 @@ include(GoogleTest)
 add_executable(motion_tests
   motion/test_rotation.cpp motion/test_clip_kinematics.cpp motion/test_contacts.cpp
   motion/test_bvh.cpp motion/test_retarget.cpp motion/test_npz.cpp motion/test_dataset.cpp
-  motion/test_fuzz_regressions.cpp motion/test_transitions.cpp motion/test_gltf_import.cpp motion/test_foot_lock.cpp)
+  motion/test_fuzz_regressions.cpp motion/test_transitions.cpp motion/test_gltf_import.cpp motion/test_foot_lock.cpp
+  motion/test_mirror.cpp)
 target_link_libraries(motion_tests PRIVATE ainb_motion GTest::gtest_main)
 
 add_executable(renderer_tests renderer/test_body_camera.cpp renderer/test_golden.cpp)
@@ -85,3 +86,8 @@ find_program(SYSTEM_PYTHON3 NAMES python3 PATHS /usr/bin NO_DEFAULT_PATH)
 if(SYSTEM_PYTHON3)
   add_test(NAME scripts.smpl_pkl_to_npz COMMAND ${SYSTEM_PYTHON3} ${CMAKE_CURRENT_SOURCE_DIR}/smpl_script_test.py)
 endif()
+
+# scripts/build.sh propagates a failed build (a scratch project, stale binaries).
+add_test(NAME scripts.build_failure_propagates
+  COMMAND ${CMAKE_COMMAND} -DOUT=${PROJECT_BINARY_DIR}/test-scratch/build-script -DSRC=${PROJECT_SOURCE_DIR}
+          -P ${CMAKE_CURRENT_SOURCE_DIR}/build_script.cmake)

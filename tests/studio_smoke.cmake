@@ -29,3 +29,17 @@ if(EXISTS ${SRC}/tools/gltf-validator/node_modules/gltf-validator)
 elseif(DEFINED ENV{CI})
   message(FATAL_ERROR "gltf-validator not installed")
 endif()
+# An unattended run asked for a clip or session it cannot read fails, naming
+# the file, and writes nothing (it must not export the built-in walk instead).
+if(NOT WINDOW)
+  foreach(bad "${OUT}/missing.bvh" "--session;${OUT}/missing-session.json")
+    execute_process(COMMAND ${STUDIO} --headless --exit-after 2 ${bad} --glb ${OUT}/bad.glb
+                    RESULT_VARIABLE rc OUTPUT_VARIABLE out ERROR_VARIABLE err TIMEOUT 120)
+    if(rc EQUAL 0 OR NOT err MATCHES "missing")
+      message(FATAL_ERROR "ainb-studio ${bad}: expected a failure naming the file, got ${rc}: ${out} ${err}")
+    endif()
+    if(EXISTS ${OUT}/bad.glb)
+      message(FATAL_ERROR "ainb-studio ${bad} wrote bad.glb")
+    endif()
+  endforeach()
+endif()

@@ -18,10 +18,35 @@
 #include "motion/foot_lock.h"
 #include "motion/bvh.h"
 #include "motion/dataset.h"
+#include "motion/error.h"
 #include "renderer/render_job.h"
 
 namespace ainb::cli {
 namespace {
+
+// Every key `ainb bench` measures: the model figures (measured by
+// ml::BenchModels on the shipped weights) and the rest.
+const std::vector<std::string>& ModelBenchKeys() {
+  static const std::vector<std::string> k = {"vae_decode_10_ms", "mdm_50steps_10samples_ms", "mdm_1000steps_1sample_ms",
+                                             "predict_end_to_end_ms", "denoiser_gflops", "machine_gemm_gflops"};
+  return k;
+}
+const std::vector<std::string>& BenchKeys() {
+  static const std::vector<std::string> k = [] {
+    std::vector<std::string> all = {"threads", "foot_lock_10_transitions_ms", "bvh_parse_mb_s", "dataset_load_cached_s",
+                                    "render_frame_ms", "render_frame_msaa4_ms", "skin_10_bodies_ms", "render_10_bodies_ms",
+                                    "filmstrip_10_ms"};
+    all.insert(all.end(), ModelBenchKeys().begin(), ModelBenchKeys().end());
+    return all;
+  }();
+  return k;
+}
+
+std::string JoinKeys() {
+  std::string t;
+  for (const std::string& k : BenchKeys()) t += (t.empty() ? "" : ", ") + k;
+  return t;
+}
 
 struct BenchArgs {
   bool json = false;
@@ -59,7 +84,12 @@ void RunBench(const BenchArgs& a) {
   {
     std::stringstream ss(a.only);
     std::string k;
-    while (std::getline(ss, k, ',')) if (!k.empty()) only.insert(k);
+    while (std::getline(ss, k, ',')) {
+      if (k.empty()) continue;
+      if (std::find(BenchKeys().begin(), BenchKeys().end(), k) == BenchKeys().end())
+        throw motion::Error("bench: unknown key '" + k + "' in --only (known: " + JoinKeys() + ")");
+      only.insert(k);
+    }
   }
   auto wanted = [&](const std::string& k) { return only.empty() || only.count(k); };
   nlohmann::ordered_json out;
@@ -169,10 +199,8 @@ void RunBench(const BenchArgs& a) {
     }
   }
   // Model figures on the shipped weights.
-  const std::vector<std::string> model_keys = {"vae_decode_10_ms", "mdm_50steps_10samples_ms", "mdm_1000steps_1sample_ms",
-                                               "predict_end_to_end_ms", "denoiser_gflops", "machine_gemm_gflops"};
   bool any_model = false;
-  for (const auto& k : model_keys) any_model = any_model || wanted(k);
+  for (const auto& k : ModelBenchKeys()) any_model = any_model || wanted(k);
   if (any_model) {
     try {
       ml::ModelBenchOptions mo;
@@ -196,7 +224,7 @@ void AddBenchCommand(CLI::App& app) {
   auto args = std::make_shared<BenchArgs>();
   CLI::App* cmd = app.add_subcommand("bench", "Measure the speed figures (median/min/max of repeated runs)");
   cmd->add_flag("--json", args->json, "Print one JSON object {key: {median, min, max}}");
-  cmd->add_option("--only", args->only, "Comma-separated keys to run (threads, bvh_parse_mb_s, dataset_load_cached_s, render_frame_ms, render_frame_msaa4_ms, skin_10_bodies_ms, render_10_bodies_ms, filmstrip_10_ms, vae_decode_10_ms, mdm_50steps_10samples_ms, mdm_1000steps_1sample_ms, predict_end_to_end_ms, denoiser_gflops, machine_gemm_gflops)");
+  cmd->add_option("--only", args->only, "Comma-separated keys to run (" + JoinKeys() + ")");
   cmd->add_option("--data", args->data, "Data folder for dataset figures (default: ../shared/data/bandai-namco)");
   cmd->add_option("--repeats", args->repeats, "Runs per figure")->check(CLI::Range(1, 100));
   cmd->add_option("--threads", args->threads, "LibTorch threads (0 = all cores)")->check(CLI::Range(0, ml::kMaxThreads));

@@ -18,7 +18,8 @@ namespace ainb::cli {
 namespace {
 
 struct ConvertArgs {
-  std::string in, out, joint_map;
+  std::string in, out;
+  ClipReadArgs read;
   float fps = 0.0f;
   bool foot_lock = false;
 };
@@ -49,7 +50,7 @@ void RunConvert(const ConvertArgs& a) {
   const std::string ext = motion::FileExtension(a.out);
   if (ext != ".bvh" && ext != ".glb" && ext != ".npz")
     throw motion::FileError(a.out, "unsupported output type '" + ext + "' (use .bvh, .glb or .npz)");
-  motion::ImportedClip in = LoadClipArg(a.in, a.joint_map, false);
+  motion::ImportedClip in = LoadClipArg(a.in, a.read, false);
   motion::Clip clip = a.fps > 0.0f ? motion::Resample(in.clip, a.fps) : in.clip;
   if (a.foot_lock) {
     const float before = motion::AnalyzeContacts(clip).stats.mean_sliding_cm_s;
@@ -73,7 +74,7 @@ void AddConvertCommand(CLI::App& app) {
                  "24-joint skeleton; the output is written atomically");
   cmd->add_option("IN", args->in, "Input clip")->required();
   cmd->add_option("OUT", args->out, "Output file (.bvh, .glb, .npz)")->required();
-  cmd->add_option("--joint-map", args->joint_map, "JSON joint map for unknown BVH skeletons");
+  AddClipReadOptions(cmd, &args->read);
   cmd->add_option("--fps", args->fps, "Resample to this frame rate (default: keep)")->check(CLI::PositiveNumber);
   cmd->add_flag("--foot-lock", args->foot_lock,
                 "Hold planted feet where they landed (leg IK; contacts by the height/speed rule), root kept");

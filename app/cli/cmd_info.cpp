@@ -14,13 +14,13 @@ namespace {
 
 struct InfoArgs {
   std::vector<std::string> clips;
-  std::string joint_map;
+  ClipReadArgs read;
   bool json = false;
 };
 
 // Describes one clip: JSON object, or text on stdout when !json.
 nlohmann::ordered_json Describe(const std::string& path, const InfoArgs& a) {
-  const motion::ImportedClip in = LoadClipArg(path, a.joint_map, false);
+  const motion::ImportedClip in = LoadClipArg(path, a.read, false);
   const motion::Clip& c = in.clip;
   const motion::ContactAnalysis ca = motion::AnalyzeContacts(c);
   const float turn_deg = motion::TotalHeadingChangeRad(c) * 57.2957795f;
@@ -67,7 +67,7 @@ void AddInfoCommand(CLI::App& app) {
   CLI::App* cmd = app.add_subcommand("info", "Print frames, fps, duration, joint mapping, heading change, root speed, "
                                              "foot contacts and sliding of a clip");
   cmd->add_option("CLIP", args->clips, "BVH or AMASS .npz file(s), or 'builtin'; several give a JSON array")->required();
-  cmd->add_option("--joint-map", args->joint_map, "JSON map from canonical joint names to the file's (unknown skeletons)");
+  AddClipReadOptions(cmd, &args->read);
   cmd->add_flag("--json", args->json, "Print one JSON object instead of text");
   cmd->callback([args] { RunInfo(*args); });
 }

@@ -24,8 +24,9 @@ namespace ainb::cli {
 namespace {
 
 struct PredictArgs {
-  std::string history = "builtin", joint_map, action, transition = "Walk", out, bvh_dir, json, render, models, mdm, vae, sampler;
+  std::string history = "builtin", action, transition = "Walk", out, bvh_dir, json, render, models, mdm, vae, sampler;
   bool no_sampler = false, no_join_correction = false, no_foot_lock = false;
+  ClipReadArgs read;
   std::vector<std::string> then;
   int history_frames = 10, history_end = -1, samples = 10, steps = 50, length = 0, threads = 0;
   uint64_t seed = 0;
@@ -69,7 +70,7 @@ void RunPredict(const PredictArgs& a) {
   const auto predictor = ml::Predictor::Load(mdm, vae, sampler);
 
   // The history: --history-frames frames ending at --history-end.
-  const motion::Clip full = LoadClipArg(a.history, a.joint_map, true).clip;
+  const motion::Clip full = LoadClipArg(a.history, a.read, true).clip;
   const int end = a.history_end < 0 ? full.FrameCount() - 1 : a.history_end;
   if (end >= full.FrameCount())
     throw motion::Error(a.history + ": --history-end " + std::to_string(end) + " is past the clip's last frame " +
@@ -229,7 +230,7 @@ void AddPredictCommand(CLI::App& app) {
   cmd->add_flag("--no-foot-lock", a->no_foot_lock,
                 "Write the models' raw frames (default: planted feet held by leg IK after the history; the report gives both)");
   cmd->add_flag("--no-sampler", a->no_sampler, "Sample the VAE's prior directly instead of the diversity sampler");
-  cmd->add_option("--joint-map", a->joint_map, "JSON joint map for unknown BVH skeletons");
+  AddClipReadOptions(cmd, &a->read);
   cmd->add_option("--threads", a->threads, "CPU threads (0 = all cores)")->check(CLI::Range(0, ml::kMaxThreads));
   cmd->callback([a] { RunPredict(*a); });
 }

@@ -17,7 +17,8 @@ namespace ainb::cli {
 namespace {
 
 struct RenderArgs {
-  std::string clip, prediction, out, out_dir, frames, overlays = "contacts,slide", joint_map, smpl;
+  std::string clip, prediction, out, out_dir, frames, overlays = "contacts,slide", smpl;
+  ClipReadArgs read;
   int frame = -1;
   int filmstrip = 0;
   int width = 1280, height = 720;
@@ -47,7 +48,7 @@ void RunRender(const RenderArgs& a) {
   std::vector<motion::Clip> clips;
   std::vector<std::vector<renderer::ClipSegment>> segments;
   if (!a.clip.empty()) {
-    clips.push_back(LoadClipArg(a.clip, a.joint_map, true).clip);
+    clips.push_back(LoadClipArg(a.clip, a.read, true).clip);
     segments.emplace_back();
   } else {
     std::string glb = a.prediction;
@@ -117,7 +118,7 @@ void AddRenderCommand(CLI::App& app) {
   cmd->add_option("--width", a->width, "Image width")->check(CLI::Range(64, 8192));
   cmd->add_option("--height", a->height, "Image height")->check(CLI::Range(64, 8192));
   cmd->add_option("--smpl", a->smpl, "SMPL model .npz (scripts/smpl_pkl_to_npz.py); default $AINB_SMPL_MODEL, else the built-in body");
-  cmd->add_option("--joint-map", a->joint_map, "JSON joint map for unknown BVH skeletons");
+  AddClipReadOptions(cmd, &a->read);
   cmd->add_option("--msaa", a->msaa, "Multisample anti-aliasing samples (0 = off)")->check(CLI::Range(0, 16));
   cmd->add_flag("--no-legend", a->no_legend, "No legend, colour bar or captions");
   cmd->add_option("--out", a->out, "Output PNG (written atomically)");

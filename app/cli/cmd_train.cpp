@@ -26,7 +26,8 @@ struct TrainArgs {
   double cfg_dropout = 0.1;
   double w_div = 200.0, sigma = 20.0;  // sampler
   uint64_t seed = 1;
-  bool resume = false;
+  bool resume = false, no_mirror = false;
+  int balance_turns = 1;  // vae
   std::string command_line;
 };
 
@@ -56,6 +57,11 @@ void FillCheckpointing(Options& o, const TrainArgs& a) {
   o.max_steps = a.max_steps;
 }
 
+// The generative models' data augmentation (the recognisers train without).
+void AddMirrorOption(CLI::App* cmd, TrainArgs* a) {
+  cmd->add_flag("--no-mirror", a->no_mirror, "Train without the left-right mirrored copies of the train clips");
+}
+
 void AddCheckpointOptions(CLI::App* cmd, TrainArgs* a) {
   cmd->add_option("--checkpoint-minutes", a->checkpoint_minutes, "Write OUT.ckpt this often (also at each epoch end)");
   cmd->add_flag("--resume", a->resume, "Continue exactly where OUT.ckpt left off (weights, Adam moments, random state)");
@@ -71,6 +77,8 @@ void RunTrainVae(const TrainArgs& a) {
   o.w_kl = a.w_kl;
   o.w_root = a.w_root;
   o.w_foot = a.w_foot;
+  o.mirror = !a.no_mirror;
+  o.balance_turns = a.balance_turns;
   o.config.t_b = a.tb;
   o.config.dim = a.dim;
   o.config.layers = a.layers;
@@ -91,6 +99,7 @@ void RunTrainMdm(const TrainArgs& a, int frames) {
   FillCommon(o, a);
   FillCheckpointing(o, a);
   o.frames = frames;
+  o.mirror = !a.no_mirror;
   o.dim = a.dim;
   o.layers = a.layers;
   o.heads = a.heads;
@@ -111,6 +120,7 @@ void RunTrainSampler(const TrainArgs& a, const std::string& vae, int samples) {
   o.w_kl = a.w_kl;
   o.sigma = a.sigma;
   o.vae_path = vae;
+  o.mirror = !a.no_mirror;
   o.samples = samples;
   const ml::SamplerTrainReport r = ml::TrainSampler(o);
   std::printf("wrote %s (+ %s.md): %d epochs, %.1f min; test min pairwise distance %.3f (sampler) vs %.3f (prior draws)\n",
@@ -150,6 +160,11 @@ void AddTrainCommand(CLI::App& app, int argc, char** argv) {
   vae->add_option("--ffn", a->ffn, "Feed-forward width")->check(CLI::PositiveNumber);
   vae->add_option("--latent", a->latent, "Latent size")->check(CLI::PositiveNumber);
   AddCheckpointOptions(vae, a.get());
+  AddMirrorOption(vae, a.get());
+  vae->add_option("--balance-turns", a->balance_turns,
+                  "Repeat windows of rarer heading-change bins (0-45/45-90/90-180 deg) towards the largest bin's count, "
+                  "each at most this many times per epoch (1 = off)")
+      ->check(CLI::Range(1, 64));
   vae->add_option("--max-minutes", a->max_minutes, "Stop after this much time (0 = no limit)");
   vae->add_option("--max-windows", a->max_windows, "Use at most this many training windows (0 = all)");
   vae->callback([a] { RunTrainVae(*a); });
@@ -181,6 +196,7 @@ void AddTrainCommand(CLI::App& app, int argc, char** argv) {
   mdm->add_option("--max-minutes", m->max_minutes, "Stop after this much time (0 = no limit)");
   mdm->add_option("--max-windows", m->max_windows, "Use at most this many training windows (0 = all)");
   AddCheckpointOptions(mdm, m.get());
+  AddMirrorOption(mdm, m.get());
   mdm->add_option("--w-foot", m->w_foot,
                   "Weight of the foot-contact term on the x0 estimate, with global translation: speed (m/s) of the "
                   "generated ankles and toes where the real ones are planted (0 = off)");
@@ -216,6 +232,7 @@ void AddTrainCommand(CLI::App& app, int argc, char** argv) {
   smp->add_option("--max-minutes", sa->max_minutes, "Stop after this much time (0 = no limit)");
   smp->add_option("--max-windows", sa->max_windows, "Use at most this many training windows (0 = all)");
   AddCheckpointOptions(smp, sa.get());
+  AddMirrorOption(smp, sa.get());
   smp->callback([sa, vae_path, samples] { RunTrainSampler(*sa, *vae_path, *samples); });
 
   auto ra = std::make_shared<TrainArgs>(*a);
@@ -256,12 +273,14 @@ void AddTrainCommand(CLI::App& app, int argc, char** argv) {
   wat->add_option("--stride", wa->stride, "Frames between training windows")->check(CLI::PositiveNumber);
   wat->add_option("--max-minutes", wa->max_minutes, "Stop after this much time (0 = no limit)");
   wat->add_option("--max-windows", wa->max_windows, "Use at most this many training windows (0 = all)");
+  AddMirrorOption(wat, wa.get());
   wat->callback([wa] {
     ml::WatTrainOptions o;
     FillCommon(o, *wa);
     o.hidden = wa->dim;
     o.latent = wa->latent;
     o.transition_frames = wa->tb;
+    o.mirror = !wa->no_mirror;
     const ml::WatTrainReport r = ml::TrainWat(o);
     std::printf("wrote %s (+ %s.md): %d epochs, %.1f min, loss %.4f, test reconstruction %.4f\n", wa->out.c_str(),
                 wa->out.c_str(), r.epochs_done, r.seconds / 60.0, r.final_loss, r.test_rec);
@@ -287,11 +306,13 @@ void AddTrainCommand(CLI::App& app, int argc, char** argv) {
   rmi->add_option("--stride", ia->stride, "Frames between training windows")->check(CLI::PositiveNumber);
   rmi->add_option("--max-minutes", ia->max_minutes, "Stop after this much time (0 = no limit)");
   rmi->add_option("--max-windows", ia->max_windows, "Use at most this many training windows (0 = all)");
+  AddMirrorOption(rmi, ia.get());
   rmi->callback([ia, noise] {
     ml::RmiTrainOptions o;
     FillCommon(o, *ia);
     o.hidden = ia->dim;
     o.transition_frames = ia->tb;
+    o.mirror = !ia->no_mirror;
     o.w_root = ia->w_root;
     o.target_noise = *noise;
     const ml::RmiTrainReport r = ml::TrainRmi(o);

@@ -13,9 +13,17 @@ class App;
 
 namespace ainb::cli {
 
+// How every command that reads a clip reads it (--joint-map, --unit).
+struct ClipReadArgs {
+  std::string joint_map;  // JSON joint map for unknown BVH skeletons ("" = built-in tables / guessing)
+  std::string unit = "auto";  // BVH length unit (motion::BvhUnitNames)
+};
+void AddClipReadOptions(CLI::App* cmd, ClipReadArgs* args);
+
 // "builtin" (or "builtin:walk") names the built-in history clip; anything
-// else is a file read by motion::ImportClip, resampled to 30 fps.
-motion::ImportedClip LoadClipArg(const std::string& arg, const std::string& joint_map, bool resample_to_30);
+// else is a file read by motion::ImportClip, resampled to 30 fps with
+// resample_to_30.
+motion::ImportedClip LoadClipArg(const std::string& arg, const ClipReadArgs& read, bool resample_to_30);
 
 void AddInfoCommand(CLI::App& app);
 void AddConvertCommand(CLI::App& app);

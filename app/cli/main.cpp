@@ -6,17 +6,25 @@
 
 #include "app/cli/commands.h"
 #include "motion/builtin_clip.h"
+#include "motion/bvh.h"
 
 namespace ainb::cli {
 
-motion::ImportedClip LoadClipArg(const std::string& arg, const std::string& joint_map, bool resample_to_30) {
+void AddClipReadOptions(CLI::App* cmd, ClipReadArgs* args) {
+  cmd->add_option("--joint-map", args->joint_map, "JSON joint map from canonical joint names to the file's (unknown skeletons)");
+  cmd->add_option("--unit", args->unit, "Length unit of a BVH file (auto guesses from the skeleton's size)")
+      ->check(CLI::IsMember(motion::BvhUnitNames()));
+}
+
+motion::ImportedClip LoadClipArg(const std::string& arg, const ClipReadArgs& read, bool resample_to_30) {
   if (arg == "builtin" || arg == "builtin:walk") {
     motion::Clip c = motion::MakeBuiltinWalk();
     const float fps = c.Fps();
     return motion::ImportedClip{std::move(c), "builtin", "canonical", fps, 0.0f};
   }
   motion::ImportOptions o;
-  o.joint_map_path = joint_map;
+  o.joint_map_path = read.joint_map;
+  o.unit_scale_m = motion::BvhUnitScaleM(read.unit);
   o.target_fps = resample_to_30 ? 30.0f : 0.0f;
   return motion::ImportClip(arg, o);
 }
@@ -27,6 +35,8 @@ int main(int argc, char** argv) {
   CLI::App app{"AinB Studio CLI: action-driven human motion prediction tools.\n"
                "Clips are BVH (any skeleton the joint maps know, or --joint-map) or AMASS .npz;\n"
                "'builtin' names the built-in walk-with-a-turn history clip."};
+  app.name("ainb");  // not argv[0], which is wherever the binary was built
+  app.option_defaults()->always_capture_default();  // --help shows every default
   app.require_subcommand(1);
   app.set_version_flag("--version", "ainb 0.1.0");
   ainb::cli::AddInfoCommand(app);

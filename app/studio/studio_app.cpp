@@ -146,7 +146,9 @@ int Studio::Run() {
       LoadSource("builtin");
     }
     ShowError(e.what());
-    if (!opt_.script.empty()) throw;
+    // Unattended runs (a script, offscreen, or exports on exit) must not go
+    // on with the built-in clip in place of the one asked for.
+    if (!opt_.script.empty() || offscreen_ || !opt_.glb.empty() || !opt_.bvh.empty() || !opt_.screenshot.empty()) throw;
   }
   dirty_ = false;
   restore_prompt_ = had_autosave && opt_.session.empty() && opt_.script.empty() && !offscreen_;

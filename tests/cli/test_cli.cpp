@@ -77,6 +77,18 @@ TEST(Cli, HelpIsCompleteForEverySubcommand) {
   EXPECT_NE(Ainb("train rmi --help").out.find("--target-noise"), std::string::npos);
   EXPECT_NE(Ainb("train vae --help").out.find("--w-foot"), std::string::npos);
   EXPECT_NE(Ainb("nonsense").code, 0);
+  // Usage names the tool, not the build path, and every option shows its default.
+  EXPECT_NE(Ainb("info --help").out.find("\nUsage: ainb info "), std::string::npos) << Ainb("info --help").out;
+  const std::string vae = Ainb("train vae --help").out, mdm = Ainb("train mdm --help").out;
+  for (const char* d : {"--tb", "--batch", "--lr", "--w-mse", "--balance-turns"}) {
+    const size_t at = vae.find(d);
+    ASSERT_NE(at, std::string::npos) << d;
+    const std::string line = vae.substr(at, vae.find('\n', at) - at);
+    EXPECT_NE(line.find("="), std::string::npos) << "no default shown: " << line;
+  }
+  EXPECT_NE(vae.find("--tb INT:INT in [4 - 120]=40"), std::string::npos) << vae;
+  EXPECT_NE(mdm.find("=0.0002 "), std::string::npos) << mdm;             // the MDM's own learning rate
+  EXPECT_NE(Ainb("predict --help").out.find("TEXT=Walk "), std::string::npos) << Ainb("predict --help").out;
 }
 
 TEST(Cli, InfoOnBuiltinClipAsJson) {
@@ -149,6 +161,21 @@ TEST(Cli, ErrorsAreOneLineAndLeaveNoFile) {
   EXPECT_FALSE(fs::exists(dir + "/out.xyz"));
 }
 
+// --unit overrides the BVH unit guess: the writer's centimetres read as
+// millimetres move a tenth as fast; an unknown unit is refused up front.
+TEST(Cli, BvhUnitFlag) {
+  const std::string dir = ainb::test::ScratchDir("cli_unit");
+  ASSERT_EQ(Ainb("convert builtin " + dir + "/walk.bvh").code, 0);
+  const CliRun a = Ainb("info " + dir + "/walk.bvh --json"), b = Ainb("info " + dir + "/walk.bvh --json --unit mm");
+  ASSERT_EQ(a.code, 0) << a.out;
+  ASSERT_EQ(b.code, 0) << b.out;
+  const double va = nlohmann::json::parse(a.out)["mean_root_speed_m_s"], vb = nlohmann::json::parse(b.out)["mean_root_speed_m_s"];
+  EXPECT_NEAR(vb / va, 0.1, 1e-3);
+  const CliRun bad = Ainb("info " + dir + "/walk.bvh --unit furlong");
+  EXPECT_NE(bad.code, 0);
+  EXPECT_NE(bad.out.find("--unit"), std::string::npos) << bad.out;
+}
+
 TEST(Cli, BenchReportsItsKeys) {
   const CliRun r = Ainb("bench --json --only bvh_parse_mb_s,threads,foot_lock_10_transitions_ms --repeats 2");
   ASSERT_EQ(r.code, 0) << r.out;
@@ -157,6 +184,7 @@ TEST(Cli, BenchReportsItsKeys) {
   EXPECT_GT(j["bvh_parse_mb_s"]["median"].get<double>(), 0.0);
   EXPECT_LE(j["bvh_parse_mb_s"]["min"].get<double>(), j["bvh_parse_mb_s"]["max"].get<double>());
   EXPECT_GT(j["foot_lock_10_transitions_ms"]["median"].get<double>(), 0.0);
+  ExpectCleanFailure(Ainb("bench --only threads,typo"), "unknown key 'typo'");
 }
 
 // The tensor bytes of a safetensors file (everything after its JSON

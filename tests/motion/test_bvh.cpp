@@ -1,3 +1,5 @@
+#include <cstdio>
+#include <sstream>
 #include <filesystem>
 #include <fstream>
 
@@ -188,4 +190,50 @@ TEST(Bvh, FileErrorsNameThePath) {
   EXPECT_GT(std::filesystem::file_size(out), 1000u);
   for (const auto& e : std::filesystem::directory_iterator(dir))
     EXPECT_EQ(e.path().string().find(".tmp-"), std::string::npos) << e.path();
+}
+
+// The same motion written in millimetres (offsets and root positions x10 of
+// the writer's centimetres) is recognised as millimetres, and --unit's names
+// map to their scales.
+TEST(Bvh, MillimetreFilesAreGuessedAndUnitsNamed) {
+  const std::string cm = WriteBvh(MakeBuiltinWalk());
+  std::istringstream in(cm);
+  std::string line, mm;
+  bool motion = false;
+  int row = 0;
+  auto scaled = [](const std::string& l, size_t first, size_t count) {
+    std::istringstream ls(l);
+    std::string tok, out;
+    size_t i = 0;
+    while (ls >> tok) {
+      if (i >= first && i < first + count) {
+        char buf[64];
+        std::snprintf(buf, sizeof buf, "%.6g", std::stod(tok) * 10.0);
+        tok = buf;
+      }
+      out += (i ? " " : "") + tok;
+      ++i;
+    }
+    return out;
+  };
+  while (std::getline(in, line)) {
+    const size_t at = line.find("OFFSET");
+    if (at != std::string::npos) line = line.substr(0, at) + scaled(line.substr(at), 1, 3);
+    else if (motion && ++row > 2) line = scaled(line, 0, 3);  // after "Frames:" and "Frame Time:"
+    if (line == "MOTION") motion = true;
+    mm += line + "\n";
+  }
+  const RawClip a = ParseBvh(cm, "cm.bvh"), b = ParseBvh(mm, "mm.bvh");
+  EXPECT_FLOAT_EQ(a.unit_scale_m, 0.01f);
+  EXPECT_FLOAT_EQ(b.unit_scale_m, 0.001f);
+  const Clip ca = RawToClip(a), cb = RawToClip(b);
+  for (int f : {0, 90, 180}) EXPECT_NEAR(glm::length(ca.RootTranslation(f) - cb.RootTranslation(f)), 0.0f, 1e-4f);
+  BvhImportOptions forced;
+  forced.unit_scale_m = BvhUnitScaleM("cm");
+  EXPECT_FLOAT_EQ(ParseBvh(mm, "mm.bvh", forced).unit_scale_m, 0.01f) << "--unit overrides the guess";
+  EXPECT_FLOAT_EQ(BvhUnitScaleM("mm"), 0.001f);
+  EXPECT_FLOAT_EQ(BvhUnitScaleM("in"), 0.0254f);
+  EXPECT_FLOAT_EQ(BvhUnitScaleM("m"), 1.0f);
+  EXPECT_FLOAT_EQ(BvhUnitScaleM("auto"), 0.0f);
+  EXPECT_THROW(BvhUnitScaleM("furlong"), Error);
 }

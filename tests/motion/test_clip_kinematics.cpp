@@ -1,5 +1,10 @@
 #include <gtest/gtest.h>
 
+#include <algorithm>
+#include <cstdio>
+
+#include "motion/contacts.h"
+#include "motion/transitions.h"
 #include "motion/builtin_clip.h"
 #include "motion/error.h"
 #include "motion/kinematics.h"
@@ -164,4 +169,37 @@ TEST(Kinematics, ResampleRefusesAnAbsurdFrameRate) {
     EXPECT_NE(std::string(e.what()).find("frame time"), std::string::npos) << e.what();
   }
   EXPECT_EQ(Resample(MakeBuiltinWalk(), 60.0f).Fps(), 60.0f);
+}
+
+// Pose and root stay consistent across both joins: a joined transition
+// continues the history and leads into the target with position and
+// velocity jumps (root + feet) close to the real walk's own at those frames.
+TEST(Join, SeamsContinuePoseAndRootAtTheirOwnVelocity) {
+  const Clip walk = MakeBuiltinWalk();
+  const Clip before = walk.Slice(0, 20), truth = walk.Slice(20, 30), after = walk.Slice(50, 20);
+  auto seams = [&](const Clip& transition) {
+    const Clip all = ConcatClips({&before, &transition, &after}, "joined");
+    const std::vector<glm::vec3> g = GlobalPositions(all);
+    return std::make_pair(MeasureSeam(Span<const glm::vec3>(g), all.FrameCount(), all.Fps(), 20),
+                          MeasureSeam(Span<const glm::vec3>(g), all.FrameCount(), all.Fps(), 50));
+  };
+  const auto real = seams(truth);
+  // A transition in the wrong gait phase (6 frames late), shifted and yawed.
+  const Clip wrong = TransformClip(walk.Slice(26, 30), 0.2f, glm::vec3(0.3f, 0.0f, -0.2f));
+  for (const Clip* t : {&truth, &wrong}) {
+    const auto got = seams(JoinTransition(*t, before, after));
+    std::printf("seams: in %.2f cm %.1f cm/s, out %.2f cm %.1f cm/s (real walk %.2f %.1f / %.2f %.1f)\n", got.first.pos_cm,
+                got.first.vel_cm_s, got.second.pos_cm, got.second.vel_cm_s, real.first.pos_cm, real.first.vel_cm_s,
+                real.second.pos_cm, real.second.vel_cm_s);
+    // Positions continue at the neighbours' velocity: no jump beyond the
+    // real walk's own deviation from constant velocity (pinning the pose to
+    // the history's last frame, as the first join did, froze the body for a
+    // frame: a 3.2 cm jump on the way in where the real walk has 1.4).
+    EXPECT_LT(got.first.pos_cm, std::max(1.0, real.first.pos_cm));
+    EXPECT_LT(got.second.pos_cm, real.second.pos_cm + 1.0);
+    if (t == &truth) {  // a transition in the right phase keeps the walk's velocities too
+      EXPECT_NEAR(got.first.vel_cm_s, real.first.vel_cm_s, 10.0);
+      EXPECT_NEAR(got.second.vel_cm_s, real.second.vel_cm_s, 10.0);
+    }
+  }
 }

@@ -1,0 +1,20 @@
+# scripts/build.sh fails when the build fails, even where binaries of an
+# earlier build are still in place: a scratch project with one broken source
+# and stale build/bin/ainb and ainb-studio files.
+file(REMOVE_RECURSE ${OUT})
+file(MAKE_DIRECTORY ${OUT}/scripts ${OUT}/build/bin)
+file(COPY ${SRC}/scripts/build.sh DESTINATION ${OUT}/scripts)
+file(WRITE ${OUT}/CMakeLists.txt "cmake_minimum_required(VERSION 3.16)\nproject(broken CXX)\nadd_executable(broken broken.cpp)\n")
+file(WRITE ${OUT}/broken.cpp "int main() { return not_declared; }\n")
+foreach(stale ainb ainb-studio)
+  file(WRITE ${OUT}/build/bin/${stale} "#!/bin/sh\n")
+  file(CHMOD ${OUT}/build/bin/${stale} PERMISSIONS OWNER_READ OWNER_WRITE OWNER_EXECUTE)
+endforeach()
+execute_process(COMMAND bash ${OUT}/scripts/build.sh RESULT_VARIABLE rc OUTPUT_VARIABLE out ERROR_VARIABLE err TIMEOUT 300)
+if(rc EQUAL 0)
+  message(FATAL_ERROR "scripts/build.sh exited 0 although the build failed: ${out} ${err}")
+endif()
+if(NOT err MATCHES "build failed")
+  message(FATAL_ERROR "scripts/build.sh did not say the build failed: ${out} ${err}")
+endif()
+message(STATUS "build.sh failed as it should (exit ${rc})")
