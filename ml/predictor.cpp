@@ -50,18 +50,15 @@ class TwoStagePredictor final : public Predictor {
   const std::vector<std::string>& Actions() const override { return mdm_config_.actions; }
   int TransitionFrames() const override { return transitions_->TransitionFrames(); }
   int ContextFrames() const override { return transitions_->ContextFrames(); }
+  int TargetFrames() const override { return static_cast<int>(mdm_config_.frames); }
 
   Prediction Predict(const motion::Clip& history, const std::string& action, motion::Gait gait,
                      const PredictOptions& o) override {
     const auto t_start = Clock::now();
     torch::NoGradGuard no_grad;
+    RequireAction(action);
     const auto& acts = mdm_config_.actions;
     const auto it = std::find(acts.begin(), acts.end(), action);
-    if (it == acts.end()) {
-      std::string list;
-      for (const auto& a : acts) list += (list.empty() ? "" : ", ") + a;
-      throw motion::Error("unknown action '" + action + "' (valid: " + list + ")");
-    }
     if (!motion::IsCanonicalTopology(history.GetSkeleton()))
       throw motion::Error("history: not on the canonical skeleton");
     const int t_s = transitions_->ContextFrames(), t_b = transitions_->TransitionFrames();
@@ -208,6 +205,14 @@ float GaitSpeedMS(motion::Gait g) {
 std::unique_ptr<Predictor> Predictor::Load(const std::string& mdm_path, const std::string& vae_path,
                                            const std::string& sampler_path) {
   return std::make_unique<TwoStagePredictor>(mdm_path, vae_path, sampler_path);
+}
+
+void Predictor::RequireAction(const std::string& action) const {
+  const auto& acts = Actions();
+  if (std::find(acts.begin(), acts.end(), action) != acts.end()) return;
+  std::string list;
+  for (const auto& a : acts) list += (list.empty() ? "" : ", ") + a;
+  throw motion::Error("unknown action '" + action + "' (valid: " + list + ")");
 }
 
 Prediction Predictor::Continue(const PredictedSample& from, const std::string& action, motion::Gait gait,

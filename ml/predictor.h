@@ -87,8 +87,14 @@ class Predictor {
 
   // The MDM's future-action vocabulary.
   virtual const std::vector<std::string>& Actions() const = 0;
+  // Throws motion::Error naming the action and listing the valid ones unless
+  // Actions() has it.
+  void RequireAction(const std::string& action) const;
   virtual int TransitionFrames() const = 0;
   virtual int ContextFrames() const = 0;  // T_s (= T_e)
+  // The longest target the MDM makes (its window, frames); a target is
+  // ContextFrames() .. TargetFrames() long (PredictOptions::target_frames).
+  virtual int TargetFrames() const = 0;
   virtual bool HasSampler() const = 0;
   // Whether the MDM was trained for classifier-free guidance, and the scale
   // PredictOptions::guidance = NaN uses (1 when it was not).

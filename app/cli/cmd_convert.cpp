@@ -50,6 +50,7 @@ void RunConvert(const ConvertArgs& a) {
   const std::string ext = motion::FileExtension(a.out);
   if (ext != ".bvh" && ext != ".glb" && ext != ".npz")
     throw motion::FileError(a.out, "unsupported output type '" + ext + "' (use .bvh, .glb or .npz)");
+  RefuseOverwritingInput(a.out, a.in);
   motion::ImportedClip in = LoadClipArg(a.in, a.read, false);
   motion::Clip clip = a.fps > 0.0f ? motion::Resample(in.clip, a.fps) : in.clip;
   if (a.foot_lock) {

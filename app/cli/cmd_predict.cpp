@@ -56,10 +56,21 @@ void RunPredict(const PredictArgs& a) {
   };
   check_dir(a.out);
   if (!a.json.empty()) check_dir(a.json);
-  if (!a.render.empty()) check_dir(a.render);
+  if (!a.render.empty()) {
+    if (motion::FileExtension(a.render) != ".png") throw motion::FileError(a.render, "--render writes a PNG: name it .png");
+    check_dir(a.render);
+  }
   std::error_code ec;
   if (!a.bvh_dir.empty() && !std::filesystem::is_directory(a.bvh_dir, ec))
     throw motion::FileError(a.bvh_dir, "--bvh folder does not exist");
+  for (const std::string* out : {&a.out, &a.json, &a.render}) RefuseOverwritingInput(*out, a.history);
+  // Every stage's gait up front (the actions once the MDM's vocabulary is known).
+  std::vector<std::pair<std::string, motion::Gait>> stages = {{a.action, ParseGaitOrThrow(a.transition)}};
+  for (const std::string& t : a.then) {
+    const size_t colon = t.find(':');
+    if (colon == std::string::npos) throw motion::Error("--then wants ACTION:GAIT, got '" + t + "'");
+    stages.push_back({t.substr(0, colon), ParseGaitOrThrow(t.substr(colon + 1))});
+  }
 
   ml::SetThreads(a.threads);
   const std::string dir = a.models.empty() ? ml::DefaultModelDir() : a.models;
@@ -68,6 +79,12 @@ void RunPredict(const PredictArgs& a) {
   std::string sampler = a.sampler.empty() ? dir + "/ainb_sampler.safetensors" : a.sampler;
   if (a.no_sampler || (a.sampler.empty() && !std::filesystem::exists(sampler, ec))) sampler.clear();
   const auto predictor = ml::Predictor::Load(mdm, vae, sampler);
+  const int context = predictor->ContextFrames();
+  for (const auto& stage : stages) predictor->RequireAction(stage.first);
+  if (a.length != 0 && (a.length < context || a.length > predictor->TargetFrames()))
+    throw motion::Error("--length must be 0 (the target model's window, " + std::to_string(predictor->TargetFrames()) + " frames) or " +
+                        std::to_string(context) + ".." + std::to_string(predictor->TargetFrames()) + " frames, got " +
+                        std::to_string(a.length));
 
   // The history: --history-frames frames ending at --history-end.
   const motion::Clip full = LoadClipArg(a.history, a.read, true).clip;
@@ -76,16 +93,12 @@ void RunPredict(const PredictArgs& a) {
     throw motion::Error(a.history + ": --history-end " + std::to_string(end) + " is past the clip's last frame " +
                         std::to_string(full.FrameCount() - 1));
   const int frames = std::min(a.history_frames, end + 1);
-  if (frames < predictor->ContextFrames())
-    throw motion::Error("--history-frames must be at least " + std::to_string(predictor->ContextFrames()));
+  if (end + 1 < context)
+    throw motion::Error(a.history + ": only " + std::to_string(end + 1) + " frame(s) up to the history's end; a prediction needs " +
+                        std::to_string(context) + " (at 30 fps)");
+  if (frames < context) throw motion::Error("--history-frames must be at least " + std::to_string(context));
   const motion::Clip history = full.Slice(end + 1 - frames, frames);
 
-  std::vector<std::pair<std::string, motion::Gait>> stages = {{a.action, ParseGaitOrThrow(a.transition)}};
-  for (const std::string& t : a.then) {
-    const size_t colon = t.find(':');
-    if (colon == std::string::npos) throw motion::Error("--then wants ACTION:GAIT, got '" + t + "'");
-    stages.push_back({t.substr(0, colon), ParseGaitOrThrow(t.substr(colon + 1))});
-  }
   ml::PredictOptions o;
   o.samples = a.samples;
   o.diffusion_steps = a.steps;
@@ -200,7 +213,7 @@ void AddPredictCommand(CLI::App& app) {
   auto a = std::make_shared<PredictArgs>();
   CLI::App* cmd = app.add_subcommand("predict", "Predict S futures: MDM target for the action, AinB-VAE transition in the gait");
   cmd->add_option("--history", a->history, "History clip (BVH / AMASS npz / glb; default: the built-in walk)");
-  cmd->add_option("--history-frames", a->history_frames, "History length in frames (30 fps)")->check(CLI::PositiveNumber);
+  cmd->add_option("--history-frames", a->history_frames, "History length in frames (30 fps)")->check(CLI::Range(1, 1800));
   cmd->add_option("--history-end", a->history_end, "Last history frame (default: the clip's last): the 'now'")
       ->check(CLI::NonNegativeNumber);
   cmd->add_option("--action", a->action, "Future action (the MDM's vocabulary; an unknown name lists them)")->required();
@@ -214,8 +227,10 @@ void AddPredictCommand(CLI::App& app) {
   cmd->add_option("--guidance", a->guidance,
                   "Classifier-free guidance scale for the target (1 = none; default: the MDM's, see its model card)")
       ->check(FiniteIn(0.0, 20.0));
-  cmd->add_option("--seed", a->seed, "Random seed (a prediction is reproducible from clip, actions, options, seed)");
-  cmd->add_option("--length", a->length, "Target length in frames (default: the MDM's 60)")->check(CLI::NonNegativeNumber);
+  cmd->add_option("--seed", a->seed, "Random seed (a prediction is reproducible from clip, actions, options, seed)")
+      ->check(CLI::NonNegativeNumber);
+  cmd->add_option("--length", a->length, "Target length in frames (0 = the MDM's window; else from the models' context to it)")
+      ->check(CLI::NonNegativeNumber);
   cmd->add_option("--then", a->then, "Further stages ACTION:GAIT, each continuing the previous prediction");
   cmd->add_option("--out", a->out, "Output .glb (one animation per sample, segments in extras)")->required();
   cmd->add_option("--bvh", a->bvh_dir, "Also write one BVH per sample into this folder");

@@ -25,6 +25,10 @@ void AddClipReadOptions(CLI::App* cmd, ClipReadArgs* args);
 // resample_to_30.
 motion::ImportedClip LoadClipArg(const std::string& arg, const ClipReadArgs& read, bool resample_to_30);
 
+// Throws motion::FileError naming `out` when it is the same file as the
+// input clip `in` (a path, or "builtin"): an output never replaces its input.
+void RefuseOverwritingInput(const std::string& out, const std::string& in);
+
 void AddInfoCommand(CLI::App& app);
 void AddConvertCommand(CLI::App& app);
 void AddBenchCommand(CLI::App& app);

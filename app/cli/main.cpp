@@ -1,12 +1,14 @@
 // `ainb`: the command-line face of AinB Studio.
 #include <cstdio>
 #include <exception>
+#include <filesystem>
 
 #include <CLI/CLI.hpp>
 
 #include "app/cli/commands.h"
 #include "motion/builtin_clip.h"
 #include "motion/bvh.h"
+#include "motion/error.h"
 
 namespace ainb::cli {
 
@@ -14,6 +16,12 @@ void AddClipReadOptions(CLI::App* cmd, ClipReadArgs* args) {
   cmd->add_option("--joint-map", args->joint_map, "JSON joint map from canonical joint names to the file's (unknown skeletons)");
   cmd->add_option("--unit", args->unit, "Length unit of a BVH file (auto guesses from the skeleton's size)")
       ->check(CLI::IsMember(motion::BvhUnitNames()));
+}
+
+void RefuseOverwritingInput(const std::string& out, const std::string& in) {
+  std::error_code ec;
+  if (!out.empty() && in != "builtin" && in != "builtin:walk" && std::filesystem::equivalent(out, in, ec))
+    throw motion::FileError(out, "is the input clip: refusing to overwrite it");
 }
 
 motion::ImportedClip LoadClipArg(const std::string& arg, const ClipReadArgs& read, bool resample_to_30) {

@@ -255,6 +255,39 @@ TEST(Cli, PredictRefusesNonFiniteAndOutOfRangeOptionsUpFront) {
     EXPECT_NE(r.out.find(std::string(bad).substr(0, std::string(bad).find(' '))), std::string::npos) << bad << ": " << r.out;
     EXPECT_FALSE(fs::exists("/tmp/never.glb")) << bad;
   }
+  // Checked before any model runs, each naming what is wrong, nothing written.
+  const std::string dir = ainb::test::ScratchDir("cli_predict_options");
+  ASSERT_EQ(Ainb("convert builtin " + dir + "/walk.bvh").code, 0);
+  {  // A one-frame clip: the header, then the first motion row only.
+    const std::string t = ainb::motion::ReadFileBytes(dir + "/walk.bvh");
+    const size_t rows = t.find('\n', t.find("Frame Time:")) + 1;
+    ainb::motion::WriteFileAtomic(dir + "/one.bvh", t.substr(0, t.find("Frames:")) + "Frames: 1\nFrame Time: 0.0333333\n" +
+                                                        t.substr(rows, t.find('\n', rows) + 1 - rows));
+  }
+  const std::string out = " --out " + dir + "/p.glb";
+  const std::vector<std::pair<std::string, std::string>> cases = {
+      {"--seed -1", "--seed"},
+      {"--history-frames 100000", "--history-frames"},
+      {"--length 4", "--length"},
+      {"--length 61", "--length"},
+      {"--then kick:Fly", "Fly"},
+      {"--then nope:Walk", "unknown action 'nope'"},
+      {"--render " + dir + "/x.jpg", "x.jpg"},
+      {"--history " + dir + "/one.bvh", "only 1 frame"},
+  };
+  for (const auto& [bad, says] : cases) {
+    const CliRun r = Ainb("predict --action kick --samples 1 --steps 2" + out + " " + bad);
+    EXPECT_NE(r.code, 0) << bad << ": " << r.out;
+    EXPECT_NE(r.out.find(says), std::string::npos) << bad << ": " << r.out;
+    EXPECT_EQ(r.out.find("MDM"), std::string::npos) << bad << ": ran a model before refusing: " << r.out;
+    EXPECT_FALSE(fs::exists(dir + "/p.glb")) << bad;
+  }
+  // Output over the input is refused, and the input stays as it was.
+  const std::string before = ainb::motion::ReadFileBytes(dir + "/walk.bvh");
+  const CliRun same = Ainb("convert " + dir + "/walk.bvh " + dir + "/walk.bvh");
+  EXPECT_NE(same.code, 0) << same.out;
+  EXPECT_NE(same.out.find("refusing to overwrite"), std::string::npos) << same.out;
+  EXPECT_EQ(ainb::motion::ReadFileBytes(dir + "/walk.bvh"), before);
 }
 
 TEST(Cli, ConvertWithFootLockHoldsPlantedFeet) {

@@ -314,6 +314,8 @@ TEST(Mdm, GuidanceScalesInterpolateBetweenNullAndActionPredictions) {
 #include "motion/builtin_clip.h"
 #include "motion/kinematics.h"
 #include "motion/rotation.h"
+#include "motion/contacts.h"
+#include <cstdio>
 
 namespace {
 std::string MakeTinyModels(const std::string& dir) {
@@ -441,6 +443,9 @@ float MaxJointStep(const std::vector<glm::vec3>& pos, int a, int b) {
 }
 }  // namespace
 
+// Seam bounds of the built-in walk's prediction (see below).
+constexpr double kSeamPosBoundCm = 4.0, kSeamVelBoundCmS = 150.0;
+
 TEST(ShippedModels, PredictionsAreContinuousAtBothJoins) {
   const std::string dir = ShippedDir();
   ASSERT_TRUE(std::filesystem::exists(dir + "/mdm.safetensors")) << "shipped MDM missing: train it (assets/models/*.md)";
@@ -465,6 +470,16 @@ TEST(ShippedModels, PredictionsAreContinuousAtBothJoins) {
     }
     EXPECT_LE(join_h, own) << "history -> transition join jumps " << join_h << " m (own max step " << own << ")";
     EXPECT_LE(join_t, own) << "transition -> target join jumps " << join_t << " m (own max step " << own << ")";
+    // Root and feet continue across each join (motion::MeasureSeam: the
+    // deviation from constant velocity, and the velocity change): bounds
+    // measured on the shipped models with the pose-consistent join, with
+    // margin; a join that holds the pose for a frame or jumps breaks them.
+    for (const int k : {h, t}) {
+      const motion::SeamJump jump = motion::MeasureSeam(motion::Span<const glm::vec3>(pos), s.clip.FrameCount(), s.clip.Fps(), k);
+      std::printf("seam at %d: %.2f cm, %.1f cm/s\n", k, jump.pos_cm, jump.vel_cm_s);
+      EXPECT_LT(jump.pos_cm, kSeamPosBoundCm) << "join at frame " << k;
+      EXPECT_LT(jump.vel_cm_s, kSeamVelBoundCmS) << "join at frame " << k;
+    }
   }
 }
 
