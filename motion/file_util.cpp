@@ -2,11 +2,15 @@
 
 #include <cerrno>
 #include <cstdio>
+#include <cstdlib>
 #include <cstring>
 #include <filesystem>
 #include <fstream>
 #include <random>
 
+#include <fcntl.h>
+#include <signal.h>
+#include <sys/stat.h>
 #include <unistd.h>
 
 #include "motion/error.h"
@@ -23,28 +27,79 @@ std::string ReadFileBytes(const std::string& path) {
   return bytes;
 }
 
+namespace {
+
+// "<name>.tmp-<pid>-<n>": the temp files WriteFileAtomic makes beside a target.
+const char* const kTempInfix = ".tmp-";
+
+// Removes temp files of `target` left by processes that no longer run (a
+// write killed with -9 cannot clean up after itself; the next write to the
+// same target does).
+void RemoveStaleTemps(const std::filesystem::path& dir, const std::string& name) {
+  namespace fs = std::filesystem;
+  std::error_code ec;
+  const std::string prefix = name + kTempInfix;
+  for (fs::directory_iterator it(dir, ec), end; !ec && it != end; it.increment(ec)) {
+    const std::string n = it->path().filename().string();
+    if (n.compare(0, prefix.size(), prefix) != 0) continue;
+    const std::string rest = n.substr(prefix.size());
+    const size_t dash = rest.find('-');
+    if (dash == 0 || dash == std::string::npos || rest.find_first_not_of("0123456789-") != std::string::npos) continue;
+    const long pid = std::strtol(rest.substr(0, dash).c_str(), nullptr, 10);
+    if (pid <= 0 || pid == static_cast<long>(::getpid())) continue;
+    if (::kill(static_cast<pid_t>(pid), 0) == 0 || errno != ESRCH) continue;  // still running (or not ours to judge)
+    fs::remove(it->path(), ec);
+  }
+}
+
+}  // namespace
+
 void WriteFileAtomic(const std::string& path, const std::string& bytes) {
   namespace fs = std::filesystem;
-  const fs::path target(path);
-  const fs::path dir = target.has_parent_path() ? target.parent_path() : fs::path(".");
   std::error_code ec;
+  // Through a symbolic link, the file it points to is replaced, not the link.
+  const fs::path target = fs::is_symlink(path, ec) ? fs::weakly_canonical(path, ec) : fs::path(path);
+  const fs::path dir = target.has_parent_path() ? target.parent_path() : fs::path(".");
   if (!fs::is_directory(dir, ec)) throw FileError(path, "cannot write: folder '" + dir.string() + "' does not exist");
+  RemoveStaleTemps(dir, target.filename().string());
+  static unsigned counter = 0;
   std::random_device rd;
-  const std::string tmp = path + ".tmp-" + std::to_string(::getpid()) + "-" + std::to_string(rd() % 1000000);
-  FILE* f = std::fopen(tmp.c_str(), "wb");
-  if (!f) throw FileError(path, std::string("cannot write (") + std::strerror(errno) + ")");
-  const size_t written = bytes.empty() ? 0 : std::fwrite(bytes.data(), 1, bytes.size(), f);
-  const bool ok = written == bytes.size() && std::fflush(f) == 0;
-  const int close_rc = std::fclose(f);
-  if (!ok || close_rc != 0) {
+  const std::string tmp = target.string() + kTempInfix + std::to_string(::getpid()) + "-" +
+                          std::to_string((rd() + counter++) % 1000000);
+  // An existing file keeps its permissions; a new one gets 0666 & ~umask.
+  struct stat st {};
+  const bool existed = ::stat(target.c_str(), &st) == 0;
+  const int fd = ::open(tmp.c_str(), O_WRONLY | O_CREAT | O_EXCL | O_CLOEXEC, existed ? (st.st_mode & 07777) : 0666);
+  if (fd < 0) throw FileError(path, std::string("cannot write (") + std::strerror(errno) + ")");
+  auto fail = [&](const std::string& what) {
     const std::string why = std::strerror(errno);
-    std::remove(tmp.c_str());
+    ::close(fd);
+    ::unlink(tmp.c_str());
+    throw FileError(path, what + " (" + why + ")");
+  };
+  if (existed && ::fchmod(fd, st.st_mode & 07777) != 0) fail("cannot keep the file's mode");
+  for (size_t done = 0; done < bytes.size();) {
+    const ssize_t n = ::write(fd, bytes.data() + done, bytes.size() - done);
+    if (n < 0 && errno == EINTR) continue;
+    if (n <= 0) fail("write failed");
+    done += static_cast<size_t>(n);
+  }
+  // On disk before the rename, so a crash leaves the old file or the new one.
+  if (::fsync(fd) != 0) fail("write failed");
+  if (::close(fd) != 0) {
+    const std::string why = std::strerror(errno);
+    ::unlink(tmp.c_str());
     throw FileError(path, "write failed (" + why + ")");
   }
-  if (std::rename(tmp.c_str(), path.c_str()) != 0) {
+  if (std::rename(tmp.c_str(), target.c_str()) != 0) {
     const std::string why = std::strerror(errno);
-    std::remove(tmp.c_str());
+    ::unlink(tmp.c_str());
     throw FileError(path, "cannot replace file (" + why + ")");
+  }
+  const int dfd = ::open(dir.c_str(), O_RDONLY | O_DIRECTORY | O_CLOEXEC);
+  if (dfd >= 0) {
+    ::fsync(dfd);  // the rename itself
+    ::close(dfd);
   }
 }
 

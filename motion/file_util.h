@@ -7,8 +7,12 @@ namespace ainb::motion {
 
 // Reads a whole file; throws Error("PATH: ...") when it cannot be read.
 std::string ReadFileBytes(const std::string& path);
-// Writes bytes to PATH.tmp-XXXX in the same folder, then renames over path,
-// so a failed write never leaves a partial file. Throws Error naming path.
+// Writes bytes to PATH.tmp-<pid>-<n> in the same folder, fsyncs it, then
+// renames it over path, so a failed or killed write never leaves a partial
+// file: path is the old file or the complete new one. An existing file keeps
+// its mode; through a symbolic link the file it points to is replaced (the
+// link stays). Temp files of path left by processes no longer running (kill
+// -9) are removed first. Throws Error naming path.
 void WriteFileAtomic(const std::string& path, const std::string& bytes);
 // Lower-case extension including the dot (".bvh"), or "".
 std::string FileExtension(const std::string& path);

@@ -39,6 +39,18 @@ foreach(key segments transition_heading_change_deg mean_sliding_cm_s timings_ms
     message(FATAL_ERROR "report lacks ${key}")
   endif()
 endforeach()
+# The report is the manifest of the set: every file it lists exists.
+string(JSON n_bvh LENGTH "${report}" bvh)
+if(NOT n_bvh EQUAL 3)
+  message(FATAL_ERROR "report lists ${n_bvh} BVH files, expected 3")
+endif()
+string(JSON listed_png GET "${report}" render)
+string(JSON listed_bvh GET "${report}" bvh 2)
+foreach(listed "${listed_png}" "${listed_bvh}")
+  if(NOT EXISTS "${listed}")
+    message(FATAL_ERROR "the report lists ${listed}, which does not exist")
+  endif()
+endforeach()
 # Foot lock: on by default, raw and written figures side by side; the written
 # transition of every sample slides less than the model's raw one, and
 # --no-foot-lock writes the raw frames.

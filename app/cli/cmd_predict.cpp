@@ -155,9 +155,28 @@ void RunPredict(const PredictArgs& a) {
   if (!a.bvh_dir.empty())
     for (size_t i = 0; i < p.samples.size(); ++i)
       motion::WriteBvhFile(p.samples[i].clip, a.bvh_dir + "/sample_" + std::to_string(i) + ".bvh");
+  if (!a.render.empty()) {
+    renderer::OffscreenRenderer r(1280, 720, "", 4);
+    renderer::RenderRequest req;
+    std::vector<renderer::ClipSegment> segs;
+    for (const auto& s : p.samples[0].segments) segs.push_back({Kind(s.name), s.first, s.count});
+    req.clips.push_back({&p.samples[0].clip, segs, glm::vec3(0.0f), 1.0f});
+    req.filmstrip_every = 8;
+    req.filmstrip_spread_m = 0.0f;
+    req.overlays = renderer::ParseOverlays("trajectory,slide");
+    renderer::WritePng(a.render, 1280, 720, r.Render(req));
+  }
+  // The report last: it lists a complete set (a run killed before it leaves
+  // no report claiming outputs that are not all there).
   if (!a.json.empty()) {
     nlohmann::ordered_json j;
     j["glb"] = std::filesystem::absolute(a.out).string();  // `ainb render --prediction REPORT.json` follows this
+    // The manifest of what this run wrote (all complete once the report exists).
+    j["bvh"] = nlohmann::ordered_json::array();
+    if (!a.bvh_dir.empty())
+      for (size_t i = 0; i < p.samples.size(); ++i)
+        j["bvh"].push_back(std::filesystem::absolute(a.bvh_dir + "/sample_" + std::to_string(i) + ".bvh").string());
+    j["render"] = a.render.empty() ? nlohmann::ordered_json(nullptr) : nlohmann::ordered_json(std::filesystem::absolute(a.render).string());
     j["history"] = a.history;
     j["history_frames"] = {end + 1 - frames, end};
     j["action"] = a.action;
@@ -190,17 +209,6 @@ void RunPredict(const PredictArgs& a) {
       j["samples"].push_back(js);
     }
     motion::WriteFileAtomic(a.json, j.dump(2) + "\n");
-  }
-  if (!a.render.empty()) {
-    renderer::OffscreenRenderer r(1280, 720, "", 4);
-    renderer::RenderRequest req;
-    std::vector<renderer::ClipSegment> segs;
-    for (const auto& s : p.samples[0].segments) segs.push_back({Kind(s.name), s.first, s.count});
-    req.clips.push_back({&p.samples[0].clip, segs, glm::vec3(0.0f), 1.0f});
-    req.filmstrip_every = 8;
-    req.filmstrip_spread_m = 0.0f;
-    req.overlays = renderer::ParseOverlays("trajectory,slide");
-    renderer::WritePng(a.render, 1280, 720, r.Render(req));
   }
   std::printf("wrote %s: %zu samples of %d frames (history %d + transition %d + target %d), MDM %.0f ms, VAE %.0f ms\n",
               a.out.c_str(), p.samples.size(), p.samples[0].clip.FrameCount(), p.samples[0].history_frames,
