@@ -152,7 +152,7 @@ torch::Tensor SampleMdm(MdmDenoiser& model, const DiffusionSchedule& s, const st
       const torch::Tensor eps = (x - std::sqrt(ab) * x0) / std::sqrt(1.0 - ab);
       x = std::sqrt(ab_prev) * x0 + std::sqrt(1.0 - ab_prev) * eps;
     }
-    if (o.progress && !o.progress(static_cast<int>(k + 1), static_cast<int>(ts.size()))) throw std::runtime_error("cancelled");
+    if (o.progress && !o.progress(static_cast<int>(k + 1), static_cast<int>(ts.size()))) throw motion::Cancelled();
   }
   return x;
 }

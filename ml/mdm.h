@@ -75,7 +75,7 @@ struct MdmSampleOptions {
 };
 
 // Samples one motion per action (B = actions.size()), normalised features.
-// Throws std::runtime_error("cancelled") when progress returns false.
+// Throws motion::Cancelled when progress returns false.
 torch::Tensor SampleMdm(MdmDenoiser& model, const DiffusionSchedule& schedule, const std::vector<int64_t>& actions,
                         const MdmSampleOptions& options);
 

@@ -80,13 +80,7 @@ class TwoStagePredictor final : public Predictor {
     so.guidance = std::isnan(o.guidance) ? DefaultGuidance() : o.guidance;
     so.flops = &pred.mdm_flops;
     if (o.progress) so.progress = [&](int k, int n) { return o.progress("target", k, n); };
-    torch::Tensor targets;
-    try {
-      targets = SampleMdm(mdm_, schedule_, std::vector<int64_t>(S, it - acts.begin()), so);
-    } catch (const std::runtime_error& e) {
-      if (std::string(e.what()) == "cancelled") throw PredictionCancelled();
-      throw;
-    }
+    const torch::Tensor targets = SampleMdm(mdm_, schedule_, std::vector<int64_t>(S, it - acts.begin()), so);
     pred.mdm_ms = Ms(t_mdm);
     const int target_len = o.target_frames > 0 ? std::min<int>(o.target_frames, mdm_config_.frames) : mdm_config_.frames;
 
@@ -255,6 +249,16 @@ std::string DefaultModelDir() {
 #else
   return "assets/models";
 #endif
+}
+
+PredictorFiles ResolvePredictorFiles(const std::string& dir_in, const std::string& mdm, const std::string& vae,
+                                     const std::string& sampler, bool use_sampler) {
+  const std::string dir = dir_in.empty() ? DefaultModelDir() : dir_in;
+  PredictorFiles f{mdm.empty() ? dir + "/" + kMdmFile : mdm, vae.empty() ? dir + "/" + kVaeT40File : vae, sampler};
+  std::error_code ec;
+  if (f.sampler.empty() && std::filesystem::exists(dir + "/" + kSamplerFile, ec)) f.sampler = dir + "/" + kSamplerFile;
+  if (!use_sampler) f.sampler.clear();
+  return f;
 }
 
 }  // namespace ainb::ml

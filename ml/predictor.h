@@ -13,6 +13,7 @@
 #include "motion/clip.h"
 #include "motion/contacts.h"
 #include "motion/dataset.h"
+#include "motion/error.h"
 
 namespace ainb::ml {
 
@@ -44,9 +45,8 @@ struct PredictOptions {
   std::function<bool(const std::string&, int, int)> progress;
 };
 
-struct PredictionCancelled : std::runtime_error {
-  PredictionCancelled() : std::runtime_error("prediction cancelled") {}
-};
+// The one typed cancellation (motion/error.h), under the predictor's name.
+using PredictionCancelled = motion::Cancelled;
 
 struct PredictedSegment {
   std::string name;  // "history", "transition", "target"
@@ -123,8 +123,22 @@ class Predictor {
                           const std::vector<std::pair<std::string, motion::Gait>>& stages, const PredictOptions& options);
 };
 
-// Default model paths under a folder (assets/models): mdm.safetensors and
-// ainb_vae_t40.safetensors.
+// The shipped models' file names in a model folder, one place for every
+// command and the studio.
+inline constexpr const char* kMdmFile = "mdm.safetensors";
+inline constexpr const char* kVaeT40File = "ainb_vae_t40.safetensors";
+inline constexpr const char* kSamplerFile = "ainb_sampler.safetensors";
+
+// The model folder: $AINB_MODEL_DIR, else the repository's assets/models.
 std::string DefaultModelDir();
+
+// The predictor's files: each explicit path as given, else the folder's
+// (dir "" = DefaultModelDir()). The sampler is "" when disabled, or when it
+// was not named and the folder has none.
+struct PredictorFiles {
+  std::string mdm, vae, sampler;
+};
+PredictorFiles ResolvePredictorFiles(const std::string& dir, const std::string& mdm, const std::string& vae,
+                                     const std::string& sampler, bool use_sampler = true);
 
 }  // namespace ainb::ml

@@ -247,7 +247,7 @@ RmiTrainReport TrainRmi(const RmiTrainOptions& o) {
                 "transition on its own outputs\n"
                 "- Not in this version: the quaternion/FK-position/contact losses and the two adversarial critics of RMI "
                 "(L1 on the 147 features and on their frame steps instead)\n"
-                "- Data: %s, gait clips (Walk/Jog/Run/Step), train split by style; %d windows of %lld + %lld + 1 frames at "
+                "- Data: %s, gait clips (Walk/Jog/Run/Step), train split by style%s; %d windows of %lld + %lld + 1 frames at "
                 "stride %d (the AinB-VAE's windows), canonicalised on the last start frame\n"
                 "- Loss: L1 (root translation x%g) on the transition and target frames + %g * L1 on their frame-to-frame steps\n"
                 "- Training: Adam lr %g, batch %d, seed %llu, %d of %d epochs, %.1f min on %d CPU threads; final loss %.4f; "
@@ -258,7 +258,7 @@ RmiTrainReport TrainRmi(const RmiTrainOptions& o) {
                 static_cast<long long>(c.StateDim()), static_cast<long long>(c.OffsetDim()),
                 static_cast<long long>(c.TargetDim()), static_cast<long long>(kTtaMax), c.target_noise,
                 static_cast<long long>(kNoiseFullTta), static_cast<long long>(kNoiseZeroTta), static_cast<long long>(c.hidden),
-                data.root.c_str(), rep.windows, static_cast<long long>(c.t_s), static_cast<long long>(c.t_b), o.stride,
+                data.root.c_str(), MirrorNote(o.mirror), rep.windows, static_cast<long long>(c.t_s), static_cast<long long>(c.t_b), o.stride,
                 o.w_root, o.w_velocity, o.lr, o.batch, static_cast<unsigned long long>(o.seed), rep.epochs_done, o.epochs,
                 rep.seconds / 60.0, Threads(), rep.final_loss, rep.test_l1, o.command_line.c_str());
   motion::WriteFileAtomic(o.out + ".md", card);

@@ -1,5 +1,7 @@
 #include "ml/safetensors.h"
 
+#include <cstdio>
+
 #include <algorithm>
 #include <cmath>
 #include <cstring>
@@ -81,7 +83,7 @@ void WriteSafetensors(const std::string& path, const SafetensorsFile& file) {
     }
     header[name] = {{"dtype", t.half ? "F16" : "F32"}, {"shape", t.shape}, {"data_offsets", {begin, data.size()}}};
   }
-  std::string h = header.dump();
+  std::string h = motion::JsonText(header, -1);
   while (h.size() % 8) h += ' ';  // keep the data 8-byte aligned
   std::string out(8, '\0');
   const uint64_t n = h.size();
@@ -177,6 +179,22 @@ SafetensorsFile ReadModelFile(const std::string& path, const std::string& kind, 
   SafetensorsFile f = ReadSafetensors(path);
   if (RequiredMetadata(f, "model", path) != kind) throw motion::Error(path + ": not " + description);
   return f;
+}
+
+std::string TensorFingerprint(const SafetensorsFile& file) {
+  uint64_t h = 1469598103934665603ull;
+  auto mix = [&](const void* p, size_t n) {
+    const unsigned char* b = static_cast<const unsigned char*>(p);
+    for (size_t i = 0; i < n; ++i) h = (h ^ b[i]) * 1099511628211ull;
+  };
+  for (const auto& [name, t] : file.tensors) {  // std::map: sorted by name
+    mix(name.data(), name.size());
+    mix(t.shape.data(), t.shape.size() * sizeof(int64_t));
+    mix(t.data.data(), t.data.size() * sizeof(float));
+  }
+  char hex[17];
+  std::snprintf(hex, sizeof hex, "%016llx", static_cast<unsigned long long>(h));
+  return hex;
 }
 
 }  // namespace ainb::ml

@@ -36,4 +36,9 @@ std::string RequiredMetadata(const SafetensorsFile& file, const std::string& key
 SafetensorsFile ReadModelFile(const std::string& path, const std::string& kind, const std::string& description);
 SafetensorsFile ParseSafetensors(const std::string& bytes, const std::string& what);
 
+// A fingerprint of a file's tensors (names, shapes and values; FNV-1a 64,
+// hex): a model trained for another one records it, so a mismatched pair is
+// refused at load.
+std::string TensorFingerprint(const SafetensorsFile& file);
+
 }  // namespace ainb::ml

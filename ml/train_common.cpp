@@ -158,6 +158,8 @@ TrainingRun StartTraining(const std::string& command, const std::string& out, in
   return run;
 }
 
+const char* MirrorNote(bool mirror) { return mirror ? " with left-right mirrored copies of every train clip" : ""; }
+
 void MirrorTrainClips(TrainingRun& run, motion::Dataset& data, bool mirror) {
   if (!mirror) return;
   const int added = motion::AppendMirroredClips(data, motion::Split::kTrain);

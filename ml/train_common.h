@@ -101,6 +101,10 @@ TrainingRun StartTraining(const std::string& command, const std::string& out, in
                           const std::string& data_dir, std::function<void(const std::string&)> progress,
                           bool mirror_train);
 
+// The model cards' words for the mirroring (" with left-right mirrored
+// copies of every train clip" or ""), after "train split".
+const char* MirrorNote(bool mirror);
+
 // Appends mirrored copies of the train clips when `mirror` (logging how many).
 void MirrorTrainClips(TrainingRun& run, motion::Dataset& data, bool mirror);
 

@@ -164,7 +164,7 @@ MdmTrainReport TrainMdm(const MdmTrainOptions& o) {
                 "- Architecture: Transformer encoder denoiser predicting x0 (dim %lld, %lld heads, %lld layers, FFN %lld), one "
                 "prefix token = timestep embedding + learned action embedding, sinusoidal positions, cosine schedule with %lld "
                 "steps; sampling by full DDPM or DDIM on respaced steps; %s\n"
-                "- Data: %s, all contents (%zu actions), train split by style (docs/data.md); %d windows of %d frames at 30 fps, "
+                "- Data: %s, all contents (%zu actions), train split by style (docs/data.md)%s; %d windows of %d frames at 30 fps, "
                 "stride %d, canonicalised on their first frame\n"
                 "- Training: AdamW lr %g, batch %d, %s, seed %llu, %d epoch(s), %lld steps, %.1f min on %d CPU threads\n"
                 "- Final: train loss %.4f, MSE %.4f (last epoch means), validation-split MSE %.4f (normalised features, random t)\n"
@@ -172,7 +172,7 @@ MdmTrainReport TrainMdm(const MdmTrainOptions& o) {
                 "weights are derived from it and inherit its non-commercial terms.\n",
                 std::filesystem::path(o.out).filename().c_str(), static_cast<long long>(c.dim), static_cast<long long>(c.heads),
                 static_cast<long long>(c.layers), static_cast<long long>(c.ffn), static_cast<long long>(c.diffusion_steps),
-                guidance_text, data.root.c_str(), c.actions.size(), rep.windows, o.frames, o.stride, o.lr, o.batch, loss_text,
+                guidance_text, data.root.c_str(), c.actions.size(), MirrorNote(o.mirror), rep.windows, o.frames, o.stride, o.lr, o.batch, loss_text,
                 static_cast<unsigned long long>(o.seed), rep.epochs_done, static_cast<long long>(rep.steps),
                 rep.seconds / 60.0, Threads(), rep.final_loss, rep.final_mse, rep.test_loss, o.command_line.c_str());
   motion::WriteFileAtomic(o.out + ".md", buf);

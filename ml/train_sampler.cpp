@@ -97,9 +97,9 @@ SamplerTrainReport TrainSampler(const SamplerTrainOptions& o) {
   rep.seconds = run.Seconds();
   SafetensorsFile f = ModuleToSafetensors(*sampler, true);
   f.metadata = {{"model", "ainb_sampler"}, {"config", sc.ToJson()}, {"vae", std::filesystem::path(o.vae_path).filename().string()},
-                {"command", o.command_line}};
+                {"vae_fingerprint", TensorFingerprint(vf)}, {"command", o.command_line}};
   WriteSafetensors(o.out, f);
-  char buf[2048];
+  char buf[4096];
   std::snprintf(buf, sizeof buf,
                 "# Diversity sampler for AinB-VAE (DLow-style)\n\n"
                 "- Weights: `%s` (safetensors, F16), for `%s` (frozen)\n"
@@ -107,13 +107,15 @@ SamplerTrainReport TrainSampler(const SamplerTrainOptions& o) {
                 "VAE's condition features)\n"
                 "- Loss: %g * mean exp(-d_min / %g) (d_min: minimum pairwise distance of the L decoded transitions, "
                 "normalised features) + %g * sum_l KL(N(b_l, a_l^2) || learnable prior)\n"
-                "- Training: Adam lr %g, batch %d, seed %llu, %d of %d epoch(s), %lld steps, %.1f min, data %s (train split)\n"
+                "- Data: %s, gait clips, train split%s\n"
+                "- Training: Adam lr %g, batch %d, seed %llu, %d of %d epoch(s), %lld steps, %.1f min on %d CPU threads\n"
                 "- Validation split (256 conditions): mean minimum pairwise distance %.3f with the sampler vs %.3f with L "
-                "independent prior draws\n- Command: `%s`\n",
+                "independent prior draws\n- Command: `%s`\n\nData: Bandai-Namco Research Motion Dataset (Kobayashi et al. "
+                "2023), CC BY-NC 4.0: the weights are derived from it and inherit its non-commercial terms.\n",
                 std::filesystem::path(o.out).filename().c_str(), std::filesystem::path(o.vae_path).filename().c_str(),
                 static_cast<long long>(sc.samples), static_cast<long long>(sc.hidden), o.w_div, sc.min_distance_scale, o.w_kl,
-                o.lr, o.batch, static_cast<unsigned long long>(o.seed), rep.epochs_done, o.epochs,
-                static_cast<long long>(rep.steps), rep.seconds / 60.0, data.root.c_str(), rep.test_min_distance_sampler,
+                data.root.c_str(), MirrorNote(o.mirror), o.lr, o.batch, static_cast<unsigned long long>(o.seed), rep.epochs_done,
+                o.epochs, static_cast<long long>(rep.steps), rep.seconds / 60.0, Threads(), rep.test_min_distance_sampler,
                 rep.test_min_distance_random, o.command_line.c_str());
   motion::WriteFileAtomic(o.out + ".md", buf);
   return rep;

@@ -180,7 +180,7 @@ VaeTrainReport TrainVae(const VaeTrainOptions& o) {
                 : c.orientation_extractors          ? "orientation-warping module + cross-attention decoder"
                                                     : "OWM without orientation feature extractors (ablation w.o. OFE) + cross-attention decoder",
                 static_cast<long long>(c.feature_dim), data.root.c_str(),
-                o.mirror ? " with left-right mirrored copies of every train clip" : "", rep.windows, static_cast<long long>(c.t_s),
+                MirrorNote(o.mirror), rep.windows, static_cast<long long>(c.t_s),
                 static_cast<long long>(c.t_b), static_cast<long long>(c.t_e), o.stride, balance_text.c_str(), o.lr, o.batch, o.w_mse, o.w_kl, o.w_root,
                 foot_text.c_str(), static_cast<unsigned long long>(o.seed), rep.epochs_done, o.epochs,
                 rep.epochs_done < o.epochs ? " (stopped by --max-minutes)" : "", static_cast<long long>(rep.steps),

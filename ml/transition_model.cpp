@@ -37,6 +37,10 @@ std::unique_ptr<TransitionModel> TransitionModel::Load(const std::string& vae_pa
   if (auto it = vf.metadata.find("turn_range_deg"); it != vf.metadata.end()) d.turn_range_deg = std::stof(it->second);
   if (!sampler_path.empty()) {
     const SafetensorsFile sf = ReadModelFile(sampler_path, "ainb_sampler", "a diversity sampler file");
+    // A sampler maps noise into one VAE's latent space: refuse another VAE's.
+    if (auto it = sf.metadata.find("vae_fingerprint"); it != sf.metadata.end() && it->second != TensorFingerprint(vf))
+      throw motion::Error(sampler_path + ": this diversity sampler was trained for another AinB-VAE than " + vae_path +
+                          " (retrain it: ainb train sampler --vae " + vae_path + ")");
     d.sampler = DiversitySampler(SamplerConfig::FromJson(RequiredMetadata(sf, "config", sampler_path), sampler_path), d.config);
     LoadModuleTensors(*d.sampler, sf, sampler_path);
     d.sampler->eval();

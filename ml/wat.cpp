@@ -295,7 +295,7 @@ WatTrainReport TrainWat(const WatTrainOptions& o) {
                 "- Architecture (after Mao et al. 2022): GRU history encoder (hidden %lld) + action embedding -> learned prior; "
                 "GRU future encoder -> posterior (latent %lld); GRU decoder over the %lld future frames (%lld transition + "
                 "%lld target) with time features, output as offsets from the last history frame\n"
-                "- Data: %s, all contents (%zu actions), train split by style; %d windows of %d + %d frames (stride %d), "
+                "- Data: %s, all contents (%zu actions), train split by style%s; %d windows of %d + %d frames (stride %d), "
                 "%.0f%% of each batch re-paired (a history with another clip's future and action)\n"
                 "- Loss: %g * reconstruction (re-paired windows: only after the %lld transition frames) + %g * KL + %g * "
                 "DCT smoothness (coefficients >= %d of the future) + %g * last-frame velocity continuity\n"
@@ -305,7 +305,7 @@ WatTrainReport TrainWat(const WatTrainOptions& o) {
                 "weights are derived from it and inherit its non-commercial terms.\n",
                 std::filesystem::path(o.out).filename().c_str(), static_cast<long long>(c.hidden), static_cast<long long>(c.latent),
                 static_cast<long long>(c.Future()), static_cast<long long>(c.transition), static_cast<long long>(c.target),
-                data.root.c_str(), c.actions.size(), rep.windows, th, T, o.stride, 100.0 * o.repair_fraction, o.w_rec,
+                data.root.c_str(), c.actions.size(), MirrorNote(o.mirror), rep.windows, th, T, o.stride, 100.0 * o.repair_fraction, o.w_rec,
                 static_cast<long long>(c.transition), o.w_kl, o.w_dct, o.dct_keep, o.w_last, o.lr, o.batch,
                 static_cast<unsigned long long>(o.seed), rep.epochs_done, o.epochs, rep.seconds / 60.0, Threads(),
                 rep.final_loss, rep.test_rec, o.command_line.c_str());

@@ -275,6 +275,8 @@ void RawClip::GlobalPose(int frame, std::vector<glm::vec3>& positions_m, std::ve
 RawClip ParseBvh(std::string_view text, const std::string& source, const BvhImportOptions& options) {
   RawClip clip;
   clip.source = source;
+  // A UTF-8 byte-order mark (editors on Windows write one) is not content.
+  if (text.substr(0, 3) == "\xEF\xBB\xBF") text.remove_prefix(3);
   Reader r(text, source);
   if (r.AtEnd()) throw Error(source + ": file is empty");
   r.Expect("HIERARCHY");

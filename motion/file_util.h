@@ -14,6 +14,14 @@ std::string ReadFileBytes(const std::string& path);
 // link stays). Temp files of path left by processes no longer running (kill
 // -9) are removed first. Throws Error naming path.
 void WriteFileAtomic(const std::string& path, const std::string& bytes);
+// JSON text (nlohmann's dump with this indent) that never throws on strings
+// that are not UTF-8 (Linux paths are bytes): invalid bytes become U+FFFD.
+// Json is nlohmann::json or ordered_json.
+template <typename Json>
+std::string JsonText(const Json& j, int indent = 2) {
+  return j.dump(indent, ' ', false, Json::error_handler_t::replace);
+}
+
 // Lower-case extension including the dot (".bvh"), or "".
 std::string FileExtension(const std::string& path);
 

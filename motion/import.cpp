@@ -1,5 +1,7 @@
 #include "motion/import.h"
 
+#include <cstdio>
+
 #include "motion/bvh.h"
 #include "motion/error.h"
 #include "motion/file_util.h"
@@ -31,6 +33,13 @@ ImportedClip ImportClip(const std::string& path, const ImportOptions& options) {
     if (!options.joint_map_path.empty()) user = ReadJointMapFile(options.joint_map_path);
     const JointMap map = ResolveJointMap(raw, options.joint_map_path.empty() ? nullptr : &user);
     RetargetResult r = Retarget(raw, map);
+    if (!options.accept_retarget_error && !(r.mean_position_error_m <= kMaxRetargetMeanErrorM)) {
+      char buf[96];
+      std::snprintf(buf, sizeof buf, "%.1f cm", 100.0 * r.mean_position_error_m);
+      throw FileError(path, std::string("retargeting misses the file's joints by ") + buf +
+                                " on average (mapped joints; limit " + std::to_string(static_cast<int>(100 * kMaxRetargetMeanErrorM)) +
+                                " cm): the skeleton or its joint map looks wrong (--accept-retarget-error reads it anyway)");
+    }
     Clip c = options.target_fps > 0.0f ? ResampleOf(r.clip, options.target_fps, path) : r.clip;
     return ImportedClip{std::move(c), "bvh", map.name, raw.fps, r.mean_position_error_m};
   }

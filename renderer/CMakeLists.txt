@@ -17,12 +17,21 @@ set_target_properties(ainb_glad PROPERTIES POSITION_INDEPENDENT_CODE ON)
 
 # Dear ImGui: the package's library plus its OpenGL3 backend compiled here
 # with glad as the loader (the prebuilt backend cannot load GL under OSMesa).
-set(IMGUI_BACKEND_SRC /usr/share/doc/libimgui-dev/examples/backends/imgui_impl_opengl3.cpp)
-add_library(ainb_imgui STATIC ${IMGUI_BACKEND_SRC})
-target_include_directories(ainb_imgui SYSTEM PUBLIC /usr/include/imgui /usr/include/imgui/backends)
+# The library and its include folder come from pkg-config (imgui.pc); the
+# backend source from the package's examples, or -DIMGUI_OPENGL3_BACKEND=FILE.
+pkg_check_modules(IMGUI REQUIRED IMPORTED_TARGET imgui)
+pkg_get_variable(IMGUI_PREFIX imgui prefix)
+find_file(IMGUI_OPENGL3_BACKEND imgui_impl_opengl3.cpp
+  PATHS ${IMGUI_PREFIX}/share/doc/libimgui-dev/examples/backends ${IMGUI_PREFIX}/share/imgui/backends
+  NO_DEFAULT_PATH DOC "Dear ImGui's OpenGL3 backend source (compiled here with glad)")
+if(NOT IMGUI_OPENGL3_BACKEND)
+  message(FATAL_ERROR "imgui_impl_opengl3.cpp not found (Debian: libimgui-dev ships it); pass -DIMGUI_OPENGL3_BACKEND=FILE")
+endif()
+add_library(ainb_imgui STATIC ${IMGUI_OPENGL3_BACKEND})
+target_include_directories(ainb_imgui SYSTEM PUBLIC ${IMGUI_INCLUDE_DIRS} ${IMGUI_INCLUDEDIR}/backends)
 target_compile_definitions(ainb_imgui PUBLIC IMGUI_IMPL_OPENGL_LOADER_CUSTOM)
 target_compile_options(ainb_imgui PRIVATE -include ${GLAD_DIR}/include/glad/gl.h)
-target_link_libraries(ainb_imgui PUBLIC ainb_glad /usr/lib/x86_64-linux-gnu/libimgui.a glfw PkgConfig::STB)
+target_link_libraries(ainb_imgui PUBLIC ainb_glad PkgConfig::IMGUI glfw PkgConfig::STB)
 
 # Shaders from shaders/ embedded as strings (one source for both surfaces).
 file(GLOB AINB_SHADER_FILES ${PROJECT_SOURCE_DIR}/shaders/*.vert ${PROJECT_SOURCE_DIR}/shaders/*.frag)

@@ -191,11 +191,19 @@ BodyMesh MakeBuiltinBody(const motion::Skeleton& skeleton, const BuiltinBodyPara
     lo = glm::min(lo, p);
     hi = glm::max(hi, p);
   }
-  const float h = params.cell_m * scale;
+  if (!(scale > 0.0f) || !std::isfinite(scale)) throw motion::Error("built-in body: the skeleton has no height (head to ankle)");
+  float h = params.cell_m * scale;
   lo -= glm::vec3(0.25f * scale);
   hi += glm::vec3(0.25f * scale);
-  const int nx = static_cast<int>((hi.x - lo.x) / h) + 2, ny = static_cast<int>((hi.y - lo.y) / h) + 2,
-            nz = static_cast<int>((hi.z - lo.z) / h) + 2;
+  const glm::vec3 extent = hi - lo;
+  if (!std::isfinite(extent.x + extent.y + extent.z)) throw motion::Error("built-in body: the skeleton's rest pose is not finite");
+  // Bones far out of proportion (a 3000x arm) would make the grid, sized by
+  // the body's height, enormous: the cell grows instead, so the grid never
+  // holds more than kMaxBodyGridCells (a coarser body, not a memory bomb).
+  const double cells = (static_cast<double>(extent.x) / h + 2) * (extent.y / h + 2) * (extent.z / h + 2);
+  if (cells > kMaxBodyGridCells) h *= static_cast<float>(std::cbrt(cells / kMaxBodyGridCells)) * 1.01f;
+  const int nx = static_cast<int>(extent.x / h) + 2, ny = static_cast<int>(extent.y / h) + 2,
+            nz = static_cast<int>(extent.z / h) + 2;
   auto idx = [&](int i, int j, int k) { return (static_cast<size_t>(k) * ny + j) * nx + i; };
   std::vector<float> value(static_cast<size_t>(nx) * ny * nz);
   for (int k = 0; k < nz; ++k)

@@ -46,11 +46,15 @@ motion::GltfSkinnedMesh ToGltfMesh(const BodyMesh& mesh);
 struct BuiltinBodyParams {
   float cell_m = 0.014f;  // ~23k triangles for the canonical skeleton
 };
+// The most grid cells MakeBuiltinBody samples (~350k for a proportioned
+// body; 4M = 32 MB of field values): beyond it the cell grows.
+inline constexpr double kMaxBodyGridCells = 4.0e6;
 
 // The built-in body: a smooth closed surface (smooth union of tapered
 // capsules and ellipsoids along the rest skeleton, polygonised with surface
 // nets), with normals from the field's gradient and skinning weights from
 // distances to the bones (at most 4 influences, smoothly falling off).
+// Throws motion::Error for a skeleton without height or a non-finite pose.
 BodyMesh MakeBuiltinBody(const motion::Skeleton& skeleton, const BuiltinBodyParams& params = {});
 
 // The skeleton the built-in body is made on for a clip's skeleton: the same

@@ -137,6 +137,12 @@ const char* SegmentName(SegmentKind k) {
   }
 }
 
+SegmentKind SegmentKindNamed(const std::string& name) {
+  for (SegmentKind k : {SegmentKind::kHistory, SegmentKind::kTransition, SegmentKind::kTarget})
+    if (name == SegmentName(k)) return k;
+  return SegmentKind::kPlain;
+}
+
 glm::vec4 SegmentColor(SegmentKind k) {
   switch (k) {
     case SegmentKind::kHistory: return {0.22f, 0.42f, 0.78f, 1.0f};

@@ -17,6 +17,9 @@ namespace ainb::renderer {
 
 enum class SegmentKind { kPlain, kHistory, kTransition, kTarget };
 const char* SegmentName(SegmentKind kind);
+// The inverse of SegmentName: "history", "transition", "target" (the names
+// predictions and glTF extras use); anything else is kPlain.
+SegmentKind SegmentKindNamed(const std::string& name);
 // Body tints (linear RGB) as in the paper's figures: history blue,
 // transition grey, target orange; plain clips a neutral clay.
 glm::vec4 SegmentColor(SegmentKind kind);

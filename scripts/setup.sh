@@ -1,14 +1,18 @@
 #!/usr/bin/env bash
 # Installs the Debian packages AinB Studio needs (idempotent: quiet and fast
 # when everything is already there). Run as root (or with sudo available).
+# `setup.sh --tests` also installs what only the tests need: Node.js and the
+# Khronos glTF validator (from the npm registry); the main job needs neither.
 set -euo pipefail
+FOR_TESTS=0
+if [[ "${1:-}" == "--tests" ]]; then FOR_TESTS=1; fi
 
 PACKAGES=(
   build-essential cmake pkg-config git
   libtorch-dev libopenblas0-openmp
   libglfw3-dev libglm-dev libimgui-dev libosmesa6-dev python3-glad
   libtinygltf-dev libstb-dev
-  libgtest-dev libgmock-dev libbenchmark-dev
+  libgtest-dev
   libzip-dev zipcmp zipmerge ziptool
   nlohmann-json3-dev libcli11-dev libcairo2-dev
   xvfb xauth
@@ -26,7 +30,7 @@ done
 # Node.js and npm (for the glTF validator) often come with the machine from
 # outside Debian's archive; only when the commands are absent are Debian's
 # packages installed.
-if ! command -v node >/dev/null 2>&1 || ! command -v npm >/dev/null 2>&1; then
+if ((FOR_TESTS)) && { ! command -v node >/dev/null 2>&1 || ! command -v npm >/dev/null 2>&1; }; then
   missing+=(nodejs npm)
 fi
 
@@ -41,7 +45,7 @@ fi
 
 # The Khronos glTF validator (npm), used by the tests on every exported file.
 ROOT="$(cd "$(dirname "${BASH_SOURCE[0]}")/.." && pwd)"
-if [[ ! -d "$ROOT/tools/gltf-validator/node_modules/gltf-validator" ]]; then
+if ((FOR_TESTS)) && [[ ! -d "$ROOT/tools/gltf-validator/node_modules/gltf-validator" ]]; then
   echo "setup: installing the glTF validator (npm)"
   (cd "$ROOT/tools/gltf-validator" && npm ci --no-audit --no-fund --silent >/dev/null)
 fi

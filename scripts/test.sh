@@ -2,7 +2,7 @@
 # Sets up (Debian packages, glTF validator), builds, and runs every test.
 set -euo pipefail
 ROOT="$(cd "$(dirname "${BASH_SOURCE[0]}")/.." && pwd)"
-bash "$ROOT/scripts/setup.sh"
+bash "$ROOT/scripts/setup.sh" --tests
 bash "$ROOT/scripts/build.sh"
 cd "$ROOT/build"
 ctest -j2 --output-on-failure --timeout 900

@@ -117,4 +117,27 @@ execute_process(COMMAND ${run} --script ${OUT}/missing.txt RESULT_VARIABLE rc OU
 if(NOT rc EQUAL 1 OR NOT err MATCHES "no-such-clip.bvh")
   message(FATAL_ERROR "a missing clip should fail cleanly naming the file (${rc}): ${out} ${err}")
 endif()
+# A job that fails in the worker fails the script, naming the cause: a
+# session whose action the model does not know; a failed job the script
+# expects (expect_state failed) does not.
+string(JSON bad_session SET "${session}" action "\"nope\"")
+file(WRITE ${OUT}/bad_session.json "${bad_session}")
+file(WRITE ${OUT}/job.txt "wait\nexport_glb ${OUT}/never.glb\n")
+execute_process(COMMAND ${run} --session ${OUT}/bad_session.json --script ${OUT}/job.txt
+                RESULT_VARIABLE rc OUTPUT_VARIABLE out ERROR_VARIABLE err TIMEOUT 120)
+if(NOT rc EQUAL 1 OR NOT err MATCHES "job failed: unknown action 'nope'" OR EXISTS ${OUT}/never.glb)
+  message(FATAL_ERROR "a failed job should fail the script naming the cause (${rc}): ${out} ${err}")
+endif()
+file(WRITE ${OUT}/job_expected.txt "wait\nexpect_state failed\n")
+execute_process(COMMAND ${run} --session ${OUT}/bad_session.json --script ${OUT}/job_expected.txt
+                RESULT_VARIABLE rc OUTPUT_VARIABLE out ERROR_VARIABLE err TIMEOUT 120)
+if(NOT rc EQUAL 0)
+  message(FATAL_ERROR "expect_state failed should accept the failed job (${rc}): ${out} ${err}")
+endif()
+# A screenshot into a missing folder says so.
+file(WRITE ${OUT}/shot.txt "load builtin\nscreenshot ${OUT}/no/such/dir/x.png\nframes 2\n")
+execute_process(COMMAND ${run} --script ${OUT}/shot.txt RESULT_VARIABLE rc OUTPUT_VARIABLE out ERROR_VARIABLE err TIMEOUT 120)
+if(rc EQUAL 0 OR NOT err MATCHES "x.png")
+  message(FATAL_ERROR "a screenshot into a missing folder should fail naming it (${rc}): ${out} ${err}")
+endif()
 message(STATUS "studio script smoke ok: ${out}")

@@ -12,6 +12,7 @@
 #include <nlohmann/json.hpp>
 
 #include "app/cli/commands.h"
+#include "motion/file_util.h"
 #include "ml/bench_models.h"
 #include "ml/runtime.h"
 #include "motion/builtin_clip.h"
@@ -215,7 +216,7 @@ void RunBench(const BenchArgs& a) {
       std::fprintf(stderr, "ainb bench: skipping model figures: %s\n", e.what());
     }
   }
-  if (a.json) std::printf("%s\n", out.dump(2).c_str());
+  if (a.json) std::printf("%s\n", motion::JsonText(out).c_str());
 }
 
 }  // namespace

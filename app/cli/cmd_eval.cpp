@@ -195,7 +195,7 @@ void RunEval(EvalArgs& a) {
   json metrics = r;
   metrics.erase("per_action_af");
   metrics["per_action_af"] = r.value("per_action_af", json::object());
-  motion::WriteFileAtomic(a.out + "/metrics.json", metrics.dump(2) + "\n");
+  motion::WriteFileAtomic(a.out + "/metrics.json", motion::JsonText(metrics) + "\n");
   if (r.contains("inbetweening"))
     SlidingPlot(r["inbetweening"], "T40", a.out + "/sliding_vs_heading_T40.png", "In-betweening T40: foot sliding by heading change");
   if (r.contains("prediction")) {

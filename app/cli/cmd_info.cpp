@@ -6,6 +6,7 @@
 #include <nlohmann/json.hpp>
 
 #include "app/cli/commands.h"
+#include "motion/file_util.h"
 #include "motion/contacts.h"
 #include "motion/kinematics.h"
 
@@ -57,7 +58,7 @@ void RunInfo(const InfoArgs& a) {
     if (!a.json && i) std::printf("\n");
     all.push_back(Describe(a.clips[i], a));
   }
-  if (a.json) std::printf("%s\n", (a.clips.size() == 1 ? all[0] : all).dump(2).c_str());
+  if (a.json) std::printf("%s\n", motion::JsonText(a.clips.size() == 1 ? all[0] : all).c_str());
 }
 
 }  // namespace

@@ -39,12 +39,6 @@ motion::Gait ParseGaitOrThrow(const std::string& s) {
   return *g;
 }
 
-renderer::SegmentKind Kind(const std::string& n) {
-  return n == "history" ? renderer::SegmentKind::kHistory
-         : n == "transition" ? renderer::SegmentKind::kTransition
-                             : renderer::SegmentKind::kTarget;
-}
-
 void RunPredict(const PredictArgs& a) {
   // Validate outputs before any work, so a bad path costs nothing.
   if (motion::FileExtension(a.out) != ".glb") throw motion::FileError(a.out, "--out must be a .glb file");
@@ -73,12 +67,8 @@ void RunPredict(const PredictArgs& a) {
   }
 
   ml::SetThreads(a.threads);
-  const std::string dir = a.models.empty() ? ml::DefaultModelDir() : a.models;
-  const std::string mdm = a.mdm.empty() ? dir + "/mdm.safetensors" : a.mdm;
-  const std::string vae = a.vae.empty() ? dir + "/ainb_vae_t40.safetensors" : a.vae;
-  std::string sampler = a.sampler.empty() ? dir + "/ainb_sampler.safetensors" : a.sampler;
-  if (a.no_sampler || (a.sampler.empty() && !std::filesystem::exists(sampler, ec))) sampler.clear();
-  const auto predictor = ml::Predictor::Load(mdm, vae, sampler);
+  const ml::PredictorFiles files = ml::ResolvePredictorFiles(a.models, a.mdm, a.vae, a.sampler, !a.no_sampler);
+  const auto predictor = ml::Predictor::Load(files.mdm, files.vae, files.sampler);
   const int context = predictor->ContextFrames();
   for (const auto& stage : stages) predictor->RequireAction(stage.first);
   if (a.length != 0 && (a.length < context || a.length > predictor->TargetFrames()))
@@ -159,7 +149,7 @@ void RunPredict(const PredictArgs& a) {
     renderer::OffscreenRenderer r(1280, 720, "", 4);
     renderer::RenderRequest req;
     std::vector<renderer::ClipSegment> segs;
-    for (const auto& s : p.samples[0].segments) segs.push_back({Kind(s.name), s.first, s.count});
+    for (const auto& s : p.samples[0].segments) segs.push_back({renderer::SegmentKindNamed(s.name), s.first, s.count});
     req.clips.push_back({&p.samples[0].clip, segs, glm::vec3(0.0f), 1.0f});
     req.filmstrip_every = 8;
     req.filmstrip_spread_m = 0.0f;
@@ -208,7 +198,7 @@ void RunPredict(const PredictArgs& a) {
       js["foot_lock_unreachable_frames"] = ft.unreachable_frames;
       j["samples"].push_back(js);
     }
-    motion::WriteFileAtomic(a.json, j.dump(2) + "\n");
+    motion::WriteFileAtomic(a.json, motion::JsonText(j) + "\n");
   }
   std::printf("wrote %s: %zu samples of %d frames (history %d + transition %d + target %d), MDM %.0f ms, VAE %.0f ms\n",
               a.out.c_str(), p.samples.size(), p.samples[0].clip.FrameCount(), p.samples[0].history_frames,
@@ -245,9 +235,10 @@ void AddPredictCommand(CLI::App& app) {
   cmd->add_option("--json", a->json, "Report: per-sample segments, transition heading change and sliding, timings");
   cmd->add_option("--render", a->render, "Filmstrip PNG of the first sample");
   cmd->add_option("--models", a->models, "Model folder (default assets/models or $AINB_MODEL_DIR)");
-  cmd->add_option("--mdm", a->mdm, "MDM weights (default MODELS/mdm.safetensors)");
-  cmd->add_option("--vae", a->vae, "AinB-VAE weights (default MODELS/ainb_vae_t40.safetensors)");
-  cmd->add_option("--sampler", a->sampler, "Diversity sampler weights (default MODELS/ainb_sampler.safetensors when present)");
+  cmd->add_option("--mdm", a->mdm, std::string("MDM weights (default MODELS/") + ml::kMdmFile + ")");
+  cmd->add_option("--vae", a->vae, std::string("AinB-VAE weights (default MODELS/") + ml::kVaeT40File + ")");
+  cmd->add_option("--sampler", a->sampler,
+                  std::string("Diversity sampler weights (default MODELS/") + ml::kSamplerFile + " when present)");
   cmd->add_flag("--no-join-correction", a->no_join_correction,
                 "Keep the transition exactly as the model decoded it (joins may jump; the report gives the gaps)");
   cmd->add_flag("--no-foot-lock", a->no_foot_lock,

@@ -26,13 +26,6 @@ struct RenderArgs {
   bool no_legend = false;
 };
 
-renderer::SegmentKind KindFromName(const std::string& n) {
-  if (n == "history") return renderer::SegmentKind::kHistory;
-  if (n == "transition") return renderer::SegmentKind::kTransition;
-  if (n == "target") return renderer::SegmentKind::kTarget;
-  return renderer::SegmentKind::kPlain;
-}
-
 void RunRender(const RenderArgs& a) {
   if (a.clip.empty() == a.prediction.empty()) throw motion::Error("render: give exactly one of --clip or --prediction");
   const int modes = (a.frame >= 0) + (a.filmstrip > 0) + (!a.frames.empty());
@@ -65,7 +58,7 @@ void RunRender(const RenderArgs& a) {
       throw motion::FileError(a.prediction, "--prediction takes the .glb or the .json report that `ainb predict` writes");
     for (auto& anim : motion::ReadGltfAnimations(glb)) {
       std::vector<renderer::ClipSegment> segs;
-      for (const auto& s : anim.segments) segs.push_back({KindFromName(s.name), s.first, s.count});
+      for (const auto& s : anim.segments) segs.push_back({renderer::SegmentKindNamed(s.name), s.first, s.count});
       clips.push_back(std::move(anim.clip));
       segments.push_back(std::move(segs));
     }

@@ -17,6 +17,7 @@ namespace ainb::cli {
 struct ClipReadArgs {
   std::string joint_map;  // JSON joint map for unknown BVH skeletons ("" = built-in tables / guessing)
   std::string unit = "auto";  // BVH length unit (motion::BvhUnitNames)
+  bool accept_retarget_error = false;  // motion::ImportOptions::accept_retarget_error
 };
 void AddClipReadOptions(CLI::App* cmd, ClipReadArgs* args);
 

@@ -7,6 +7,7 @@
 #include <sstream>
 
 #include "ml/metrics.h"
+#include "ml/predictor.h"
 #include "ml/stats.h"
 
 namespace ainb::cli {
@@ -127,11 +128,13 @@ std::string Differences(const json& setting) {
   return s.str();
 }
 
-// The "- Training:" line of a model card beside the models, or "".
-std::string CardTraining(const std::string& model_dir, const std::string& file) {
+// The "- <key>:" line of a model card beside the models (without the key),
+// or "".
+std::string CardLine(const std::string& model_dir, const std::string& file, const std::string& key) {
   std::ifstream in(model_dir + "/" + file + ".md");
+  const std::string head = "- " + key + ": ";
   for (std::string line; std::getline(in, line);)
-    if (line.rfind("- Training:", 0) == 0) return line.substr(12);
+    if (line.rfind(head, 0) == 0) return line.substr(head.size());
   return "";
 }
 
@@ -148,13 +151,28 @@ std::string Departures(const json& meta) {
        "FID and AF are on their feature scale, not WAT's. In-betweening AF is close to saturated (real motion and "
        "the smoothest baselines both score above 90%): it separates only broken transitions.\n"
        "- **Training budget** (each model's card):\n";
-  for (const auto& [name, file] : {std::pair<const char*, const char*>{"AinB-VAE T40", "ainb_vae_t40.safetensors"},
+  for (const auto& [name, file] : {std::pair<const char*, const char*>{"AinB-VAE T40", ml::kVaeT40File},
                                    {"AinB-VAE T20", "ainb_vae_t20.safetensors"},
-                                   {"MDM", "mdm.safetensors"},
-                                   {"diversity sampler", "ainb_sampler.safetensors"}}) {
-    const std::string t = CardTraining(dir, file);
+                                   {"MDM", ml::kMdmFile},
+                                   {"diversity sampler", ml::kSamplerFile}}) {
+    const std::string t = CardLine(dir, file, "Training");
     if (!t.empty()) s << "  - " << name << ": " << t << "\n";
   }
+  // Which generative models saw mirrored / turn-balanced data (their cards'
+  // Data lines), so a comparison across the two recipes is read as such.
+  std::string augmented, plain;
+  for (const char* file : {ml::kVaeT40File, "ainb_vae_t20.safetensors", "ainb_vae_t40_mhsa.safetensors",
+                           "ainb_vae_t40_no_ofe.safetensors", ml::kMdmFile, ml::kSamplerFile, "wat.safetensors",
+                           "rmi_t40.safetensors", "rmi_t20.safetensors"}) {
+    const std::string data = CardLine(dir, file, "Data");
+    if (data.empty()) continue;
+    std::string& list = data.find("mirrored") != std::string::npos ? augmented : plain;
+    list += (list.empty() ? "`" : ", `") + std::string(file) + "`";
+  }
+  if (!augmented.empty())
+    s << "- **Training data augmentation**: left-right mirrored train clips (and, for the AinB-VAE, turn-balanced "
+         "windows; docs/data.md) for " << augmented << "; without: " << (plain.empty() ? "none" : plain)
+      << ". Differences between models of the two groups mix the method with the recipe.\n";
   s << "  The paper trains the VAE for 500 epochs, the MDM (as MDM does) for far longer, the sampler for 30.\n"
        "- **Sampling**: the MDM samples with " << meta.value("diffusion_steps", 50)
     << " respaced DDIM steps (not the 1000-step DDPM chain) and classifier-free guidance "

@@ -16,6 +16,10 @@ void AddClipReadOptions(CLI::App* cmd, ClipReadArgs* args) {
   cmd->add_option("--joint-map", args->joint_map, "JSON joint map from canonical joint names to the file's (unknown skeletons)");
   cmd->add_option("--unit", args->unit, "Length unit of a BVH file (auto guesses from the skeleton's size)")
       ->check(CLI::IsMember(motion::BvhUnitNames()));
+  cmd->add_flag("--accept-retarget-error", args->accept_retarget_error,
+                "Read a BVH even when retargeting misses its joints by more than " +
+                    std::to_string(static_cast<int>(100 * motion::kMaxRetargetMeanErrorM)) +
+                    " cm on average (a wrong skeleton or joint map)");
 }
 
 void RefuseOverwritingInput(const std::string& out, const std::string& in) {
@@ -33,6 +37,7 @@ motion::ImportedClip LoadClipArg(const std::string& arg, const ClipReadArgs& rea
   motion::ImportOptions o;
   o.joint_map_path = read.joint_map;
   o.unit_scale_m = motion::BvhUnitScaleM(read.unit);
+  o.accept_retarget_error = read.accept_retarget_error;
   o.target_fps = resample_to_30 ? 30.0f : 0.0f;
   return motion::ImportClip(arg, o);
 }
@@ -59,7 +64,7 @@ int main(int argc, char** argv) {
   } catch (const CLI::ParseError& e) {
     return app.exit(e);
   } catch (const std::exception& e) {
-    std::fprintf(stderr, "ainb: error: %s\n", e.what());
+    std::fprintf(stderr, "ainb: error: %s\n", ainb::motion::PrintableText(e.what()).c_str());
     return 1;
   }
   return 0;

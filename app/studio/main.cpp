@@ -5,7 +5,9 @@
 #include <CLI/CLI.hpp>
 
 #include "app/studio/studio_app.h"
+#include "ml/predictor.h"
 #include "ml/runtime.h"
+#include "motion/error.h"
 
 int main(int argc, char** argv) {
   CLI::App app{"AinB Studio: action-driven human motion prediction (load a history, choose actions, predict, inspect, export)"};
@@ -24,9 +26,10 @@ int main(int argc, char** argv) {
   app.add_option("--width", a.width, "Window/offscreen width")->check(CLI::Range(64, 8192));
   app.add_option("--height", a.height, "Window/offscreen height")->check(CLI::Range(64, 8192));
   app.add_option("--models", a.model_dir, "Model folder (default assets/models or $AINB_MODEL_DIR)");
-  app.add_option("--mdm", a.mdm, "MDM weights (default MODELS/mdm.safetensors)");
-  app.add_option("--vae", a.vae, "AinB-VAE weights (default MODELS/ainb_vae_t40.safetensors)");
-  app.add_option("--sampler", a.sampler, "Diversity sampler weights (default MODELS/ainb_sampler.safetensors when present)");
+  app.add_option("--mdm", a.mdm, std::string("MDM weights (default MODELS/") + ainb::ml::kMdmFile + ")");
+  app.add_option("--vae", a.vae, std::string("AinB-VAE weights (default MODELS/") + ainb::ml::kVaeT40File + ")");
+  app.add_option("--sampler", a.sampler,
+                 std::string("Diversity sampler weights (default MODELS/") + ainb::ml::kSamplerFile + " when present)");
   app.add_option("--threads", a.threads, "CPU threads for the prediction worker (0 = cores - 1)")->check(CLI::Range(0, ainb::ml::kMaxThreads));
   app.add_flag("--no-autosave", no_autosave, "Do not autosave the session (also the default in scripted and offscreen runs)");
   CLI11_PARSE(app, argc, argv);
@@ -34,7 +37,7 @@ int main(int argc, char** argv) {
   try {
     return ainb::studio::RunStudio(a);
   } catch (const std::exception& e) {
-    std::fprintf(stderr, "ainb-studio: error: %s\n", e.what());
+    std::fprintf(stderr, "ainb-studio: error: %s\n", ainb::motion::PrintableText(e.what()).c_str());
     return 1;
   }
 }

@@ -1,6 +1,7 @@
 #include "app/studio/session.h"
 
 #include <algorithm>
+#include <sstream>
 #include <cstdlib>
 #include <filesystem>
 
@@ -35,9 +36,36 @@ void CheckGait(const std::string& g, const std::string& what, const char* key) {
              std::string("'") + key + "' must be Walk, Jog, Run or Step (got '" + g + "')");
 }
 
+template <typename T>
+void CheckSetting(const SettingRange<T>& r, T v, const std::string& what, const char* key) {
+  if (r.Contains(v)) return;
+  std::ostringstream got;
+  got << v;
+  throw motion::Error(what + ": '" + key + "' must be " + r.Text() + " (got " + got.str() + ")");
+}
+
+void CheckSettingRanges(const StudioSession& s, const std::string& what) {
+  CheckSetting(kHistoryFramesRange, s.history_frames, what, "history_frames");
+  CheckSetting(kSamplesRange, s.samples, what, "samples");
+  CheckSetting(kStepsRange, s.diffusion_steps, what, "diffusion_steps");
+  CheckSetting(kGuidanceRange, s.guidance, what, "guidance");
+  CheckSetting(kTurnRange, s.turn_deg, what, "turn_deg");
+  CheckSetting(kDistanceRange, s.distance_m, what, "distance_m");
+}
+
 }  // namespace
 
+template <typename T>
+std::string SettingRange<T>::Text() const {
+  std::ostringstream t;
+  t << lo << ".." << hi;
+  return t.str();
+}
+template struct SettingRange<int>;
+template struct SettingRange<float>;
+
 std::string SessionToJson(const StudioSession& s) {
+  CheckSettingRanges(s, "session");
   json j = {{"format", "ainb-studio-session"},
             {"version", 1},
             {"history_path", s.history_path},
@@ -65,7 +93,7 @@ std::string SessionToJson(const StudioSession& s) {
   j["chain"] = json::array();
   for (const ChainedStage& c : s.chain)
     j["chain"].push_back({{"action", c.action}, {"gait", c.gait}, {"seed", c.seed}, {"from_sample", c.from_sample}});
-  return j.dump(2) + "\n";
+  return motion::JsonText(j) + "\n";
 }
 
 StudioSession SessionFromJson(const std::string& text, const std::string& what) {
@@ -116,12 +144,7 @@ StudioSession SessionFromJson(const std::string& text, const std::string& what) 
   CheckGait(s.gait, what, "gait");
   if (!s.transition_gait.empty()) CheckGait(s.transition_gait, what, "transition_gait");
   CheckRange(s.history_end_frame >= -1, what, "'history_end_frame' must be >= -1");
-  CheckRange(s.history_frames >= 5 && s.history_frames <= 10000, what, "'history_frames' must be 5..10000");
-  CheckRange(s.samples >= 1 && s.samples <= 32, what, "'samples' must be 1..32");
-  CheckRange(s.diffusion_steps >= 1 && s.diffusion_steps <= 1000, what, "'diffusion_steps' must be 1..1000");
-  CheckRange(s.guidance >= 0.0f && s.guidance <= 10.0f, what, "'guidance' must be 0..10");
-  CheckRange(s.turn_deg >= -180.0f && s.turn_deg <= 180.0f, what, "'turn_deg' must be -180..180");
-  CheckRange(s.distance_m >= 0.0f && s.distance_m <= 20.0f, what, "'distance_m' must be 0..20");
+  CheckSettingRanges(s, what);
   CheckRange(s.chosen_sample >= 0 && s.chosen_sample < s.samples, what, "'chosen_sample' must be below 'samples'");
   CheckRange(s.compare == "none" || s.compare == "interp" || s.compare == "inertialization", what,
              "'compare' must be none, interp or inertialization");
@@ -165,7 +188,7 @@ void AddRecentFile(const std::string& path) {
   if (static_cast<int>(r.size()) > kMaxRecent) r.resize(kMaxRecent);
   try {
     std::filesystem::create_directories(StateDir(), ec);
-    motion::WriteFileAtomic(StateDir() + "/recent.json", json(r).dump(2) + "\n");
+    motion::WriteFileAtomic(StateDir() + "/recent.json", motion::JsonText(json(r)) + "\n");
   } catch (const std::exception&) {
     // Recent files are a convenience; a read-only home must not stop the studio.
   }

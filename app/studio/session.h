@@ -19,21 +19,38 @@ struct ChainedStage {
   int from_sample = 0;
 };
 
+// A setting's closed range. Contains() is false for NaN.
+template <typename T>
+struct SettingRange {
+  T lo, hi;
+  bool Contains(T v) const { return v >= lo && v <= hi; }
+  // "lo..hi".
+  std::string Text() const;
+};
+// The ranges of the settings, one place for the UI's sliders, the script's
+// `set` and the session reader.
+inline constexpr SettingRange<int> kHistoryFramesRange{5, 1800};
+inline constexpr SettingRange<int> kSamplesRange{1, 32};
+inline constexpr SettingRange<int> kStepsRange{1, 1000};
+inline constexpr SettingRange<float> kGuidanceRange{0.0f, 10.0f};
+inline constexpr SettingRange<float> kTurnRange{-180.0f, 180.0f};
+inline constexpr SettingRange<float> kDistanceRange{0.0f, 20.0f};
+
 struct StudioSession {
   std::string history_path = "builtin";  // a BVH / npz / glb path, or "builtin"
   int history_end_frame = -1;  // "now": last history frame of the loaded clip; -1 = its last frame
-  int history_frames = 30;     // history shown before "now" (the model reads its last 5)
+  int history_frames = 30;     // history shown before "now" (the model reads its last 5); kHistoryFramesRange
   std::string action;          // "" = the model's first action
   std::string gait = "Walk";   // transition gait
-  int samples = 5;             // 1..32
+  int samples = 5;             // kSamplesRange
   uint64_t seed = 1;
-  int diffusion_steps = 50;    // 1..1000
+  int diffusion_steps = 50;    // kStepsRange
   bool auto_guidance = true;   // the MDM's default classifier-free guidance scale
-  float guidance = 1.5f;       // when !auto_guidance, 0..10 (1 = none)
+  float guidance = 1.5f;       // when !auto_guidance, kGuidanceRange (1 = none)
   bool random_turn = false;    // true: each sample draws its heading change
-  float turn_deg = 0.0f;       // target heading change, -180..180 (when !random_turn)
+  float turn_deg = 0.0f;       // target heading change, kTurnRange (when !random_turn)
   bool auto_distance = true;   // distance from the gait's speed
-  float distance_m = 1.6f;     // when !auto_distance, 0..20
+  float distance_m = 1.6f;     // when !auto_distance, kDistanceRange
   bool use_sampler = true;     // the diversity sampler, when one is loaded
   bool foot_lock = true;       // planted feet held after the history (motion/foot_lock.h)
   uint64_t transition_seed = 0;  // > 0: transitions regenerated with this seed (targets kept)
@@ -45,6 +62,8 @@ struct StudioSession {
   std::string compare = "none";  // none / interp / inertialization
 };
 
+// Throws motion::Error when a value is outside its range (NaN included): a
+// session is never written that could not be read back.
 std::string SessionToJson(const StudioSession& session);
 // Throws motion::Error("<what>: <problem>") on malformed JSON, wrong types or
 // out-of-range values. Missing keys keep their defaults.
@@ -57,6 +76,16 @@ StudioSession LoadSession(const std::string& path);
 // $AINB_STATE_DIR, else $XDG_STATE_HOME/ainb, else ~/.local/state/ainb.
 std::string StateDir();
 std::string AutosavePath();  // StateDir()/autosave.json
+
+// What may happen to the autosave file. While a restore from it is offered
+// and not answered, it is neither replaced (the user's edits meanwhile are
+// autosaved only once it is answered) nor removed at exit: quitting or
+// closing the window without answering keeps it for the next start.
+struct AutosavePolicy {
+  bool restore_offered = false;  // the prompt is showing, unanswered
+  bool MayWrite() const { return !restore_offered; }
+  bool MayRemoveOnExit(bool clean_exit) const { return clean_exit && !restore_offered; }
+};
 
 // Most recent first, at most kMaxRecent, existing entries moved to the front.
 constexpr int kMaxRecent = 8;

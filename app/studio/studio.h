@@ -65,12 +65,6 @@ inline ImU32 ToImColor(const glm::vec4& linear, float alpha = 1.0f) {
   return ImGui::ColorConvertFloat4ToU32(ImVec4(srgb(linear.r), srgb(linear.g), srgb(linear.b), alpha));
 }
 
-inline renderer::SegmentKind KindOf(const std::string& name) {
-  return name == "history" ? renderer::SegmentKind::kHistory
-         : name == "transition" ? renderer::SegmentKind::kTransition
-                                : renderer::SegmentKind::kTarget;
-}
-
 inline motion::Gait GaitOrThrow(const std::string& name) {
   const auto g = motion::ParseGait(name);
   if (!g) throw motion::Error("unknown gait '" + name + "' (valid: Walk, Jog, Run, Step)");
@@ -217,6 +211,9 @@ class Studio {
   size_t script_pos_ = 0;
   int script_wait_frames_ = 0;
   bool script_waiting_ = false;
+  // The last job's failure (its message) until a script has seen it: a
+  // script fails on it unless its next command is `expect_state failed`.
+  std::optional<std::string> job_failure_;
   int exit_code_ = 0;
 
   std::vector<double> frame_ms_, frame_ms_busy_;

@@ -1,4 +1,5 @@
 #include "app/studio/studio_app.h"
+#include "motion/file_util.h"
 
 #include "app/studio/studio.h"
 
@@ -17,9 +18,12 @@ bool Studio::StepScript() {
   }
   while (script_pos_ < script_.size()) {
     const ScriptCommand& c = script_[script_pos_++];
+    if (job_failure_ && c.verb != "expect_state")
+      throw motion::Error(opt_.script + ":" + std::to_string(c.line) + ": the last job failed: " + *job_failure_);
     RunCommand(c);
     if (script_wait_frames_ > 0 || script_waiting_ || quit_) return true;
   }
+  if (job_failure_) throw motion::Error(opt_.script + ": the last job failed: " + *job_failure_);
   return false;
 }
 
@@ -39,13 +43,19 @@ void Studio::RunCommand(const ScriptCommand& c) {
       throw motion::Error(where + "'" + c.verb + "' expects a number, got '" + c.args.at(i) + "'");
     }
   };
+  // A setting's value, refused (not clamped) outside its range (NaN too).
+  auto in_range = [&](const auto& range, auto value, const char* name, size_t arg) {
+    if (!range.Contains(value))
+      throw motion::Error(where + name + " must be " + range.Text() + " (got '" + c.args.at(arg) + "')");
+    return value;
+  };
   std::printf("script:%d: %s", c.line, c.verb.c_str());
   for (const auto& a : c.args) std::printf(" %s", a.c_str());
   std::printf("\n");
   const std::string& v = c.verb;
   if (v == "load") LoadSource(c.args[0]);
   else if (v == "now") session_.history_end_frame = arg_int(0);
-  else if (v == "history") session_.history_frames = std::max(arg_int(0), 5);
+  else if (v == "history") session_.history_frames = in_range(kHistoryFramesRange, arg_int(0), "history", 0);
   else if (v == "set") {
     const std::string& k = c.args[0];
     const std::string& val = c.args[1];
@@ -54,19 +64,19 @@ void Studio::RunCommand(const ScriptCommand& c) {
         throw motion::Error(where + "the model has no action '" + val + "'");
       session_.action = val;
     } else if (k == "gait") session_.gait = motion::GaitNames()[static_cast<int>(GaitOrThrow(val))];
-    else if (k == "samples") session_.samples = std::clamp(arg_int(1), 1, 32);
+    else if (k == "samples") session_.samples = in_range(kSamplesRange, arg_int(1), "samples", 1);
     else if (k == "seed") session_.seed = static_cast<uint64_t>(std::max(arg_int(1), 0));
-    else if (k == "steps") session_.diffusion_steps = std::clamp(arg_int(1), 1, 1000);
+    else if (k == "steps") session_.diffusion_steps = in_range(kStepsRange, arg_int(1), "steps", 1);
     else if (k == "guidance") {
       session_.auto_guidance = val == "auto";
-      if (!session_.auto_guidance) session_.guidance = std::clamp(arg_float(1), 0.0f, 10.0f);
+      if (!session_.auto_guidance) session_.guidance = in_range(kGuidanceRange, arg_float(1), "guidance", 1);
     }
     else if (k == "turn") {
       session_.random_turn = val == "random";
-      if (!session_.random_turn) session_.turn_deg = std::clamp(arg_float(1), -180.0f, 180.0f);
+      if (!session_.random_turn) session_.turn_deg = in_range(kTurnRange, arg_float(1), "turn", 1);
     } else if (k == "distance") {
       session_.auto_distance = val == "auto";
-      if (!session_.auto_distance) session_.distance_m = std::clamp(arg_float(1), 0.0f, 20.0f);
+      if (!session_.auto_distance) session_.distance_m = in_range(kDistanceRange, arg_float(1), "distance", 1);
     } else if (k == "sampler") session_.use_sampler = val == "on";
     else if (k == "foot_lock") {
       if (val != "on" && val != "off") throw motion::Error(where + "foot_lock is on or off (got '" + val + "')");
@@ -106,8 +116,10 @@ void Studio::RunCommand(const ScriptCommand& c) {
     const int want = arg_int(0), got = prediction_ ? static_cast<int>(prediction_->samples.size()) : 0;
     if (want != got) throw motion::Error(where + "expected " + std::to_string(want) + " samples, have " + std::to_string(got));
   } else if (v == "expect_state") {
-    const std::string got = prediction_ ? "done" : worker_->State() == JobState::kFailed ? "failed" : "idle";
-    if (got != c.args[0]) throw motion::Error(where + "expected state " + c.args[0] + ", have " + got);
+    const std::string got = job_failure_ || worker_->State() == JobState::kFailed ? "failed" : prediction_ ? "done" : "idle";
+    if (got != c.args[0])
+      throw motion::Error(where + "expected state " + c.args[0] + ", have " + got + (job_failure_ ? " (" + *job_failure_ + ")" : ""));
+    job_failure_.reset();  // seen
   } else if (v == "quit") quit_ = true;
 }
 
@@ -179,7 +191,7 @@ int Studio::Run() {
       try {
         script_done = !StepScript();
       } catch (const std::exception& e) {
-        std::fprintf(stderr, "ainb-studio: script error: %s\n", e.what());
+        std::fprintf(stderr, "ainb-studio: script error: %s\n", motion::PrintableText(e.what()).c_str());
         exit_code_ = 1;
         break;
       }
@@ -235,7 +247,10 @@ int Studio::Run() {
         std::printf("wrote %s (%s)\n", path.c_str(), surface_->GlDescription().c_str());
       } catch (const std::exception& e) {
         ShowError(e.what());
-        if (!script_.empty()) exit_code_ = 1;
+        if (!script_.empty() || offscreen_) {  // unattended: say it where someone reads it
+          std::fprintf(stderr, "ainb-studio: error: %s\n", motion::PrintableText(e.what()).c_str());
+          exit_code_ = 1;
+        }
       }
       pending_screenshot_.clear();
     }
@@ -248,7 +263,8 @@ int Studio::Run() {
       }
       pending_filmstrip_.clear();
     }
-    if (opt_.autosave && dirty_ && Clock::now() - last_autosave_ > std::chrono::seconds(10)) {
+    if (opt_.autosave && dirty_ && AutosavePolicy{restore_prompt_}.MayWrite() &&
+        Clock::now() - last_autosave_ > std::chrono::seconds(10)) {
       try {
         std::filesystem::create_directories(StateDir(), ec);
         StudioSession s = session_;
@@ -288,11 +304,12 @@ int Studio::Run() {
                         {"while_predicting", summary(frame_ms_busy_)},
                         {"first_frame_ms", first_frame_ms_},
                         {"samples_loaded", prediction_ ? prediction_->samples.size() : 0}};
-    motion::WriteFileAtomic(opt_.stats, j.dump(2) + "\n");
+    motion::WriteFileAtomic(opt_.stats, motion::JsonText(j) + "\n");
     std::printf("wrote %s\n", opt_.stats.c_str());
   }
-  // A clean exit leaves no autosave to restore.
-  if (opt_.autosave && exit_code_ == 0) std::filesystem::remove(AutosavePath(), ec);
+  // A clean exit leaves no autosave to restore, unless its restore is still
+  // being offered (unanswered).
+  if (opt_.autosave && AutosavePolicy{restore_prompt_}.MayRemoveOnExit(exit_code_ == 0)) std::filesystem::remove(AutosavePath(), ec);
   return exit_code_;
 }
 

@@ -107,7 +107,7 @@ void Studio::RebuildDisplay() {
     for (const ml::PredictedSegment& seg : s.segments) {
       const bool first_history = seg.name == "history" && seg.first == 0;
       // The source before the history window counts as history too.
-      d.segments.push_back({KindOf(seg.name), first_history ? 0 : seg.first + prefix_frames_,
+      d.segments.push_back({renderer::SegmentKindNamed(seg.name), first_history ? 0 : seg.first + prefix_frames_,
                             first_history ? seg.count + prefix_frames_ : seg.count});
     }
     d.prepared = std::make_unique<renderer::PreparedClip>(renderer::PreparedClip::Make(*d.clip, d.segments));
@@ -146,16 +146,11 @@ void Studio::RebuildCompare() {
 // --------------------------------------------------------------- prediction
 
 void Studio::LoadModels() {
-  const std::string dir = opt_.model_dir.empty() ? ml::DefaultModelDir() : opt_.model_dir;
-  const std::string mdm = opt_.mdm.empty() ? dir + "/mdm.safetensors" : opt_.mdm;
-  const std::string vae = opt_.vae.empty() ? dir + "/ainb_vae_t40.safetensors" : opt_.vae;
-  std::string sampler = opt_.sampler;
-  std::error_code ec;
-  if (sampler.empty() && std::filesystem::exists(dir + "/ainb_sampler.safetensors", ec)) sampler = dir + "/ainb_sampler.safetensors";
+  const ml::PredictorFiles files = ml::ResolvePredictorFiles(opt_.model_dir, opt_.mdm, opt_.vae, opt_.sampler);
   try {
-    predictor_ = ml::Predictor::Load(mdm, vae, sampler);
+    predictor_ = ml::Predictor::Load(files.mdm, files.vae, files.sampler);
     actions_ = predictor_->Actions();
-    model_status_ = std::filesystem::path(mdm).filename().string() + " + " + std::filesystem::path(vae).filename().string() +
+    model_status_ = std::filesystem::path(files.mdm).filename().string() + " + " + std::filesystem::path(files.vae).filename().string() +
                     (predictor_->HasSampler() ? " + sampler" : "");
   } catch (const std::exception& e) {
     predictor_.reset();
@@ -255,7 +250,8 @@ void Studio::PollWorker() {
   if (worker_->State() == JobState::kFailed) {
     const std::string e = worker_->Error();
     worker_->DismissError();
-    if (e != "prediction cancelled") ShowError("prediction failed: " + e);
+    job_failure_ = e;  // cancellations end idle, never here (typed: motion::Cancelled)
+    ShowError("prediction failed: " + e);
   }
   if (auto r = worker_->TakeResult()) ApplyResult(std::move(*r));
 }

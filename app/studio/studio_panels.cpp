@@ -83,7 +83,8 @@ void Studio::DrawPredictPanel() {
     session_.history_end_frame = -1;
     MarkDirty();
   }
-  if (ImGui::SliderInt("History", &session_.history_frames, 5, 120, "%d frames")) MarkDirty();
+  if (ImGui::SliderInt("History", &session_.history_frames, kHistoryFramesRange.lo, kHistoryFramesRange.hi, "%d frames",
+                       ImGuiSliderFlags_Logarithmic)) MarkDirty();
   ImGui::Separator();
   // Future action.
   const char* current = session_.action.empty() ? (actions_.empty() ? "(no model)" : actions_[0].c_str()) : session_.action.c_str();
@@ -103,23 +104,23 @@ void Studio::DrawPredictPanel() {
       MarkDirty();
     }
   }
-  if (ImGui::SliderInt("Samples", &session_.samples, 1, 16)) MarkDirty();
+  if (ImGui::SliderInt("Samples", &session_.samples, kSamplesRange.lo, kSamplesRange.hi)) MarkDirty();
   int seed = static_cast<int>(session_.seed);
   if (ImGui::InputInt("Seed", &seed)) {
     session_.seed = static_cast<uint64_t>(std::max(seed, 0));
     MarkDirty();
   }
-  if (ImGui::SliderInt("Steps", &session_.diffusion_steps, 5, 1000, "%d DDIM", ImGuiSliderFlags_Logarithmic)) MarkDirty();
+  if (ImGui::SliderInt("Steps", &session_.diffusion_steps, kStepsRange.lo, kStepsRange.hi, "%d DDIM", ImGuiSliderFlags_Logarithmic)) MarkDirty();
   if (predictor_ && predictor_->SupportsGuidance()) {
     if (ImGui::Checkbox("Default guidance", &session_.auto_guidance)) MarkDirty();
     if (ImGui::IsItemHovered())
       ImGui::SetTooltip("Classifier-free guidance: higher follows the action more closely, lower varies more (1 = none).");
-    if (!session_.auto_guidance && ImGui::SliderFloat("Guidance", &session_.guidance, 0.0f, 6.0f, "%.1f")) MarkDirty();
+    if (!session_.auto_guidance && ImGui::SliderFloat("Guidance", &session_.guidance, kGuidanceRange.lo, kGuidanceRange.hi, "%.1f")) MarkDirty();
   }
   if (ImGui::Checkbox("Random heading change", &session_.random_turn)) MarkDirty();
-  if (!session_.random_turn && ImGui::SliderFloat("Turn", &session_.turn_deg, -180.0f, 180.0f, "%.0f deg")) MarkDirty();
+  if (!session_.random_turn && ImGui::SliderFloat("Turn", &session_.turn_deg, kTurnRange.lo, kTurnRange.hi, "%.0f deg")) MarkDirty();
   if (ImGui::Checkbox("Auto distance", &session_.auto_distance)) MarkDirty();
-  if (!session_.auto_distance && ImGui::SliderFloat("Distance", &session_.distance_m, 0.0f, 8.0f, "%.2f m")) MarkDirty();
+  if (!session_.auto_distance && ImGui::SliderFloat("Distance", &session_.distance_m, kDistanceRange.lo, kDistanceRange.hi, "%.2f m")) MarkDirty();
   ImGui::TextDisabled("Ctrl+drag on the ground places the target.");
   if (predictor_ && predictor_->HasSampler() && ImGui::Checkbox("Diversity sampler", &session_.use_sampler)) MarkDirty();
   ImGui::Separator();
@@ -530,10 +531,10 @@ void Studio::HandleViewport() {
         const glm::vec2 d(g.x - p.x, g.z - p.z);
         // Placement puts the target along yaw + turn / 2 (predictor.h).
         const float dir = std::atan2(d.x, d.y);
-        session_.turn_deg = std::clamp(2.0f * motion::WrapAngle(dir - yaw) * kRadToDeg, -180.0f, 180.0f);
+        session_.turn_deg = std::clamp(2.0f * motion::WrapAngle(dir - yaw) * kRadToDeg, kTurnRange.lo, kTurnRange.hi);
         session_.random_turn = false;
         session_.auto_distance = false;
-        session_.distance_m = std::min(glm::length(d), 8.0f);
+        session_.distance_m = std::min(glm::length(d), kDistanceRange.hi);
         MarkDirty();
       }
     }

@@ -24,6 +24,8 @@
 #include <sys/resource.h>
 #include <sys/syscall.h>
 #include <unistd.h>
+
+#include "motion/error.h"
 #endif
 
 namespace ainb::studio {
@@ -47,7 +49,9 @@ struct JobProgress {
 };
 
 // Handed to the job. Report() returns false once the job should stop (it
-// then returns or throws anything; the worker treats it as cancelled).
+// then returns or throws anything, best motion::Cancelled; the worker treats
+// it as cancelled). A job that throws motion::Cancelled is cancelled, not
+// failed, whoever asked it to stop.
 class JobContext {
  public:
   virtual ~JobContext() = default;
@@ -184,8 +188,11 @@ class JobWorker {
       Context ctx(this);
       std::optional<Result> result;
       std::string error;
+      bool cancelled = false;
       try {
         result.emplace(job(ctx));
+      } catch (const motion::Cancelled&) {
+        cancelled = true;  // typed: a stop asked for, not a failure
       } catch (const std::exception& e) {
         error = e.what();
       } catch (...) {
@@ -194,7 +201,7 @@ class JobWorker {
       lock.lock();
       last_job_ms_ = std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0).count();
       if (pending_ != nullptr) continue;  // superseded: the queued job runs next, this outcome is dropped
-      if (cancel_.load() || id != last_id_) {
+      if (cancelled || cancel_.load() || id != last_id_) {
         state_ = JobState::kIdle;
       } else if (result) {
         result_ = std::move(result);

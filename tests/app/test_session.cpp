@@ -1,6 +1,9 @@
 // Studio sessions (JSON round trip, validation, recent files) and scripts.
 #include <gtest/gtest.h>
 
+#include <cmath>
+#include <limits>
+
 #include <cstdlib>
 #include <filesystem>
 
@@ -66,6 +69,28 @@ TEST(Session, ErrorsNameTheFileAndTheProblem) {
   EXPECT_NE(ErrorOf(head + "\"compare\": \"cubic\"}").find("'compare'"), std::string::npos);
   EXPECT_NE(ErrorOf(head + "\"chosen_sample\": 5, \"samples\": 5}").find("'chosen_sample'"), std::string::npos);
   EXPECT_EQ(ErrorOf(head + "\"version\": 1}"), "");  // defaults fill the rest
+  EXPECT_NE(ErrorOf(head + "\"guidance\": null}").find("'guidance'"), std::string::npos);
+}
+
+// One range per setting, the same for the UI, scripts and sessions: a value
+// outside it (NaN included) is never written, so every saved session reopens.
+TEST(Session, RangesAreOneAndNonFiniteValuesAreNeverSaved) {
+  EXPECT_EQ(kSamplesRange.Text(), "1..32");
+  EXPECT_EQ(kGuidanceRange.Text(), "0..10");
+  EXPECT_FALSE(kGuidanceRange.Contains(std::nanf("")));
+  EXPECT_FALSE(kTurnRange.Contains(std::numeric_limits<float>::infinity()));
+  StudioSession s;
+  s.guidance = std::nanf("");
+  EXPECT_THROW(SessionToJson(s), ainb::motion::Error);
+  s.guidance = kGuidanceRange.hi;
+  s.samples = kSamplesRange.hi;
+  s.distance_m = kDistanceRange.hi;
+  s.history_frames = kHistoryFramesRange.hi;
+  const StudioSession back = SessionFromJson(SessionToJson(s), "edge.json");
+  EXPECT_EQ(back.samples, kSamplesRange.hi);
+  EXPECT_FLOAT_EQ(back.distance_m, kDistanceRange.hi);
+  s.samples = kSamplesRange.hi + 1;
+  EXPECT_THROW(SessionToJson(s), ainb::motion::Error);
 }
 
 TEST(Session, SaveIsAtomicAndLoadReadsIt) {
@@ -121,4 +146,14 @@ TEST(Script, ErrorsNameFileAndLine) {
     EXPECT_STREQ(e.what(), "t.txt:1: 'seek' takes 1 argument(s), got 0");
   }
   EXPECT_THROW(ReadScriptFile("/nonexistent/script.txt"), ainb::motion::Error);
+}
+
+// The autosave survives until its restore prompt is answered.
+TEST(Session, AutosaveKeptUntilTheRestoreIsAnswered) {
+  const AutosavePolicy offered{true}, answered{false};
+  EXPECT_FALSE(offered.MayWrite()) << "edits while the prompt shows must not overwrite the crashed session";
+  EXPECT_FALSE(offered.MayRemoveOnExit(true)) << "quitting without answering keeps it";
+  EXPECT_TRUE(answered.MayWrite());
+  EXPECT_TRUE(answered.MayRemoveOnExit(true));
+  EXPECT_FALSE(answered.MayRemoveOnExit(false)) << "a crash or failed run keeps it";
 }

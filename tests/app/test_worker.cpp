@@ -6,6 +6,7 @@
 #include <thread>
 
 #include "app/studio/worker.h"
+#include "motion/error.h"
 
 using namespace ainb::studio;
 using namespace std::chrono_literals;
@@ -26,7 +27,7 @@ bool WaitFor(Pred pred) {
 JobWorker<int>::Job Counting(int value, int steps) {
   return [value, steps](const JobContext& ctx) {
     for (int k = 0; k < steps; ++k) {
-      if (!ctx.Report("target", k, steps)) throw std::runtime_error("cancelled");
+      if (!ctx.Report("target", k, steps)) throw ainb::motion::Cancelled();
       std::this_thread::sleep_for(5ms);
     }
     return value;
@@ -143,3 +144,18 @@ TEST(Worker, RunsJobsBelowTheUiThreadsPriority) {
   EXPECT_EQ(after, caller_policy);
 }
 #endif
+
+// Cancellation is typed: a job that throws motion::Cancelled ends idle (not
+// failed), whatever its message; any other exception is a failure, even one
+// whose text reads "cancelled".
+TEST(Worker, CancelledIsATypeNotAText) {
+  JobWorker<int> w;
+  w.Start([](const JobContext&) -> int { throw ainb::motion::Cancelled(); });
+  ASSERT_TRUE(WaitFor([&] { return !w.Busy(); }));
+  EXPECT_EQ(w.State(), JobState::kIdle);
+  EXPECT_EQ(w.Error(), "");
+  w.Start([](const JobContext&) -> int { throw std::runtime_error("cancelled"); });
+  ASSERT_TRUE(WaitFor([&] { return !w.Busy(); }));
+  EXPECT_EQ(w.State(), JobState::kFailed);
+  EXPECT_EQ(w.Error(), "cancelled");
+}

@@ -308,3 +308,26 @@ TEST(Cli, ConvertWithFootLockHoldsPlantedFeet) {
   EXPECT_GT(jr["mean_sliding_cm_s"].get<double>(), 15.0) << raw.out;
   EXPECT_LT(jl["mean_sliding_cm_s"].get<double>(), 0.5 * jr["mean_sliding_cm_s"].get<double>()) << locked.out;
 }
+
+// File names are bytes: a name that is not UTF-8 still gets its JSON report
+// (the odd bytes shown as U+FFFD), and control bytes in a message are shown
+// escaped, never sent raw to the terminal.
+TEST(Cli, NonUtf8PathsAndControlBytesAreSafe) {
+  const std::string dir = ainb::test::ScratchDir("cli_bytes");
+  const std::string odd = dir + "/walk\xff\xfe.bvh";
+  ASSERT_EQ(Ainb("convert builtin '" + odd + "'").code, 0);
+  const CliRun info = Ainb("info --json '" + odd + "'");
+  ASSERT_EQ(info.code, 0) << info.out;
+  EXPECT_TRUE(nlohmann::json::accept(info.out)) << info.out;
+  const CliRun pred = Ainb("predict --action kick --samples 1 --steps 2 --history '" + odd + "' --out " + dir +
+                           "/p.glb --json '" + dir + "/p\xff.json'");
+  ASSERT_EQ(pred.code, 0) << pred.out;
+  EXPECT_TRUE(nlohmann::json::accept(ainb::motion::ReadFileBytes(dir + "/p\xff.json")));
+  const std::string esc = dir + "/bad\x1b[31m.bvh";
+  ainb::motion::WriteFileAtomic(esc, "HIERARCHY\nROOT \x1b[31mHips\x07\n{\n");
+  const CliRun bad = Ainb("info '" + esc + "'");
+  EXPECT_NE(bad.code, 0);
+  EXPECT_EQ(bad.out.find('\x1b'), std::string::npos) << "raw escape byte on the terminal";
+  EXPECT_EQ(bad.out.find('\x07'), std::string::npos);
+  EXPECT_NE(bad.out.find("\\x1b"), std::string::npos) << bad.out;
+}

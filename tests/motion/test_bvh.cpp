@@ -237,3 +237,11 @@ TEST(Bvh, MillimetreFilesAreGuessedAndUnitsNamed) {
   EXPECT_FLOAT_EQ(BvhUnitScaleM("auto"), 0.0f);
   EXPECT_THROW(BvhUnitScaleM("furlong"), Error);
 }
+
+// A BVH saved with a UTF-8 byte-order mark reads like the same file without.
+TEST(Bvh, ByteOrderMarkIsAccepted) {
+  const std::string text = WriteBvh(MakeBuiltinWalk());
+  const RawClip a = ParseBvh(text, "plain.bvh"), b = ParseBvh("\xEF\xBB\xBF" + text, "bom.bvh");
+  EXPECT_EQ(a.joints.size(), b.joints.size());
+  EXPECT_EQ(a.values, b.values);
+}

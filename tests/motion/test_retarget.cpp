@@ -143,3 +143,44 @@ TEST(Retarget, RealClipFacesWhereItWalks) {
   EXPECT_LT(std::fabs(std::remainder(travel - RootHeadingRad(c, mid), 6.2831853f)), 0.5f)
       << "a forward walk must face its direction of travel (left/right not mirrored)";
 }
+
+#include <sstream>
+
+#include "motion/import.h"
+
+// Garbage that parses (every motion value of a real Bandai-Namco file shifted
+// one channel along: 14 cm off) is refused by the importer for its retarget
+// error, naming the file and the way to read it anyway; the real file imports
+// (its joints match within a micrometre).
+TEST(Retarget, ImportRefusesALargeRetargetErrorUnlessAccepted) {
+  AINB_REQUIRE_SHARED_DATA(root);
+  const std::string dir = ainb::test::ScratchDir("retarget_error");
+  const std::string real = root + "/dataset-1/data/dataset-1_walk_active_001.bvh";
+  const std::string text = ReadFileBytes(real);
+  const size_t rows = text.find('\n', text.find("Frame Time:")) + 1;
+  const size_t per_row = [&] {
+    std::istringstream first(text.substr(rows, text.find('\n', rows) - rows));
+    size_t n = 0;
+    for (std::string v; first >> v;) ++n;
+    return n;
+  }();
+  std::istringstream values(text.substr(rows));
+  std::string v, shifted;
+  values >> v;  // drop the first value: every row takes its successor's first
+  size_t k = 0;
+  while (values >> v) shifted += v + (++k % per_row ? " " : "\n");
+  shifted += "0\n";
+  WriteFileAtomic(dir + "/shifted.bvh", text.substr(0, rows) + shifted);
+  EXPECT_LT(ImportClip(real).retarget_mean_error_m, 0.01f);
+  try {
+    ImportClip(dir + "/shifted.bvh");
+    FAIL() << "a shifted file imported";
+  } catch (const Error& e) {
+    const std::string m = e.what();
+    EXPECT_NE(m.find("shifted.bvh"), std::string::npos) << m;
+    EXPECT_NE(m.find("--accept-retarget-error"), std::string::npos) << m;
+  }
+  ImportOptions accept;
+  accept.accept_retarget_error = true;
+  EXPECT_GT(ImportClip(dir + "/shifted.bvh", accept).retarget_mean_error_m, kMaxRetargetMeanErrorM);
+}

@@ -54,6 +54,21 @@ TEST(BuiltinBody, ClosedSmoothHumanSizedMesh) {
   EXPECT_GT(blended, 10);
 }
 
+// A skeleton with arms 3000x too long (a hostile file) gets a coarse body in
+// bounded memory, not a 20 GB grid; one without height is refused.
+TEST(BuiltinBody, OutOfProportionSkeletonsStayBounded) {
+  motion::Skeleton s = motion::CanonicalSkeleton();
+  for (int j : {motion::kLeftElbow, motion::kRightElbow, motion::kLeftWrist, motion::kRightWrist})
+    s.rest_offsets_m[j] *= 3000.0f;
+  const BodyMesh m = MakeBuiltinBody(s);
+  EXPECT_EQ(m.Validate(), "");
+  EXPECT_GT(m.TriangleCount(), 0);
+  EXPECT_LT(m.rest_positions_m.size(), 2000000u);
+  motion::Skeleton flat = motion::CanonicalSkeleton();
+  for (auto& o : flat.rest_offsets_m) o = glm::vec3(0.0f);
+  EXPECT_THROW(MakeBuiltinBody(flat), motion::Error);
+}
+
 TEST(Skinning, LinearBlendHandComputed) {
   // Two joints: root at the origin, child 1 m up. A vertex halfway up with
   // weights 0.5/0.5; rotate the child 90 degrees about Z.
@@ -231,4 +246,12 @@ TEST(ClipView, SceneHasSegmentsOverlaysAndFootprints) {
   EXPECT_THROW(ParseOverlays("contacts,sparkles"), motion::Error);
   EXPECT_EQ(SlideColor(0.0f, 20.0f), SlideColor(-1.0f, 20.0f));
   EXPECT_GT(SlideColor(40.0f, 20.0f).r, SlideColor(0.0f, 20.0f).r);
+}
+
+// One name <-> kind conversion for segments (predictions, glTF extras, UI).
+TEST(ClipView, SegmentNamesRoundTrip) {
+  using ainb::renderer::SegmentKind;
+  for (SegmentKind k : {SegmentKind::kHistory, SegmentKind::kTransition, SegmentKind::kTarget})
+    EXPECT_EQ(ainb::renderer::SegmentKindNamed(ainb::renderer::SegmentName(k)), k);
+  EXPECT_EQ(ainb::renderer::SegmentKindNamed("walk"), SegmentKind::kPlain);
 }
