@@ -158,6 +158,7 @@ std::string Departures(const json& meta) {
     const std::string t = CardLine(dir, file, "Training");
     if (!t.empty()) s << "  - " << name << ": " << t << "\n";
   }
+  s << "  The paper trains the VAE for 500 epochs, the MDM (as MDM does) for far longer, the sampler for 30.\n";
   // Which generative models saw mirrored / turn-balanced data (their cards'
   // Data lines), so a comparison across the two recipes is read as such.
   std::string augmented, plain;
@@ -173,8 +174,7 @@ std::string Departures(const json& meta) {
     s << "- **Training data augmentation**: left-right mirrored train clips (and, for the AinB-VAE, turn-balanced "
          "windows; docs/data.md) for " << augmented << "; without: " << (plain.empty() ? "none" : plain)
       << ". Differences between models of the two groups mix the method with the recipe.\n";
-  s << "  The paper trains the VAE for 500 epochs, the MDM (as MDM does) for far longer, the sampler for 30.\n"
-       "- **Sampling**: the MDM samples with " << meta.value("diffusion_steps", 50)
+  s << "- **Sampling**: the MDM samples with " << meta.value("diffusion_steps", 50)
     << " respaced DDIM steps (not the 1000-step DDPM chain) and classifier-free guidance "
     << (meta.contains("guidance") ? meta["guidance"].dump() : std::string("(none)")) << ".\n"
        "- **Placement**: the target's start (distance and heading change from the history's end) is our own "
