@@ -18,7 +18,9 @@ bool Studio::StepScript() {
   }
   while (script_pos_ < script_.size()) {
     const ScriptCommand& c = script_[script_pos_++];
-    if (job_failure_ && c.verb != "expect_state")
+    // `wait` lets a failure surface at the command after it (so that
+    // `wait` + `expect_state failed` accepts it however fast the job fails).
+    if (job_failure_ && c.verb != "expect_state" && c.verb != "wait")
       throw motion::Error(opt_.script + ":" + std::to_string(c.line) + ": the last job failed: " + *job_failure_);
     RunCommand(c);
     if (script_wait_frames_ > 0 || script_waiting_ || quit_) return true;
