@@ -142,9 +142,12 @@ void RunPredict(const PredictArgs& a) {
   renderer::BodyLibrary bodies;
   const motion::GltfSkinnedMesh body = renderer::ToGltfMesh(bodies.For(p.samples[0].clip.GetSkeleton()));
   motion::WriteGlbFile(a.out, anims, {&body});
+  std::vector<std::string> bvh_paths;  // written here, listed in the report
   if (!a.bvh_dir.empty())
-    for (size_t i = 0; i < p.samples.size(); ++i)
-      motion::WriteBvhFile(p.samples[i].clip, a.bvh_dir + "/sample_" + std::to_string(i) + ".bvh");
+    for (size_t i = 0; i < p.samples.size(); ++i) {
+      bvh_paths.push_back(a.bvh_dir + "/sample_" + std::to_string(i) + ".bvh");
+      motion::WriteBvhFile(p.samples[i].clip, bvh_paths.back());
+    }
   if (!a.render.empty()) {
     renderer::OffscreenRenderer r(1280, 720, "", 4);
     renderer::RenderRequest req;
@@ -163,9 +166,7 @@ void RunPredict(const PredictArgs& a) {
     j["glb"] = std::filesystem::absolute(a.out).string();  // `ainb render --prediction REPORT.json` follows this
     // The manifest of what this run wrote (all complete once the report exists).
     j["bvh"] = nlohmann::ordered_json::array();
-    if (!a.bvh_dir.empty())
-      for (size_t i = 0; i < p.samples.size(); ++i)
-        j["bvh"].push_back(std::filesystem::absolute(a.bvh_dir + "/sample_" + std::to_string(i) + ".bvh").string());
+    for (const std::string& b : bvh_paths) j["bvh"].push_back(std::filesystem::absolute(b).string());
     j["render"] = a.render.empty() ? nlohmann::ordered_json(nullptr) : nlohmann::ordered_json(std::filesystem::absolute(a.render).string());
     j["history"] = a.history;
     j["history_frames"] = {end + 1 - frames, end};
