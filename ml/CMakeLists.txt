@@ -1,10 +1,25 @@
 # ml/: LibTorch models, training, sampling, metrics. Only ml/ sources include
 # <torch/torch.h>; its public headers expose no torch types.
 find_package(Torch REQUIRED)
-add_library(ainb_ml STATIC runtime.cpp safetensors.cpp nn.cpp ainb_vae.cpp checkpoint.cpp train_vae.cpp mdm.cpp train_mdm.cpp predictor.cpp bench_models.cpp sampler.cpp train_sampler.cpp train_common.cpp windows.cpp recognizer.cpp metrics.cpp stats.cpp eval_cell.cpp transition_model.cpp evaluate.cpp wat.cpp rmi.cpp torch_fk.cpp)
+add_library(ainb_ml STATIC runtime.cpp safetensors.cpp nn.cpp kernels.cpp ainb_vae.cpp checkpoint.cpp train_vae.cpp mdm.cpp train_mdm.cpp predictor.cpp bench_models.cpp sampler.cpp train_sampler.cpp train_common.cpp windows.cpp recognizer.cpp metrics.cpp stats.cpp eval_cell.cpp transition_model.cpp evaluate.cpp wat.cpp rmi.cpp torch_fk.cpp)
 target_include_directories(ainb_ml PUBLIC ${PROJECT_SOURCE_DIR})
 target_include_directories(ainb_ml SYSTEM PRIVATE ${TORCH_INCLUDE_DIRS})
 target_link_libraries(ainb_ml PUBLIC ainb_motion PRIVATE ${TORCH_LIBRARIES})
 target_compile_options(ainb_ml PRIVATE ${AINB_WARNINGS})
+# ml/kernels.cpp (see its header): its batched products fork with OpenMP,
+# LibTorch's own intra-op runtime (at::parallel_for is a header template:
+# without -fopenmp it runs serially), and multiply with oneDNN, which
+# LibTorch links, when found (else with the BLAS LibTorch links).
+find_package(OpenMP REQUIRED)
+set_source_files_properties(kernels.cpp PROPERTIES COMPILE_OPTIONS "${OpenMP_CXX_FLAGS}")
+target_link_libraries(ainb_ml PRIVATE OpenMP::OpenMP_CXX)
+find_library(AINB_DNNL_LIBRARY NAMES dnnl libdnnl.so.2)
+if(AINB_DNNL_LIBRARY)
+  target_link_libraries(ainb_ml PRIVATE ${AINB_DNNL_LIBRARY})
+  target_compile_definitions(ainb_ml PRIVATE AINB_HAVE_DNNL)
+else()
+  find_package(BLAS REQUIRED)
+  target_link_libraries(ainb_ml PRIVATE BLAS::BLAS)
+endif()
 # The shipped models' folder, for tools built anywhere.
 set_source_files_properties(predictor.cpp PROPERTIES COMPILE_DEFINITIONS AINB_DEFAULT_SOURCE_DIR="${PROJECT_SOURCE_DIR}")

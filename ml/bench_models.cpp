@@ -1,5 +1,6 @@
 #include "ml/bench_models.h"
 
+#include <algorithm>
 #include <chrono>
 
 #include <torch/torch.h>
@@ -7,6 +8,8 @@
 #include "ml/ainb_vae.h"
 #include "ml/checkpoint.h"
 #include "ml/mdm.h"
+#include "ml/nn.h"
+#include "ml/train_mdm.h"
 #include "ml/predictor.h"
 #include "ml/runtime.h"
 #include "ml/safetensors.h"
@@ -15,6 +18,9 @@
 #include "motion/gltf_export.h"
 
 namespace ainb::ml {
+
+std::string MdmBenchKey(int samples) { return "mdm_50steps_" + std::to_string(samples) + "samples_ms"; }
+
 namespace {
 using Clock = std::chrono::steady_clock;
 double MsSince(Clock::time_point t) { return std::chrono::duration<double, std::milli>(Clock::now() - t).count(); }
@@ -48,7 +54,10 @@ std::map<std::string, std::vector<double>> BenchModels(const ModelBenchOptions& 
       out["vae_decode_10_ms"].push_back(MsSince(t));
     }
   }
-  if (want("mdm_50steps_10samples_ms") || want("mdm_1000steps_1sample_ms") || want("denoiser_gflops")) {
+  const bool any_mdm = want("mdm_1000steps_1sample_ms") || want("denoiser_gflops") || want("train_mdm_steps_per_s") ||
+                       std::any_of(kMdmBenchSamples.begin(), kMdmBenchSamples.end(),
+                                   [&](int n) { return want(MdmBenchKey(n).c_str()); });
+  if (any_mdm) {
     const SafetensorsFile f = ReadSafetensors(mdm_path);
     const MdmConfig c = MdmConfig::FromJson(f.metadata.at("config"), mdm_path);
     MdmDenoiser m(c);
@@ -58,19 +67,26 @@ std::map<std::string, std::vector<double>> BenchModels(const ModelBenchOptions& 
     so.guidance = DefaultGuidance(c);  // what a prediction pays (guided: two batch rows per sample)
     so.steps = 2;
     SampleMdm(m, sched, {0}, so);  // warm-up
-    for (int r = 0; r < reps && (want("mdm_50steps_10samples_ms") || want("denoiser_gflops")); ++r) {
-      double flops = 0.0;
-      so.steps = 50;
-      so.seed = r;
-      so.flops = &flops;
-      const auto t = Clock::now();
-      SampleMdm(m, sched, std::vector<int64_t>(10, 0), so);
-      const double ms = MsSince(t);
-      out["mdm_50steps_10samples_ms"].push_back(ms);
-      out["denoiser_gflops"].push_back(flops / (ms * 1e-3) / 1e9);
+    for (const int n : kMdmBenchSamples) {
+      const std::string key = MdmBenchKey(n);
+      const bool gflops = n == 10 && want("denoiser_gflops");
+      if (!want(key.c_str()) && !gflops) continue;
+      SampleMdm(m, sched, std::vector<int64_t>(static_cast<size_t>(n), 0), so);  // this batch size's first run
+      for (int r = 0; r < reps; ++r) {
+        double flops = 0.0;
+        so.steps = 50;
+        so.seed = r;
+        so.flops = &flops;
+        const auto t = Clock::now();
+        SampleMdm(m, sched, std::vector<int64_t>(static_cast<size_t>(n), 0), so);
+        const double ms = MsSince(t);
+        if (want(key.c_str())) out[key].push_back(ms);
+        if (gflops) out["denoiser_gflops"].push_back(flops / (ms * 1e-3) / 1e9);
+      }
+      so.steps = 2;
     }
+    so.flops = nullptr;
     if (want("mdm_1000steps_1sample_ms")) {
-      so.flops = nullptr;
       so.steps = c.diffusion_steps;
       for (int r = 0; r < std::min(reps, 3); ++r) {
         const auto t = Clock::now();
@@ -78,8 +94,29 @@ std::map<std::string, std::vector<double>> BenchModels(const ModelBenchOptions& 
         out["mdm_1000steps_1sample_ms"].push_back(MsSince(t));
       }
     }
-    if (!want("mdm_50steps_10samples_ms")) out.erase("mdm_50steps_10samples_ms");
-    if (!want("denoiser_gflops")) out.erase("denoiser_gflops");
+    if (want("train_mdm_steps_per_s")) {
+      // The training step of `ainb train mdm` (batch 64, AdamW, MSE on the
+      // noised target; no foot term) on random normalised windows.
+      torch::AutoGradMode grad(true);
+      MdmDenoiser tm(c);
+      tm->train();
+      torch::optim::AdamW opt(tm->parameters(), torch::optim::AdamWOptions(1e-4));
+      torch::manual_seed(0);
+      const int64_t batch = MdmTrainOptions{}.batch;
+      const torch::Tensor x0 = torch::randn({batch, c.frames, c.feature_dim});
+      const torch::Tensor labels = torch::randint(0, static_cast<int64_t>(c.actions.size()), {batch}, torch::kLong);
+      auto step = [&] {
+        const torch::Tensor t = torch::randint(0, c.diffusion_steps, {batch}, torch::kLong);
+        TrainStep(opt, *tm, torch::mse_loss(tm->forward(sched.QSample(x0, t, torch::randn_like(x0)), t, labels), x0));
+      };
+      step();  // warm-up
+      for (int r = 0; r < reps; ++r) {
+        const int steps = 10;
+        const auto t = Clock::now();
+        for (int k = 0; k < steps; ++k) step();
+        out["train_mdm_steps_per_s"].push_back(steps / (MsSince(t) * 1e-3));
+      }
+    }
   }
   if (want("predict_end_to_end_ms")) {
     const motion::Clip walk = motion::MakeBuiltinWalk();

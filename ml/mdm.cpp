@@ -5,6 +5,7 @@
 
 #include <nlohmann/json.hpp>
 
+#include "ml/kernels.h"
 #include "motion/error.h"
 
 namespace ainb::ml {
@@ -96,9 +97,9 @@ MdmDenoiserImpl::MdmDenoiserImpl(const MdmConfig& c) : config(c) {
 torch::Tensor MdmDenoiserImpl::forward(const torch::Tensor& x_t, const torch::Tensor& t, const torch::Tensor& action) {
   // One prefix token: timestep embedding + action embedding.
   const torch::Tensor prefix = (time_mlp(TimestepEmbedding(t, config.dim)) + action_embedding(action)).unsqueeze(1);
-  torch::Tensor x = torch::cat({prefix, input(x_t)}, 1) + frame_pe.unsqueeze(0);
+  torch::Tensor x = torch::cat({prefix, Linear(x_t, input->weight, input->bias)}, 1) + frame_pe.unsqueeze(0);
   for (const auto& m : *blocks) x = m->as<EncoderBlock>()->forward(x);
-  return output(out_norm(x.narrow(1, 1, config.frames)));
+  return Linear(out_norm(x.narrow(1, 1, config.frames)), output->weight, output->bias);
 }
 
 double DefaultGuidance(const MdmConfig& c) { return c.null_action ? kDefaultGuidance : 1.0; }
@@ -130,7 +131,11 @@ torch::Tensor SampleMdm(MdmDenoiser& model, const DiffusionSchedule& s, const st
   const std::vector<int64_t> ts = s.Respaced(o.steps);
   for (size_t k = 0; k < ts.size(); ++k) {
     const int64_t t = ts[k];
-    torch::Tensor x0 = model->forward(guided ? torch::cat({x, x}) : x, torch::full({rows}, t, torch::kLong), act);
+    const torch::Tensor xin = guided ? torch::cat({x, x}) : x, tin = torch::full({rows}, t, torch::kLong);
+    // Rows are independent: each thread runs the whole denoiser on its share.
+    torch::Tensor x0 = ParallelRows(rows, [&](int64_t first, int64_t count) {
+      return model->forward(xin.narrow(0, first, count), tin.narrow(0, first, count), act.narrow(0, first, count));
+    });
     if (guided) {
       const torch::Tensor uncond = x0.narrow(0, B, B);
       x0 = uncond + o.guidance * (x0.narrow(0, 0, B) - uncond);

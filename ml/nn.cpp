@@ -1,5 +1,7 @@
 #include "ml/nn.h"
 
+#include "ml/kernels.h"
+
 #include <cmath>
 #include <limits>
 
@@ -57,12 +59,28 @@ MultiHeadAttentionImpl::MultiHeadAttentionImpl(int64_t dim_, int64_t heads_, dou
 
 torch::Tensor MultiHeadAttentionImpl::forward(const torch::Tensor& query, const torch::Tensor& kv, const torch::Tensor& bias) {
   const int64_t B = query.size(0), Tq = query.size(1), Tk = kv.size(1), hd = dim / heads;
-  auto split = [&](const torch::Tensor& x, int64_t T) { return x.view({B, T, heads, hd}).transpose(1, 2); };
-  const torch::Tensor qh = split(q(query), Tq), kh = split(k(kv), Tk), vh = split(v(kv), Tk);
-  torch::Tensor scores = torch::matmul(qh, kh.transpose(-2, -1)) / std::sqrt(static_cast<double>(hd));
+  // One fused projection (q, k, v weights concatenated; the modules and
+  // their safetensors names stay) for self-attention, one k+v projection
+  // for cross-attention. Heads are read in place as column blocks:
+  // (B, T, n, heads, hd) -> (B, heads, T, hd) views, no copies.
+  torch::Tensor qh, kh, vh;
+  auto heads_of = [&](const torch::Tensor& x, int64_t T, int64_t n, int64_t i) {
+    return x.view({B, T, n, heads, hd}).select(2, i).permute({0, 2, 1, 3});
+  };
+  if (query.is_same(kv)) {
+    const torch::Tensor qkv =
+        Linear(query, torch::cat({q->weight, k->weight, v->weight}), torch::cat({q->bias, k->bias, v->bias}));
+    qh = heads_of(qkv, Tq, 3, 0), kh = heads_of(qkv, Tk, 3, 1), vh = heads_of(qkv, Tk, 3, 2);
+  } else {
+    const torch::Tensor kvp = Linear(kv, torch::cat({k->weight, v->weight}), torch::cat({k->bias, v->bias}));
+    qh = heads_of(Linear(query, q->weight, q->bias), Tq, 1, 0), kh = heads_of(kvp, Tk, 2, 0), vh = heads_of(kvp, Tk, 2, 1);
+  }
+  torch::Tensor scores = BatchedMatmul(qh, kh.transpose(-2, -1), 1.0 / std::sqrt(static_cast<double>(hd)));
   if (bias.defined()) scores = scores + (bias.dim() == 2 ? bias.unsqueeze(0).unsqueeze(0) : bias.unsqueeze(0));
   const torch::Tensor attn = drop(torch::softmax(scores, -1));
-  return o(torch::matmul(attn, vh).transpose(1, 2).reshape({B, Tq, dim}));
+  // Written as (B, Tq, heads, hd): the merge of the heads is a free view.
+  const torch::Tensor merged = BatchedMatmul(attn, vh, 1.0, /*heads_inner=*/true).permute({0, 2, 1, 3});
+  return Linear(merged.reshape({B, Tq, dim}), o->weight, o->bias);
 }
 
 MlpImpl::MlpImpl(int64_t in, int64_t hidden, int64_t out) {
@@ -70,7 +88,9 @@ MlpImpl::MlpImpl(int64_t in, int64_t hidden, int64_t out) {
   b = register_module("b", torch::nn::Linear(hidden, out));
 }
 
-torch::Tensor MlpImpl::forward(const torch::Tensor& x) { return b(torch::gelu(a(x))); }
+torch::Tensor MlpImpl::forward(const torch::Tensor& x) {
+  return Linear(torch::gelu(Linear(x, a->weight, a->bias)), b->weight, b->bias);
+}
 
 EncoderBlockImpl::EncoderBlockImpl(int64_t dim, int64_t heads, int64_t ffn, double dropout) {
   n1 = register_module("n1", torch::nn::LayerNorm(torch::nn::LayerNormOptions({dim})));

@@ -17,9 +17,15 @@
 
 namespace ainb::ml {
 
+// DDIM steps of a prediction unless told otherwise (`ainb predict`, the
+// studio): the smallest count whose validation FID_tr, AF and skating of
+// the MDM targets stay within the 95% intervals of 50 steps
+// (scripts/ddim_sweep.sh; the sweep is in the MDM's model card).
+inline constexpr int kDefaultDiffusionSteps = 20;
+
 struct PredictOptions {
   int samples = 10;            // S futures
-  int diffusion_steps = 50;    // DDIM steps; 1000 = full DDPM
+  int diffusion_steps = kDefaultDiffusionSteps;  // DDIM steps; 1000 = full DDPM
   // Classifier-free guidance scale for the MDM (>= 0; 1 = none). NaN: the
   // model's default (DefaultGuidance()); other values than 1 need a model
   // trained with a null action (SupportsGuidance()).

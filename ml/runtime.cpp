@@ -4,13 +4,28 @@
 #include <chrono>
 #include <thread>
 
+#if defined(__GLIBC__)
+#include <malloc.h>
+#endif
+
 #include <torch/torch.h>
 
 #include "motion/error.h"
 
 namespace ainb::ml {
 
+bool ConfigureAllocator() {
+#if defined(__GLIBC__)
+  static const bool applied = mallopt(M_MMAP_THRESHOLD, kAllocatorMmapThresholdBytes) == 1 &&
+                              mallopt(M_TRIM_THRESHOLD, kAllocatorTrimThresholdBytes) == 1;
+  return applied;
+#else
+  return false;
+#endif
+}
+
 int SetThreads(int n) {
+  ConfigureAllocator();
   if (n < 0 || n > kMaxThreads)
     throw motion::Error("--threads must be 0 (all cores) to " + std::to_string(kMaxThreads) + " (got " + std::to_string(n) + ")");
   if (n <= 0) n = static_cast<int>(std::max(1u, std::thread::hardware_concurrency()));

@@ -2,6 +2,8 @@
 // renderer/ never include torch.
 #pragma once
 
+#include <string>
+
 namespace ainb::ml {
 
 // Sets LibTorch's intra-op thread count; n <= 0 means one per hardware
@@ -10,10 +12,26 @@ namespace ainb::ml {
 // n must be in [0, kMaxThreads] (more threads than that only slow the
 // small matrices here down and exhaust memory); otherwise throws
 // motion::Error.
+// Also applies ConfigureAllocator().
 constexpr int kMaxThreads = 64;
 int SetThreads(int n);
+
+// Keeps freed tensor memory in the process heap instead of giving it back
+// to the system after every tensor (glibc's default: blocks over its
+// adaptive mmap threshold are unmapped on free and trimmed from the heap
+// top, so the next same-sized tensor page-faults its way in again). With a
+// batch of 12 samples or more a denoiser step's activations crossed that
+// line and a third of the sampling time went to page faults and zeroing
+// fresh pages. Sets the mmap threshold to kAllocatorMmapThresholdBytes and
+// the trim threshold to kAllocatorTrimThresholdBytes; idempotent; a no-op
+// off glibc. Returns whether the settings were applied.
+constexpr int kAllocatorMmapThresholdBytes = 32 << 20;   // glibc's maximum on 64-bit
+constexpr int kAllocatorTrimThresholdBytes = 512 << 20;  // heap kept at most this far past its use
+bool ConfigureAllocator();
 // LibTorch's current intra-op thread count.
 int Threads();
+// Which GEMM the models' products use (ml/kernels.h): "oneDNN" or "BLAS".
+std::string GemmBackend();
 // Achieved GFLOP/s of an n x n float32 matrix product on the CPU, best of
 // `repeats` runs (a yardstick for model throughput figures).
 double MeasureGemmGflops(int n, int repeats);

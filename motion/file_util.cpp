@@ -1,5 +1,6 @@
 #include "motion/file_util.h"
 
+#include <atomic>
 #include <cerrno>
 #include <cstdio>
 #include <cstdlib>
@@ -14,6 +15,7 @@
 #include <unistd.h>
 
 #include "motion/error.h"
+#include "motion/temp_cleanup.h"
 
 namespace ainb::motion {
 
@@ -52,7 +54,67 @@ void RemoveStaleTemps(const std::filesystem::path& dir, const std::string& name)
   }
 }
 
+// The temp files being written, for the signal handler: fixed slots (no
+// allocation in the handler), claimed with a lock-free flag so writer
+// threads don't collide. A path that doesn't fit or finds no free slot is
+// simply not cleaned up on a signal (the next write removes it).
+constexpr int kTempSlots = 32;
+constexpr size_t kTempPathMax = 4096;
+struct TempSlot {
+  std::atomic<int> state{0};  // 0 free, 1 being filled, 2 registered
+  char path[kTempPathMax];
+};
+TempSlot g_temp_slots[kTempSlots];
+static_assert(std::atomic<int>::is_always_lock_free, "the signal handler reads the slots");
+
+int RegisterTemp(const std::string& path) {
+  if (path.size() >= kTempPathMax) return -1;
+  for (int i = 0; i < kTempSlots; ++i) {
+    int expected = 0;
+    if (!g_temp_slots[i].state.compare_exchange_strong(expected, 1)) continue;
+    std::memcpy(g_temp_slots[i].path, path.c_str(), path.size() + 1);
+    g_temp_slots[i].state.store(2);
+    return i;
+  }
+  return -1;
+}
+
+void UnregisterTemp(int slot) {
+  if (slot >= 0) g_temp_slots[slot].state.store(0);
+}
+
+// Unregisters its slot however WriteFileAtomic leaves.
+struct TempRegistration {
+  int slot;
+  ~TempRegistration() { UnregisterTemp(slot); }
+};
+
+extern "C" void RemoveTempsAndReraise(int sig) {
+  for (TempSlot& t : g_temp_slots)
+    if (t.state.load() == 2) ::unlink(t.path);
+  ::signal(sig, SIG_DFL);
+  ::raise(sig);
+}
+
 }  // namespace
+
+void RemoveTempFilesOnSignals() {
+  static std::atomic<bool> installed{false};
+  if (installed.exchange(true)) return;
+  for (const int sig : {SIGINT, SIGTERM, SIGHUP}) {
+    struct sigaction sa {};
+    sa.sa_handler = RemoveTempsAndReraise;
+    sigemptyset(&sa.sa_mask);
+    sa.sa_flags = SA_RESETHAND;
+    ::sigaction(sig, &sa, nullptr);
+  }
+}
+
+int TempFilesInFlight() {
+  int n = 0;
+  for (const TempSlot& t : g_temp_slots) n += t.state.load() == 2;
+  return n;
+}
 
 void WriteFileAtomic(const std::string& path, const std::string& bytes) {
   namespace fs = std::filesystem;
@@ -66,6 +128,7 @@ void WriteFileAtomic(const std::string& path, const std::string& bytes) {
   std::random_device rd;
   const std::string tmp = target.string() + kTempInfix + std::to_string(::getpid()) + "-" +
                           std::to_string((rd() + counter++) % 1000000);
+  const TempRegistration registration{RegisterTemp(tmp)};
   // An existing file keeps its permissions; a new one gets 0666 & ~umask.
   struct stat st {};
   const bool existed = ::stat(target.c_str(), &st) == 0;

@@ -12,7 +12,9 @@ std::string ReadFileBytes(const std::string& path);
 // file: path is the old file or the complete new one. An existing file keeps
 // its mode; through a symbolic link the file it points to is replaced (the
 // link stays). Temp files of path left by processes no longer running (kill
-// -9) are removed first. Throws Error naming path.
+// -9) are removed first; on SIGINT/SIGTERM/SIGHUP the temp file is removed
+// when the program installed motion::RemoveTempFilesOnSignals(). Throws
+// Error naming path.
 void WriteFileAtomic(const std::string& path, const std::string& bytes);
 // JSON text (nlohmann's dump with this indent) that never throws on strings
 // that are not UTF-8 (Linux paths are bytes): invalid bytes become U+FFFD.

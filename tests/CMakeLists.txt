@@ -11,7 +11,7 @@ target_link_libraries(motion_tests PRIVATE ainb_motion GTest::gtest_main)
 add_executable(renderer_tests renderer/test_body_camera.cpp renderer/test_golden.cpp)
 target_link_libraries(renderer_tests PRIVATE ainb_renderer ainb_motion GTest::gtest_main)
 
-add_executable(ml_tests ml/test_models.cpp ml/test_metrics.cpp ml/test_baselines.cpp ml/test_stats.cpp ml/test_eval_cell.cpp)
+add_executable(ml_tests ml/test_models.cpp ml/test_kernels.cpp ml/test_metrics.cpp ml/test_baselines.cpp ml/test_stats.cpp ml/test_eval_cell.cpp)
 find_package(Torch REQUIRED)
 target_include_directories(ml_tests SYSTEM PRIVATE ${TORCH_INCLUDE_DIRS})
 target_link_libraries(ml_tests PRIVATE ainb_ml ${TORCH_LIBRARIES} GTest::gtest_main)

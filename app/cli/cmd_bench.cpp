@@ -28,8 +28,14 @@ namespace {
 // Every key `ainb bench` measures: the model figures (measured by
 // ml::BenchModels on the shipped weights) and the rest.
 const std::vector<std::string>& ModelBenchKeys() {
-  static const std::vector<std::string> k = {"vae_decode_10_ms", "mdm_50steps_10samples_ms", "mdm_1000steps_1sample_ms",
-                                             "predict_end_to_end_ms", "denoiser_gflops", "machine_gemm_gflops"};
+  static const std::vector<std::string> k = [] {
+    std::vector<std::string> all = {"vae_decode_10_ms"};
+    for (const int n : ml::kMdmBenchSamples) all.push_back(ml::MdmBenchKey(n));
+    for (const char* key : {"mdm_1000steps_1sample_ms", "train_mdm_steps_per_s", "predict_end_to_end_ms", "denoiser_gflops",
+                            "machine_gemm_gflops"})
+      all.push_back(key);
+    return all;
+  }();
   return k;
 }
 const std::vector<std::string>& BenchKeys() {
@@ -101,7 +107,8 @@ void RunBench(const BenchArgs& a) {
   const int threads = ml::SetThreads(a.threads);
   if (wanted("threads")) {
     out["threads"] = threads;
-    if (!a.json) std::printf("%-26s %d\n", "threads", threads);
+    out["gemm"] = ml::GemmBackend();
+    if (!a.json) std::printf("%-26s %d (models multiply with %s)\n", "threads", threads, ml::GemmBackend().c_str());
   }
   if (wanted("foot_lock_10_transitions_ms")) {
     // The foot lock on 10 windows of 5 + 40 + 5 frames with both contexts
@@ -210,6 +217,7 @@ void RunBench(const BenchArgs& a) {
       mo.glb_path = (std::filesystem::temp_directory_path() / "ainb-bench-predict.glb").string();
       for (const auto& [key, values] : ml::BenchModels(mo)) {
         if (key == "denoiser_gflops" || key == "machine_gemm_gflops") report(key, Summarise(values), "GFLOP/s");
+        else if (key == "train_mdm_steps_per_s") report(key, Summarise(values), "steps/s (batch 64)");
         else report(key, Summarise(values), "ms");
       }
     } catch (const std::exception& e) {

@@ -28,7 +28,7 @@ struct PredictArgs {
   bool no_sampler = false, no_join_correction = false, no_foot_lock = false;
   ClipReadArgs read;
   std::vector<std::string> then;
-  int history_frames = 10, history_end = -1, samples = 10, steps = 50, length = 0, threads = 0;
+  int history_frames = 10, history_end = -1, samples = 10, steps = ml::kDefaultDiffusionSteps, length = 0, threads = 0;
   uint64_t seed = 0;
   double turn = NAN, distance = NAN, guidance = NAN;
 };

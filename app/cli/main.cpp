@@ -8,6 +8,7 @@
 #include "app/cli/commands.h"
 #include "motion/builtin_clip.h"
 #include "motion/bvh.h"
+#include "motion/temp_cleanup.h"
 #include "motion/error.h"
 
 namespace ainb::cli {
@@ -45,6 +46,7 @@ motion::ImportedClip LoadClipArg(const std::string& arg, const ClipReadArgs& rea
 }  // namespace ainb::cli
 
 int main(int argc, char** argv) {
+  ainb::motion::RemoveTempFilesOnSignals();  // no OUT.tmp-* left by Ctrl+C or kill
   CLI::App app{"AinB Studio CLI: action-driven human motion prediction tools.\n"
                "Clips are BVH (any skeleton the joint maps know, or --joint-map) or AMASS .npz;\n"
                "'builtin' names the built-in walk-with-a-turn history clip."};

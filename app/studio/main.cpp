@@ -7,9 +7,11 @@
 #include "app/studio/studio_app.h"
 #include "ml/predictor.h"
 #include "ml/runtime.h"
+#include "motion/temp_cleanup.h"
 #include "motion/error.h"
 
 int main(int argc, char** argv) {
+  ainb::motion::RemoveTempFilesOnSignals();  // no OUT.tmp-* left by Ctrl+C or kill
   CLI::App app{"AinB Studio: action-driven human motion prediction (load a history, choose actions, predict, inspect, export)"};
   ainb::studio::StudioOptions a;
   bool no_autosave = false;

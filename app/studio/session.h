@@ -8,6 +8,8 @@
 #include <string>
 #include <vector>
 
+#include "ml/predictor.h"
+
 namespace ainb::studio {
 
 // A stage chained after the prediction: continues sample `from_sample` of
@@ -44,7 +46,7 @@ struct StudioSession {
   std::string gait = "Walk";   // transition gait
   int samples = 5;             // kSamplesRange
   uint64_t seed = 1;
-  int diffusion_steps = 50;    // kStepsRange
+  int diffusion_steps = ml::kDefaultDiffusionSteps;  // kStepsRange
   bool auto_guidance = true;   // the MDM's default classifier-free guidance scale
   float guidance = 1.5f;       // when !auto_guidance, kGuidanceRange (1 = none)
   bool random_turn = false;    // true: each sample draws its heading change

@@ -3,12 +3,14 @@
 
 #include <filesystem>
 
+#include <signal.h>
 #include <sys/stat.h>
 #include <sys/wait.h>
 #include <unistd.h>
 
 #include "motion/error.h"
 #include "motion/file_util.h"
+#include "motion/temp_cleanup.h"
 #include "test_support.h"
 
 using namespace ainb::motion;
@@ -52,4 +54,39 @@ TEST(FileUtil, NextWriteRemovesTempsOfDeadProcesses) {
   EXPECT_TRUE(fs::exists(live)) << "a running process's temp file is left alone";
   EXPECT_TRUE(fs::exists(other)) << "only the target's own temp files";
   EXPECT_EQ(ReadFileBytes(dir + "/out.glb"), "complete");
+}
+
+TEST(FileUtil, SignalledWriteLeavesNoTempFile) {
+  // A child writes 32 MB files over and over; SIGTERM lands mid-write
+  // (almost always) or between writes. Either way no OUT.tmp-* stays, the
+  // target is whole or absent, and the child dies of the signal.
+  const std::string dir = ainb::test::ScratchDir("file_util_signal");
+  const std::string file = dir + "/big.bin";
+  int pipe_fd[2];
+  ASSERT_EQ(::pipe(pipe_fd), 0);
+  const pid_t pid = ::fork();
+  ASSERT_GE(pid, 0);
+  if (pid == 0) {
+    RemoveTempFilesOnSignals();
+    const std::string bytes(32u << 20, 'x');
+    ::close(pipe_fd[0]);
+    bool told = false;
+    for (;;) {
+      if (!told) told = ::write(pipe_fd[1], "g", 1) == 1;  // the parent waits for the first write to start
+      WriteFileAtomic(file, bytes);
+    }
+  }
+  ::close(pipe_fd[1]);
+  char c = 0;
+  ASSERT_EQ(::read(pipe_fd[0], &c, 1), 1);
+  ::close(pipe_fd[0]);
+  ::usleep(150 * 1000);
+  ASSERT_EQ(::kill(pid, SIGTERM), 0);
+  int status = 0;
+  ASSERT_EQ(::waitpid(pid, &status, 0), pid);
+  EXPECT_TRUE(WIFSIGNALED(status) && WTERMSIG(status) == SIGTERM) << "the child should die of the signal";
+  for (const auto& e : fs::directory_iterator(dir))
+    EXPECT_EQ(e.path().filename().string().find(".tmp-"), std::string::npos) << "left behind: " << e.path();
+  if (fs::exists(file)) EXPECT_EQ(fs::file_size(file), 32u << 20);
+  EXPECT_EQ(TempFilesInFlight(), 0);
 }
