@@ -6,12 +6,12 @@ target_include_directories(ainb_ml PUBLIC ${PROJECT_SOURCE_DIR})
 target_include_directories(ainb_ml SYSTEM PRIVATE ${TORCH_INCLUDE_DIRS})
 target_link_libraries(ainb_ml PUBLIC ainb_motion PRIVATE ${TORCH_LIBRARIES})
 target_compile_options(ainb_ml PRIVATE ${AINB_WARNINGS})
-# ml/kernels.cpp (see its header): its batched products fork with OpenMP,
-# LibTorch's own intra-op runtime (at::parallel_for is a header template:
-# without -fopenmp it runs serially), and multiply with oneDNN, which
-# LibTorch links, when found (else with the BLAS LibTorch links).
+# ml/ is compiled with OpenMP, LibTorch's own intra-op runtime:
+# at::parallel_for is a header template that runs serially in a file built
+# without -fopenmp (ml/kernels.h's batched products rely on it forking).
+# The products multiply with oneDNN, which LibTorch links, when found (else
+# with the BLAS LibTorch links).
 find_package(OpenMP REQUIRED)
-set_source_files_properties(kernels.cpp PROPERTIES COMPILE_OPTIONS "${OpenMP_CXX_FLAGS}")
 target_link_libraries(ainb_ml PRIVATE OpenMP::OpenMP_CXX)
 find_library(AINB_DNNL_LIBRARY NAMES dnnl libdnnl.so.2)
 if(AINB_DNNL_LIBRARY)

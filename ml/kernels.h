@@ -17,7 +17,7 @@
 //   split or merge (view + transpose) cost a copy first. Here each matrix is
 //   one GEMM on the operand's own strides (a head is a column block of the
 //   fused QKV projection, read in place), the calls run in an OpenMP
-//   parallel loop (this file is compiled with -fopenmp, so at::parallel_for
+//   parallel loop (ml/ is compiled with -fopenmp, so at::parallel_for
 //   really forks; in a file without it the same template silently runs
 //   serially), and the result can be written straight into the
 //   (batch, time, heads, dim) layout the output projection reads.
