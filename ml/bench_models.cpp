@@ -16,6 +16,7 @@
 #include "motion/builtin_clip.h"
 #include "motion/error.h"
 #include "motion/gltf_export.h"
+#include "ml/train_steps.h"
 
 namespace ainb::ml {
 
@@ -95,20 +96,23 @@ std::map<std::string, std::vector<double>> BenchModels(const ModelBenchOptions& 
       }
     }
     if (want("train_mdm_steps_per_s")) {
-      // The training step of `ainb train mdm` (batch 64, AdamW, MSE on the
-      // noised target; no foot term) on random normalised windows.
+      // The training step of `ainb train mdm` (its loss with the default
+      // options: batch 64, classifier-free dropout, no foot term; AdamW) on
+      // random normalised windows.
       torch::AutoGradMode grad(true);
       MdmDenoiser tm(c);
       tm->train();
-      torch::optim::AdamW opt(tm->parameters(), torch::optim::AdamWOptions(1e-4));
+      const MdmTrainOptions defaults;
+      torch::optim::AdamW opt(tm->parameters(), torch::optim::AdamWOptions(defaults.lr).weight_decay(0.0));
       torch::manual_seed(0);
-      const int64_t batch = MdmTrainOptions{}.batch;
+      const int64_t batch = defaults.batch;
       const torch::Tensor x0 = torch::randn({batch, c.frames, c.feature_dim});
       const torch::Tensor labels = torch::randint(0, static_cast<int64_t>(c.actions.size()), {batch}, torch::kLong);
-      auto step = [&] {
-        const torch::Tensor t = torch::randint(0, c.diffusion_steps, {batch}, torch::kLong);
-        TrainStep(opt, *tm, torch::mse_loss(tm->forward(sched.QSample(x0, t, torch::randn_like(x0)), t, labels), x0));
+      const FeatureScale scale{torch::zeros({c.feature_dim}), torch::ones({c.feature_dim})};
+      const MdmDenoise denoise = [&](const torch::Tensor& x_t, const torch::Tensor& t, const torch::Tensor& a) {
+        return tm->forward(x_t, t, a);
       };
+      auto step = [&] { TrainStep(opt, *tm, MdmTrainingLoss(denoise, c, sched, defaults, scale, x0, labels, true).total); };
       step();  // warm-up
       for (int r = 0; r < reps; ++r) {
         const int steps = 10;

@@ -111,8 +111,8 @@ void LoadMoments(torch::optim::Optimizer& opt, const SafetensorsFile& f, const s
       throw motion::Error(what + ": optimizer state " + std::to_string(i) + " does not fit the model's parameter");
     auto st = std::make_unique<State>();
     st->step(std::stoll(step->second));
-    st->exp_avg(FromNamed(m->second));
-    st->exp_avg_sq(FromNamed(v->second));
+    st->exp_avg(FromNamed(m->second).to(params[i].device()));  // a checkpoint resumes on any device
+    st->exp_avg_sq(FromNamed(v->second).to(params[i].device()));
     opt.state()[StateKey<OptimizerStateKey>(params[i])] = std::move(st);
   }
 }

@@ -18,7 +18,7 @@
 // declaration). Row-major, 64-bit sizes; returns dnnl_success (0).
 extern "C" int dnnl_sgemm(char transa, char transb, int64_t m, int64_t n, int64_t k, float alpha, const float* a,
                           int64_t lda, const float* b, int64_t ldb, float beta, float* c, int64_t ldc);
-#else
+#elif !defined(AINB_GEMM_VIA_TORCH)
 // The BLAS LibTorch itself links (column-major, 32-bit sizes).
 extern "C" void sgemm_(const char* transa, const char* transb, const int* m, const int* n, const int* k,
                        const float* alpha, const float* a, const int* lda, const float* b, const int* ldb,
@@ -59,6 +59,17 @@ void Gemm(bool ta, bool tb, int64_t M, int64_t N, int64_t K, float alpha, const 
 #if defined(AINB_HAVE_DNNL)
   const int status = dnnl_sgemm(ta ? 'T' : 'N', tb ? 'T' : 'N', M, N, K, alpha, A, lda, B, ldb, 0.0f, C, ldc);
   TORCH_CHECK(status == 0, "dnnl_sgemm failed (status ", status, ")");
+#elif defined(AINB_GEMM_VIA_TORCH)
+  // Neither oneDNN nor a BLAS found at build time (a PyTorch wheel's
+  // LibTorch bundles its own): LibTorch's product on views of the operands.
+  const auto f32 = torch::TensorOptions().dtype(torch::kFloat32);
+  auto view = [&](const float* p, int64_t rows, int64_t cols, bool t, int64_t ld) {
+    return t ? torch::from_blob(const_cast<float*>(p), {rows, cols}, {1, ld}, f32)
+             : torch::from_blob(const_cast<float*>(p), {rows, cols}, {ld, 1}, f32);
+  };
+  torch::Tensor c = torch::from_blob(C, {M, N}, {ldc, 1}, f32);
+  at::mm_out(c, view(A, M, K, ta, lda), view(B, K, N, tb, ldb));
+  if (alpha != 1.0f) c.mul_(alpha);
 #else
   // Column-major C^T = op(B)^T · op(A)^T.
   TORCH_CHECK(std::max({M, N, K, lda, ldb, ldc}) < (int64_t{1} << 31), "matrix too large for BLAS");
@@ -125,6 +136,12 @@ struct BatchedMatmulFunction : torch::autograd::Function<BatchedMatmulFunction> 
 }  // namespace
 
 torch::Tensor BatchedMatmul(const torch::Tensor& a, const torch::Tensor& b, double alpha, bool heads_inner) {
+  if (!a.device().is_cpu() || a.scalar_type() != torch::kFloat32) {
+    // Other devices and types (a GPU, autocast's bf16): LibTorch's own
+    // batched product, written in the same layout.
+    torch::Tensor c = alpha == 1.0 ? torch::matmul(a, b) : torch::matmul(a, b).mul(alpha);
+    return heads_inner ? c.transpose(1, 2).contiguous().transpose(1, 2) : c;
+  }
   if (torch::GradMode::is_enabled() && (a.requires_grad() || b.requires_grad()))
     return BatchedMatmulFunction::apply(a, b, alpha, heads_inner);
   return Forward(a, b, alpha, heads_inner);
@@ -159,6 +176,8 @@ torch::Tensor ParallelRows(int64_t rows, const std::function<torch::Tensor(int64
 std::string GemmBackend() {
 #if defined(AINB_HAVE_DNNL)
   return "oneDNN";
+#elif defined(AINB_GEMM_VIA_TORCH)
+  return "LibTorch";
 #else
   return "BLAS";
 #endif

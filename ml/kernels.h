@@ -35,7 +35,8 @@
 
 namespace ainb::ml {
 
-// alpha * a · b for float32 CPU tensors a (B, H, M, K) and b (B, H, K, N)
+// alpha * a · b for tensors a (B, H, M, K) and b (B, H, K, N) (float32 CPU
+// tensors on the GEMM here; other devices and types on torch::matmul)
 // with any batch strides, each matrix stored row- or column-major (one of
 // its two inner strides 1; others are made contiguous first). Returns
 // (B, H, M, N); with heads_inner the storage is (B, M, H, N), so

@@ -60,7 +60,8 @@ DiffusionSchedule DiffusionSchedule::Cosine(int64_t steps) {
 }
 
 torch::Tensor DiffusionSchedule::QSample(const torch::Tensor& x0, const torch::Tensor& t, const torch::Tensor& noise) const {
-  const torch::Tensor ab = torch::tensor(alpha_bar, torch::kDouble).to(torch::kFloat32).index_select(0, t).view({-1, 1, 1});
+  const torch::Tensor ab =
+      torch::tensor(alpha_bar, torch::kDouble).to(x0.device(), torch::kFloat32).index_select(0, t).view({-1, 1, 1});
   return ab.sqrt() * x0 + (1.0 - ab).sqrt() * noise;
 }
 
@@ -77,7 +78,7 @@ std::vector<int64_t> DiffusionSchedule::Respaced(int64_t count) const {
 
 torch::Tensor TimestepEmbedding(const torch::Tensor& t, int64_t dim) {
   const int64_t half = dim / 2;
-  const torch::Tensor freqs = torch::exp(-std::log(10000.0) * torch::arange(half, torch::kFloat32) / half);
+  const torch::Tensor freqs = torch::exp(-std::log(10000.0) * torch::arange(half, t.options().dtype(torch::kFloat32)) / half);
   const torch::Tensor args = t.to(torch::kFloat32).unsqueeze(1) * freqs.unsqueeze(0);
   return torch::cat({torch::sin(args), torch::cos(args)}, 1);
 }

@@ -10,6 +10,7 @@
 
 #include <torch/torch.h>
 
+#include "ml/device.h"
 #include "motion/error.h"
 
 namespace ainb::ml {
@@ -34,6 +35,38 @@ int SetThreads(int n) {
 }
 
 int Threads() { return at::get_num_threads(); }
+
+bool BuiltWithCuda() { return at::hasCUDA(); }
+
+void CheckDevice(const std::string& name) {
+  const std::string what = "--device " + name + ": ";
+  if (name == "cpu") return;
+  int index = 0;
+  if (name == "cuda") {
+    index = 0;
+  } else if (name.rfind("cuda:", 0) == 0 && name.size() > 5 && name.size() <= 7 &&
+             name.find_first_not_of("0123456789", 5) == std::string::npos) {
+    index = std::stoi(name.substr(5));
+  } else {
+    throw motion::Error(what + "unknown device (use cpu, cuda or cuda:N)");
+  }
+  if (!BuiltWithCuda())
+    throw motion::Error(what + "this ainb's LibTorch " + std::string(TORCH_VERSION) +
+                        " was built without CUDA (build against a CUDA LibTorch: scripts/train_gpu.sh)");
+  const int count = static_cast<int>(torch::cuda::device_count());
+  if (count == 0) throw motion::Error(what + "no CUDA GPU is visible (driver missing or CUDA_VISIBLE_DEVICES empty)");
+  if (index >= count) throw motion::Error(what + "there are only " + std::to_string(count) + " CUDA GPU(s), cuda:0 to cuda:" + std::to_string(count - 1));
+}
+
+torch::Device TorchDevice(const std::string& name) {
+  CheckDevice(name);
+  return torch::Device(name);
+}
+
+std::string DeviceDescription(const torch::Device& device) {
+  if (device.is_cpu()) return std::to_string(Threads()) + " CPU threads";
+  return device.str();
+}
 
 double MeasureGemmGflops(int n, int repeats) {
   torch::NoGradGuard no_grad;

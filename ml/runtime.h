@@ -28,9 +28,19 @@ int SetThreads(int n);
 constexpr int kAllocatorMmapThresholdBytes = 32 << 20;   // glibc's maximum on 64-bit
 constexpr int kAllocatorTrimThresholdBytes = 512 << 20;  // heap kept at most this far past its use
 bool ConfigureAllocator();
+// Where models train: "cpu" (the default), "cuda" or "cuda:N".
+constexpr const char* kDefaultDevice = "cpu";
+// Checks that `name` is a device this build's LibTorch can use now; throws
+// motion::Error with one line naming the option and the reason otherwise
+// (unknown name, a LibTorch built without CUDA, no GPU visible, index past
+// the GPUs there are).
+void CheckDevice(const std::string& name);
+// Whether this build's LibTorch was compiled with CUDA.
+bool BuiltWithCuda();
 // LibTorch's current intra-op thread count.
 int Threads();
-// Which GEMM the models' products use (ml/kernels.h): "oneDNN" or "BLAS".
+// Which GEMM the models' products use (ml/kernels.h): "oneDNN", "BLAS" or
+// "LibTorch" (neither found at build time).
 std::string GemmBackend();
 // Achieved GFLOP/s of an n x n float32 matrix product on the CPU, best of
 // `repeats` runs (a yardstick for model throughput figures).

@@ -45,7 +45,7 @@ torch::Tensor FootContactLoss(const torch::Tensor& predicted, const torch::Tenso
   const std::vector<int64_t> joints = {motion::kLeftAnkle, motion::kRightAnkle, motion::kLeftFoot, motion::kRightFoot};
   const std::vector<double> heights = {c.ankle_height_threshold_m, c.ankle_height_threshold_m, c.toe_height_threshold_m,
                                        c.toe_height_threshold_m};
-  const torch::Tensor idx = torch::tensor(joints, torch::kLong);
+  const torch::Tensor idx = torch::tensor(joints, torch::TensorOptions(torch::kLong).device(predicted.device()));
   const torch::Tensor p = predicted.index_select(-2, idx), r = real.index_select(-2, idx);  // (B, T, 4, 3)
   const int64_t T = p.size(1);
   auto horizontal_speed = [&](const torch::Tensor& x) {

@@ -15,15 +15,17 @@
 #include "ml/checkpoint.h"
 #include "ml/runtime.h"
 #include "motion/error.h"
+#include "motion/training_data.h"
 
 namespace ainb::ml {
 
-void BeginTraining(const std::string& command, const std::string& out, int threads, uint64_t seed) {
+void BeginTraining(const std::string& command, const std::string& out, int threads, uint64_t seed, const std::string& device) {
   if (out.empty()) throw motion::Error(command + ": --out FILE is required");
   const std::filesystem::path dir = std::filesystem::path(out).parent_path();
   std::error_code ec;
   if (!dir.empty() && !std::filesystem::is_directory(dir, ec))
     throw motion::FileError(out, "cannot write: folder '" + dir.string() + "' does not exist");
+  CheckDevice(device);
   SetThreads(threads);
   torch::manual_seed(seed);
 }
@@ -144,16 +146,22 @@ EpochsDone RunEpochs(TrainingRun& run, int epochs, int64_t steps_per_epoch, doub
   return RunEpochs(run, loop, begin_epoch, [&](int64_t s) { return StepLosses{step(s)}; });
 }
 
+motion::Dataset LoadTrainingData(const std::string& data_dir) {
+  std::error_code ec;
+  if (!data_dir.empty() && std::filesystem::is_regular_file(data_dir, ec)) return motion::ReadTrainingData(data_dir);
+  motion::DatasetOptions o;
+  o.root = data_dir;
+  return motion::LoadDataset(o);
+}
+
 TrainingRun StartTraining(const std::string& command, const std::string& out, int threads, uint64_t seed,
                           const std::string& data_dir, std::function<void(const std::string&)> progress,
-                          bool mirror_train) {
-  BeginTraining(command, out, threads, seed);
+                          bool mirror_train, const std::string& device) {
+  BeginTraining(command, out, threads, seed, device);
   TrainingRun run;
   run.rng.seed(seed);
   run.progress = std::move(progress);
-  motion::DatasetOptions dopt;
-  dopt.root = data_dir;
-  run.data = motion::LoadDataset(dopt);
+  run.data = LoadTrainingData(data_dir);
   MirrorTrainClips(run, run.data, mirror_train);
   return run;
 }

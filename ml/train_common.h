@@ -9,13 +9,16 @@
 #include <utility>
 #include <vector>
 
+#include "ml/runtime.h"
 #include "motion/dataset.h"
 
 namespace ainb::ml {
 
-// Checks that `out`'s folder exists (motion::Error naming `out` otherwise),
-// sets the thread count and seeds torch, so a run fails before any work.
-void BeginTraining(const std::string& command, const std::string& out, int threads, uint64_t seed);
+// Checks that `out`'s folder exists (motion::Error naming `out` otherwise)
+// and that the device can be used (ml::CheckDevice), sets the thread count
+// and seeds torch, so a run fails before any work.
+void BeginTraining(const std::string& command, const std::string& out, int threads, uint64_t seed,
+                   const std::string& device = kDefaultDevice);
 
 // A training run's shared state: its clock, seeded generator, the data and
 // the progress sink.
@@ -94,12 +97,16 @@ EpochsDone RunEpochs(TrainingRun& run, const EpochLoop& loop, const std::functio
 EpochsDone RunEpochs(TrainingRun& run, int epochs, int64_t steps_per_epoch, double max_minutes,
                      const std::function<void()>& begin_epoch, const std::function<double(int64_t)>& step);
 
-// BeginTraining, then loads the data folder ("" = the default root); with
+// The data folder ("" = the default root) or the training-data file
+// (motion/training_data.h, `ainb train --export-windows`) data_dir names.
+motion::Dataset LoadTrainingData(const std::string& data_dir);
+
+// BeginTraining, then LoadTrainingData(data_dir); with
 // mirror_train, mirrored copies of the train split's clips are appended
 // (motion::AppendMirroredClips; validation and test stay as recorded).
 TrainingRun StartTraining(const std::string& command, const std::string& out, int threads, uint64_t seed,
                           const std::string& data_dir, std::function<void(const std::string&)> progress,
-                          bool mirror_train);
+                          bool mirror_train, const std::string& device = kDefaultDevice);
 
 // The model cards' words for the mirroring (" with left-right mirrored
 // copies of every train clip" or ""), after "train split".

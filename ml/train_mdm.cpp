@@ -10,6 +10,8 @@
 #include "ml/mdm.h"
 #include "ml/runtime.h"
 #include "ml/train_common.h"
+#include "ml/train_steps.h"
+#include "ml/device.h"
 #include "ml/safetensors.h"
 #include "ml/torch_fk.h"
 #include "motion/dataset.h"
@@ -36,8 +38,42 @@ torch::Tensor BuildTargets(const motion::Dataset& d, const std::vector<motion::C
 
 }  // namespace
 
+MdmStepLoss MdmTrainingLoss(const MdmDenoise& model, const MdmConfig& c, const DiffusionSchedule& schedule,
+                            const MdmTrainOptions& o, const FeatureScale& scale, const torch::Tensor& x0, torch::Tensor a,
+                            bool drop_labels) {
+  const torch::TensorOptions on = x0.options();
+  const torch::Tensor t = torch::randint(0, c.diffusion_steps, {x0.size(0)}, on.dtype(torch::kLong));
+  const torch::Tensor noise = torch::randn_like(x0);
+  if (drop_labels && c.null_action)
+    a = torch::where(torch::rand({a.size(0)}, on) < o.cfg_dropout, torch::full_like(a, static_cast<int64_t>(c.actions.size())), a);
+  const torch::Tensor estimate = model(schedule.QSample(x0, t, noise), t, a);
+  MdmStepLoss l;
+  l.mse = o.w_root == 1.0 ? torch::mse_loss(estimate, x0)
+                          : ((estimate - x0).pow(2) * RootWeightedFeatureWeights(x0.size(-1), o.w_root, on)).mean();
+  l.total = l.mse;
+  if (o.w_foot > 0.0) {
+    const torch::Tensor alpha_bar = torch::tensor(schedule.alpha_bar, torch::kDouble).to(x0.device(), torch::kFloat32);
+    const torch::Tensor low_noise = torch::nonzero(alpha_bar.index_select(0, t) >= o.foot_min_alpha_bar).flatten();
+    if (low_noise.numel() > 0) {
+      torch::Tensor real_positions;
+      {
+        torch::NoGradGuard ng;
+        real_positions = FeaturePositions(x0.index_select(0, low_noise) * scale.std + scale.mean, motion::CanonicalSkeleton());
+      }
+      l.foot = FootContactLoss(
+          FeaturePositions(estimate.index_select(0, low_noise) * scale.std + scale.mean, motion::CanonicalSkeleton()),
+          real_positions, 30.0f);
+      l.total = l.total + o.w_foot * l.foot;
+    } else {
+      l.foot = torch::zeros({}, on);
+    }
+  }
+  return l;
+}
+
 MdmTrainReport TrainMdm(const MdmTrainOptions& o) {
-  TrainingRun run = StartTraining("train mdm", o.out, o.threads, o.seed, o.data_dir, o.progress, o.mirror);
+  TrainingRun run = StartTraining("train mdm", o.out, o.threads, o.seed, o.data_dir, o.progress, o.mirror, o.device);
+  const torch::Device device = TorchDevice(o.device);
   const motion::Dataset& data = run.data;
   std::mt19937_64& rng = run.rng;
   MdmConfig c;
@@ -56,52 +92,26 @@ MdmTrainReport TrainMdm(const MdmTrainOptions& o) {
   if (test.size() > 1000) test.resize(1000);
   const motion::FeatureStats stats = motion::FeatureStats::Compute(data, train, 0);
   torch::Tensor labels, test_labels;
-  const torch::Tensor x = BuildTargets(data, train, stats, c.actions, labels);
-  const torch::Tensor stats_mean = torch::tensor(stats.mean), stats_std = torch::tensor(stats.std);
-  const torch::Tensor tx = test.empty() ? torch::Tensor() : BuildTargets(data, test, stats, c.actions, test_labels);
+  // The windows move to the device once (a few hundred MB at most), so a
+  // step's batch is gathered there.
+  const torch::Tensor x = BuildTargets(data, train, stats, c.actions, labels).to(device);
+  labels = labels.to(device);
+  const FeatureScale scale{torch::tensor(stats.mean).to(device), torch::tensor(stats.std).to(device)};
+  torch::Tensor tx = test.empty() ? torch::Tensor() : BuildTargets(data, test, stats, c.actions, test_labels).to(device);
+  if (test_labels.defined()) test_labels = test_labels.to(device);
   run.Log("train mdm: " + std::to_string(train.size()) + " train windows of " + std::to_string(o.frames) + " frames, " +
       std::to_string(c.actions.size()) + " actions");
 
   const DiffusionSchedule sched = DiffusionSchedule::Cosine(c.diffusion_steps);
   MdmDenoiser model(c);
+  model->to(device);
   torch::optim::AdamW opt(model->parameters(), torch::optim::AdamWOptions(o.lr).weight_decay(0.0));
   const int64_t N = x.size(0), steps_per_epoch = (N + o.batch - 1) / o.batch;
   MdmTrainReport rep;
   rep.windows = static_cast<int>(N);
-  const int64_t null_label = static_cast<int64_t>(c.actions.size());
-  const torch::Tensor alpha_bar = torch::tensor(sched.alpha_bar, torch::kDouble).to(torch::kFloat32);
-  struct StepLoss {
-    torch::Tensor total, mse, foot;
-  };
-  // x0 (B, frames, features) normalised, a (B) labels; drop_labels: apply
-  // the classifier-free dropout (training only).
-  auto step_loss = [&](const torch::Tensor& x0, torch::Tensor a, bool drop_labels) {
-    const torch::Tensor t = torch::randint(0, c.diffusion_steps, {x0.size(0)}, torch::kLong);
-    const torch::Tensor noise = torch::randn_like(x0);
-    if (drop_labels && c.null_action)
-      a = torch::where(torch::rand({a.size(0)}) < o.cfg_dropout, torch::full_like(a, null_label), a);
-    const torch::Tensor estimate = model->forward(sched.QSample(x0, t, noise), t, a);
-    StepLoss l;
-    l.mse = o.w_root == 1.0 ? torch::mse_loss(estimate, x0)
-                            : ((estimate - x0).pow(2) * RootWeightedFeatureWeights(x0.size(-1), o.w_root)).mean();
-    l.total = l.mse;
-    if (o.w_foot > 0.0) {
-      const torch::Tensor low_noise = torch::nonzero(alpha_bar.index_select(0, t) >= o.foot_min_alpha_bar).flatten();
-      if (low_noise.numel() > 0) {
-        torch::Tensor real_positions;
-        {
-          torch::NoGradGuard ng;
-          real_positions = FeaturePositions(x0.index_select(0, low_noise) * stats_std + stats_mean, motion::CanonicalSkeleton());
-        }
-        l.foot = FootContactLoss(
-            FeaturePositions(estimate.index_select(0, low_noise) * stats_std + stats_mean, motion::CanonicalSkeleton()),
-            real_positions, 30.0f);
-        l.total = l.total + o.w_foot * l.foot;
-      } else {
-        l.foot = torch::zeros({});
-      }
-    }
-    return l;
+  auto step_loss = [&](const torch::Tensor& x0, const torch::Tensor& a, bool drop_labels) {
+    return MdmTrainingLoss([&](const torch::Tensor& x_t, const torch::Tensor& t, const torch::Tensor& act) { return model->forward(x_t, t, act); },
+                           c, sched, o, scale, x0, a, drop_labels);
   };
   TrainingCheckpoint ckpt(*model, opt, o.out + ".ckpt", o.checkpoint_minutes, o.resume);
   EpochLoop loop = CheckpointedEpochLoop(o, steps_per_epoch, ckpt, {"mse"});
@@ -111,16 +121,12 @@ MdmTrainReport TrainMdm(const MdmTrainOptions& o) {
       run, loop,
       [&] {
         model->train();
-        perm = torch::tensor(ShuffledIndices(N, rng), torch::kLong);
+        perm = torch::tensor(ShuffledIndices(N, rng), torch::kLong).to(device);
       },
       [&](int64_t s) {
         const torch::Tensor idx = perm.narrow(0, s * o.batch, std::min<int64_t>(o.batch, N - s * o.batch));
-        const StepLoss loss = step_loss(x.index_select(0, idx), labels.index_select(0, idx), true);
-        opt.zero_grad();
-        loss.total.backward();
-        torch::nn::utils::clip_grad_norm_(model->parameters(), 1.0);
-        opt.step();
-        StepLosses out = {loss.total.item<double>(), loss.mse.item<double>()};
+        const MdmStepLoss loss = step_loss(x.index_select(0, idx), labels.index_select(0, idx), true);
+        StepLosses out = {TrainStep(opt, *model, loss.total), loss.mse.item<double>()};
         if (loss.foot.defined()) out.push_back(loss.foot.item<double>());
         return out;
       });
@@ -166,7 +172,7 @@ MdmTrainReport TrainMdm(const MdmTrainOptions& o) {
                 "steps; sampling by full DDPM or DDIM on respaced steps; %s\n"
                 "- Data: %s, all contents (%zu actions), train split by style (docs/data.md)%s; %d windows of %d frames at 30 fps, "
                 "stride %d, canonicalised on their first frame\n"
-                "- Training: AdamW lr %g, batch %d, %s, seed %llu, %d epoch(s), %lld steps, %.1f min on %d CPU threads\n"
+                "- Training: AdamW lr %g, batch %d, %s, seed %llu, %d epoch(s), %lld steps, %.1f min on %s\n"
                 "- Final: train loss %.4f, MSE %.4f (last epoch means), validation-split MSE %.4f (normalised features, random t)\n"
                 "- Command: `%s`\n\nData: Bandai-Namco Research Motion Dataset (Kobayashi et al. 2023), CC BY-NC 4.0: the "
                 "weights are derived from it and inherit its non-commercial terms.\n",
@@ -174,7 +180,7 @@ MdmTrainReport TrainMdm(const MdmTrainOptions& o) {
                 static_cast<long long>(c.layers), static_cast<long long>(c.ffn), static_cast<long long>(c.diffusion_steps),
                 guidance_text, data.root.c_str(), c.actions.size(), MirrorNote(o.mirror), rep.windows, o.frames, o.stride, o.lr, o.batch, loss_text,
                 static_cast<unsigned long long>(o.seed), rep.epochs_done, static_cast<long long>(rep.steps),
-                rep.seconds / 60.0, Threads(), rep.final_loss, rep.final_mse, rep.test_loss, o.command_line.c_str());
+                rep.seconds / 60.0, DeviceDescription(device).c_str(), rep.final_loss, rep.final_mse, rep.test_loss, o.command_line.c_str());
   motion::WriteFileAtomic(o.out + ".md", buf);
   return rep;
 }

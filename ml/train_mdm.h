@@ -5,6 +5,8 @@
 #include <functional>
 #include <string>
 
+#include "ml/runtime.h"
+
 namespace ainb::ml {
 
 struct MdmTrainOptions {
@@ -16,6 +18,7 @@ struct MdmTrainOptions {
   int batch = 64;
   double lr = 2e-4;
   int threads = 0;
+  std::string device = kDefaultDevice;  // "cpu", "cuda" or "cuda:N" (ml::CheckDevice)
   uint64_t seed = 1;
   int stride = 10;
   // Classifier-free guidance training: each window's action is replaced by

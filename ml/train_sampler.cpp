@@ -33,9 +33,7 @@ SamplerTrainReport TrainSampler(const SamplerTrainOptions& o) {
   vae->eval();
   for (auto& p : vae->parameters()) p.set_requires_grad(false);
 
-  motion::DatasetOptions dopt;
-  dopt.root = o.data_dir;
-  motion::Dataset data = motion::LoadDataset(dopt);
+  motion::Dataset data = LoadTrainingData(o.data_dir);
   MirrorTrainClips(run, data, o.mirror);
   auto build = [&](motion::Split split, int stride, size_t cap) {
     std::vector<motion::ClipWindow> w = motion::InbetweenWindows(data, split, vc.t_s, vc.t_b, vc.t_e, stride);

@@ -14,6 +14,8 @@
 #include "ml/checkpoint.h"
 #include "ml/runtime.h"
 #include "ml/train_common.h"
+#include "ml/train_steps.h"
+#include "ml/device.h"
 #include "ml/torch_fk.h"
 #include "ml/windows.h"
 #include "ml/safetensors.h"
@@ -37,8 +39,33 @@ void SaveVae(AinbVae& model, const std::string& path, const VaeConfig& c, const 
 
 }  // namespace
 
+VaeStepLoss VaeTrainingLoss(const VaeForward& model, const VaeTrainOptions& o, const FeatureScale& scale,
+                            const torch::Tensor& x, const torch::Tensor& g) {
+  const VaeConfig& c = o.config;
+  const torch::Tensor start = x.narrow(1, 0, c.t_s), mid = x.narrow(1, c.t_s, c.t_b), end = x.narrow(1, c.t_s + c.t_b, c.t_e);
+  const VaeOutput out = model(start, end, mid, g);
+  const VaeLoss loss = ComputeVaeLoss(out, mid, o.w_mse, o.w_kl, o.w_root);
+  VaeStepLoss l{loss.total, loss.mse, loss.kl, torch::Tensor()};
+  if (o.w_foot > 0.0) {
+    // Foot contact on the transition with both seams: the last start
+    // frame, the generated frames, the first end frame (in metres).
+    const torch::Tensor predicted = torch::cat({start.narrow(1, c.t_s - 1, 1), out.transition, end.narrow(1, 0, 1)}, 1);
+    const torch::Tensor real = x.narrow(1, c.t_s - 1, c.t_b + 2);
+    torch::Tensor real_positions;
+    {
+      torch::NoGradGuard ng;
+      real_positions = FeaturePositions(real * scale.std + scale.mean, motion::CanonicalSkeleton());
+    }
+    l.foot = FootContactLoss(FeaturePositions(predicted * scale.std + scale.mean, motion::CanonicalSkeleton()),
+                             real_positions, 30.0f);
+    l.total = l.total + o.w_foot * l.foot;
+  }
+  return l;
+}
+
 VaeTrainReport TrainVae(const VaeTrainOptions& o) {
-  TrainingRun run = StartTraining("train vae", o.out, o.threads, o.seed, o.data_dir, o.progress, o.mirror);
+  TrainingRun run = StartTraining("train vae", o.out, o.threads, o.seed, o.data_dir, o.progress, o.mirror, o.device);
+  const torch::Device device = TorchDevice(o.device);
   const motion::Dataset& data = run.data;
   std::mt19937_64& rng = run.rng;
   const VaeConfig& c = o.config;
@@ -71,13 +98,17 @@ VaeTrainReport TrainVae(const VaeTrainOptions& o) {
                                  std::to_string(o.balance_turns) + "x per epoch)"
                            : " (not balanced)");
   log(balance_text);
-  const WindowTensor tw = BuildInbetweenWindows(data, train, stats, c);
-  const torch::Tensor stats_mean = torch::tensor(stats.mean), stats_std = torch::tensor(stats.std);
-  const WindowTensor vw = test.empty() ? WindowTensor{} : BuildInbetweenWindows(data, test, stats, c);
+  // The windows move to the device once, so a step's batch is gathered there.
+  WindowTensor tw = BuildInbetweenWindows(data, train, stats, c);
+  tw = {tw.x.to(device), tw.gait.to(device)};
+  const FeatureScale scale{torch::tensor(stats.mean).to(device), torch::tensor(stats.std).to(device)};
+  WindowTensor vw = test.empty() ? WindowTensor{} : BuildInbetweenWindows(data, test, stats, c);
+  if (vw.x.defined()) vw = {vw.x.to(device), vw.gait.to(device)};
   log("train vae (" + c.VariantName() + ", T_b=" + std::to_string(c.t_b) + "): " + std::to_string(train.size()) +
       " train windows, " + std::to_string(test.size()) + " validation windows from " + std::to_string(data.clips.size()) + " clips");
 
   AinbVae model(c);
+  model->to(device);
   torch::optim::Adam opt(model->parameters(), torch::optim::AdamOptions(o.lr));
   const int64_t N = tw.x.size(0), steps_per_epoch = (N + o.batch - 1) / o.batch;
   VaeTrainReport rep;
@@ -85,40 +116,21 @@ VaeTrainReport TrainVae(const VaeTrainOptions& o) {
   TrainingCheckpoint ckpt(*model, opt, o.out + ".ckpt", o.checkpoint_minutes, o.resume);
   EpochLoop loop = CheckpointedEpochLoop(o, steps_per_epoch, ckpt, {"mse", "kl"});
   if (o.w_foot > 0.0) loop.term_names.push_back("foot");
+  const VaeForward forward = [&](const torch::Tensor& s, const torch::Tensor& e, const torch::Tensor& m, const torch::Tensor& g) {
+    return model->Forward(s, e, m, g);
+  };
   torch::Tensor perm;
   const EpochsDone done = RunEpochs(
       run, loop,
       [&] {
         model->train();
-        perm = torch::tensor(ShuffledIndices(N, rng), torch::kLong);
+        perm = torch::tensor(ShuffledIndices(N, rng), torch::kLong).to(device);
       },
       [&](int64_t s) {
         const torch::Tensor idx = perm.narrow(0, s * o.batch, std::min<int64_t>(o.batch, N - s * o.batch));
-        const torch::Tensor x = tw.x.index_select(0, idx), g = tw.gait.index_select(0, idx);
-        const torch::Tensor start = x.narrow(1, 0, c.t_s), mid = x.narrow(1, c.t_s, c.t_b), end = x.narrow(1, c.t_s + c.t_b, c.t_e);
-        const VaeOutput out = model->Forward(start, end, mid, g);
-        const VaeLoss loss = ComputeVaeLoss(out, mid, o.w_mse, o.w_kl, o.w_root);
-        torch::Tensor total = loss.total, foot;
-        if (o.w_foot > 0.0) {
-          // Foot contact on the transition with both seams: the last start
-          // frame, the generated frames, the first end frame (in metres).
-          const torch::Tensor predicted = torch::cat({start.narrow(1, c.t_s - 1, 1), out.transition, end.narrow(1, 0, 1)}, 1);
-          const torch::Tensor real = x.narrow(1, c.t_s - 1, c.t_b + 2);
-          torch::Tensor real_positions;
-          {
-            torch::NoGradGuard ng;
-            real_positions = FeaturePositions(real * stats_std + stats_mean, motion::CanonicalSkeleton());
-          }
-          foot = FootContactLoss(FeaturePositions(predicted * stats_std + stats_mean, motion::CanonicalSkeleton()),
-                                 real_positions, 30.0f);
-          total = total + o.w_foot * foot;
-        }
-        opt.zero_grad();
-        total.backward();
-        torch::nn::utils::clip_grad_norm_(model->parameters(), 1.0);
-        opt.step();
-        StepLosses l = {total.item<double>(), loss.mse.item<double>(), loss.kl.item<double>()};
-        if (foot.defined()) l.push_back(foot.item<double>());
+        const VaeStepLoss loss = VaeTrainingLoss(forward, o, scale, tw.x.index_select(0, idx), tw.gait.index_select(0, idx));
+        StepLosses l = {TrainStep(opt, *model, loss.total), loss.mse.item<double>(), loss.kl.item<double>()};
+        if (loss.foot.defined()) l.push_back(loss.foot.item<double>());
         return l;
       });
   rep.epochs_done = done.epochs_done;
@@ -168,7 +180,7 @@ VaeTrainReport TrainVae(const VaeTrainOptions& o) {
                 "posterior and learnable-prior MLPs (latent %lld), %s, output T_b x %lld features\n"
                 "- Data: %s, gait clips (Walk/Jog/Run/Step), train split (docs/data.md)%s; %d windows of %lld+%lld+%lld "
                 "frames at stride %d, canonicalised on the last start frame; %s\n"
-                "- Training: Adam lr %g, batch %d, loss %g*MSE + %g*KL (root-translation features weighted x%g in the MSE)%s, seed %llu, %d of %d epoch(s)%s, %lld steps, %.1f min on %d CPU threads\n"
+                "- Training: Adam lr %g, batch %d, loss %g*MSE + %g*KL (root-translation features weighted x%g in the MSE)%s, seed %llu, %d of %d epoch(s)%s, %lld steps, %.1f min on %s\n"
                 "- Heading change across the training windows: 95th percentile %.0f deg (the predictor's default turn range)\n"
                 "- Final (last epoch means): loss %.4f, MSE %.4f, KL %.3f; validation-split reconstruction MSE %.4f (normalised features)\n"
                 "- Command: `%s`\n",
@@ -184,7 +196,7 @@ VaeTrainReport TrainVae(const VaeTrainOptions& o) {
                 static_cast<long long>(c.t_b), static_cast<long long>(c.t_e), o.stride, balance_text.c_str(), o.lr, o.batch, o.w_mse, o.w_kl, o.w_root,
                 foot_text.c_str(), static_cast<unsigned long long>(o.seed), rep.epochs_done, o.epochs,
                 rep.epochs_done < o.epochs ? " (stopped by --max-minutes)" : "", static_cast<long long>(rep.steps),
-                rep.seconds / 60.0, Threads(), turn_p95_deg, rep.final_loss, rep.final_mse, rep.final_kl, rep.test_mse, o.command_line.c_str());
+                rep.seconds / 60.0, DeviceDescription(device).c_str(), turn_p95_deg, rep.final_loss, rep.final_mse, rep.final_kl, rep.test_mse, o.command_line.c_str());
   card += buf;
   card += "\nData: Bandai-Namco Research Motion Dataset (Kobayashi et al. 2023), CC BY-NC 4.0: the weights are "
           "derived from it and inherit its non-commercial terms.\n";

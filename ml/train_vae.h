@@ -5,6 +5,8 @@
 #include <functional>
 #include <memory>
 #include <string>
+
+#include "ml/runtime.h"
 #include <vector>
 
 #include "ml/vae_config.h"
@@ -23,6 +25,7 @@ struct VaeTrainOptions {
   double w_root = 1.0;           // weight of the root-translation features in the MSE (1 = plain MSE)
   double w_foot = 0.0;           // weight of the foot-contact term (m/s of the feet where the real ones are planted; 0 = off)
   int threads = 0;               // 0 = all cores
+  std::string device = kDefaultDevice;    // "cpu", "cuda" or "cuda:N" (ml::CheckDevice)
   uint64_t seed = 1;
   int stride = 5;                // frames between training windows
   double checkpoint_minutes = 10.0;  // OUT.ckpt every so often (and at each epoch end)

@@ -54,6 +54,7 @@ std::vector<motion::ClipWindow> BalanceTurns(const motion::Dataset& d, const std
     if (per_bin_before) (*per_bin_before)[b] = static_cast<int>(n);
     if (per_bin_after) (*per_bin_after)[b] = static_cast<int>(target);
   }
+  if (max_repeat <= 1) return windows;  // unchanged, in its own order (out holds the same windows grouped by bin)
   return out;
 }
 

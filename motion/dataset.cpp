@@ -14,6 +14,7 @@
 #include <nlohmann/json.hpp>
 
 #include "motion/bvh.h"
+#include "motion/byte_io.h"
 #include "motion/error.h"
 #include "motion/file_util.h"
 #include "motion/kinematics.h"
@@ -65,43 +66,6 @@ uint64_t Fnv1a(const std::string& s) {
   return h;
 }
 
-// Binary writer/reader for the cache.
-struct Out {
-  std::string buf;
-  template <typename T> void Put(const T& v) { buf.append(reinterpret_cast<const char*>(&v), sizeof(T)); }
-  void Str(const std::string& s) { Put<uint32_t>(static_cast<uint32_t>(s.size())); buf += s; }
-  template <typename T> void Vec(const std::vector<T>& v) {
-    Put<uint64_t>(v.size());
-    buf.append(reinterpret_cast<const char*>(v.data()), v.size() * sizeof(T));
-  }
-};
-struct In {
-  const std::string& buf;
-  size_t pos = 0;
-  template <typename T> T Get() {
-    if (pos + sizeof(T) > buf.size()) throw Error("cache truncated");
-    T v;
-    std::memcpy(&v, buf.data() + pos, sizeof(T));
-    pos += sizeof(T);
-    return v;
-  }
-  std::string Str() {
-    const uint32_t n = Get<uint32_t>();
-    if (pos + n > buf.size()) throw Error("cache truncated");
-    std::string s = buf.substr(pos, n);
-    pos += n;
-    return s;
-  }
-  template <typename T> std::vector<T> Vec() {
-    const uint64_t n = Get<uint64_t>();
-    if (n > (buf.size() - pos) / sizeof(T)) throw Error("cache truncated");
-    std::vector<T> v(n);
-    std::memcpy(v.data(), buf.data() + pos, n * sizeof(T));
-    pos += n * sizeof(T);
-    return v;
-  }
-};
-
 struct CacheEntry {
   uint64_t bvh_size, json_size;
   int64_t bvh_mtime, json_mtime;
@@ -109,7 +73,7 @@ struct CacheEntry {
   ClipData data;
 };
 
-void PutEntry(Out& o, const SourceFile& s, const DatasetClip& c) {
+void PutEntry(ByteWriter& o, const SourceFile& s, const DatasetClip& c) {
   o.Str(s.rel);
   o.Put(s.bvh_size);
   o.Put(s.json_size);
@@ -130,7 +94,7 @@ std::map<std::string, CacheEntry> ReadCache(const std::string& path, float fps) 
   if (!fs::exists(path, ec)) return out;
   try {
     const std::string bytes = ReadFileBytes(path);
-    In in{bytes};
+    ByteReader in{bytes, path};
     char magic[8];
     for (char& m : magic) m = in.Get<char>();
     if (std::memcmp(magic, kCacheMagic, 8) != 0 || in.Get<uint32_t>() != kCacheVersion || in.Get<float>() != fps)
@@ -348,7 +312,7 @@ Dataset LoadDataset(const DatasetOptions& options) {
   }
 
   if (options.use_cache && (ds.parsed_from_source > 0 || cache.size() != sources.size())) {
-    Out o;
+    ByteWriter o;
     o.buf.append(kCacheMagic, 8);
     o.Put(kCacheVersion);
     o.Put(options.fps);

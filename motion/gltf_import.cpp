@@ -4,6 +4,8 @@
 #include <cmath>
 #include <cstdint>
 #include <cstring>
+#include <filesystem>
+#include <fstream>
 
 #include <tiny_gltf.h>
 
@@ -14,6 +16,39 @@ namespace ainb::motion {
 namespace {
 
 constexpr size_t kMaxJsonDepth = 256;  // the tool's own files nest 8 deep
+
+// External buffers and images of a .gltf: regular files only, at most
+// kMaxGltfExternalFileBytes each (a uri naming /dev/zero or a huge file is an
+// error, not a hang or a memory bomb); paths are taken as written, never
+// shell-expanded (tinygltf's default expands `~` and `$VAR` with wordexp).
+constexpr uint64_t kMaxGltfExternalFileBytes = uint64_t{1} << 30;
+
+bool ReadBoundedFile(std::vector<unsigned char>* out, std::string* err, const std::string& file, void*) {
+  std::error_code ec;
+  if (!std::filesystem::is_regular_file(file, ec)) {
+    if (err) *err += "external file '" + file + "' is missing or not a regular file";
+    return false;
+  }
+  const uint64_t size = std::filesystem::file_size(file, ec);
+  if (ec || size > kMaxGltfExternalFileBytes) {
+    if (err) *err += "external file '" + file + "' is larger than 1 GiB";
+    return false;
+  }
+  std::ifstream in(file, std::ios::binary);
+  out->resize(static_cast<size_t>(size));
+  if (!in.read(reinterpret_cast<char*>(out->data()), static_cast<std::streamsize>(size))) {
+    if (err) *err += "cannot read external file '" + file + "'";
+    return false;
+  }
+  return true;
+}
+
+bool FileExistsAsWritten(const std::string& file, void*) {
+  std::error_code ec;
+  return std::filesystem::exists(file, ec);
+}
+
+std::string PathAsWritten(const std::string& path, void*) { return path; }
 
 // Float data of an accessor (tightly packed or strided); throws on misuse.
 std::vector<float> ReadFloats(const tinygltf::Model& m, int accessor_index, int components, const std::string& path) {
@@ -73,6 +108,7 @@ std::vector<ImportedAnimation> ReadGltfAnimations(const std::string& path) { ret
 
 std::vector<ImportedAnimation> ParseGltfAnimations(const std::string& bytes, const std::string& path) {
   tinygltf::TinyGLTF loader;
+  loader.SetFsCallbacks({&FileExistsAsWritten, &PathAsWritten, &ReadBoundedFile, &tinygltf::WriteWholeFile, nullptr});
   tinygltf::Model m;
   std::string err, warn;
   const bool binary = bytes.size() >= 4 && std::memcmp(bytes.data(), "glTF", 4) == 0;
@@ -81,7 +117,8 @@ std::vector<ImportedAnimation> ParseGltfAnimations(const std::string& bytes, con
     throw FileError(path, "glTF JSON nests deeper than " + std::to_string(kMaxJsonDepth) + " levels");
   const bool ok = binary ? loader.LoadBinaryFromMemory(&m, &err, &warn, reinterpret_cast<const unsigned char*>(bytes.data()),
                                                        static_cast<unsigned>(bytes.size()))
-                         : loader.LoadASCIIFromString(&m, &err, &warn, bytes.data(), static_cast<unsigned>(bytes.size()), "");
+                         : loader.LoadASCIIFromString(&m, &err, &warn, bytes.data(), static_cast<unsigned>(bytes.size()),
+                                                      std::filesystem::path(path).parent_path().string());
   if (!ok) throw FileError(path, "not a readable glTF file (" + (err.empty() ? std::string("unknown error") : err.substr(0, 200)) + ")");
 
   const Skeleton& canon = CanonicalSkeleton();

@@ -5,9 +5,11 @@
 #include "motion/bvh.h"
 #include "motion/error.h"
 #include "motion/file_util.h"
+#if !defined(AINB_TRAINING_ONLY)
 #include "motion/gltf_import.h"
-#include "motion/kinematics.h"
 #include "motion/npz.h"
+#endif
+#include "motion/kinematics.h"
 #include "motion/retarget.h"
 
 namespace ainb::motion {
@@ -43,6 +45,11 @@ ImportedClip ImportClip(const std::string& path, const ImportOptions& options) {
     Clip c = options.target_fps > 0.0f ? ResampleOf(r.clip, options.target_fps, path) : r.clip;
     return ImportedClip{std::move(c), "bvh", map.name, raw.fps, r.mean_position_error_m};
   }
+#if defined(AINB_TRAINING_ONLY)
+  if (ext == ".npz" || ext == ".glb" || ext == ".gltf")
+    throw FileError(path, "this training-only ainb reads BVH clips only (the full build reads .npz, .glb and .gltf)");
+  throw FileError(path, "unsupported file type '" + ext + "' (supported: .bvh)");
+#else
   if (ext == ".npz") {
     Clip c = ReadAmassNpz(path);
     const float fps = c.Fps();
@@ -57,6 +64,7 @@ ImportedClip ImportClip(const std::string& path, const ImportOptions& options) {
     return ImportedClip{std::move(c), "gltf", "smpl", fps, 0.0f};
   }
   throw FileError(path, "unsupported file type '" + ext + "' (supported: .bvh, .npz, .glb, .gltf)");
+#endif
 }
 
 }  // namespace ainb::motion

@@ -75,50 +75,63 @@ std::vector<std::string> MissingJoints(const RawClip& raw, const JointMap& map) 
 }
 
 // Name-based guess for common conventions; returns false when unsure.
+// A name is split into lower-case words at separators (space, '_', '.',
+// '-', ':'; a namespace before the last ':' is dropped), and a word "l",
+// "left", "r" or "right", or a "left"/"right" at either end of a word,
+// gives the side ("LeftUpLeg", "Bip01 L Thigh", "thigh.L", "L_Knee"); "bip01"
+// and "bip001" words (3ds Max Biped) are dropped. The spine joints ("spine",
+// "spineN", "chest", "upperchest") are ordered along the hierarchy: the
+// first is spine1, the last spine3, one between them spine2.
 bool GuessMap(const RawClip& raw, JointMap& out) {
   out = JointMap{};
   out.name = "guessed";
   std::array<int, kCanonicalJointCount> hits{};
-  for (const RawJoint& j : raw.joints) {
+  std::vector<int> spine;  // source joints, in file (topological) order
+  for (size_t index = 0; index < raw.joints.size(); ++index) {
+    const RawJoint& j = raw.joints[index];
     std::string n = Lower(j.name);
     if (size_t colon = n.rfind(':'); colon != std::string::npos) n = n.substr(colon + 1);
-    std::string flat;
-    for (char c : n)
-      if (std::isalnum(static_cast<unsigned char>(c))) flat += c;
+    std::vector<std::string> words(1);
+    for (char c : n) {
+      if (std::isalnum(static_cast<unsigned char>(c))) words.back() += c;
+      else if (!words.back().empty()) words.emplace_back();
+    }
     int side = 0;  // -1 left, +1 right
+    std::string flat;
+    for (std::string& w : words) {
+      if (w == "l" || w == "left") side = -1;
+      else if (w == "r" || w == "right") side = 1;
+      else if (w != "bip01" && w != "bip001") flat += w;
+    }
     auto strip = [&](const std::string& a) {
-      if (flat.rfind(a, 0) == 0) { flat = flat.substr(a.size()); return true; }
+      if (flat.size() > a.size() && flat.rfind(a, 0) == 0) { flat = flat.substr(a.size()); return true; }
       if (flat.size() > a.size() && flat.compare(flat.size() - a.size(), a.size(), a) == 0) {
         flat = flat.substr(0, flat.size() - a.size());
         return true;
       }
       return false;
     };
-    if (strip("left")) side = -1;
-    else if (strip("right")) side = 1;
-    else if ((n.size() > 2 && (n.rfind("l_", 0) == 0 || n.compare(n.size() - 2, 2, "_l") == 0 ||
-                               n.compare(n.size() - 2, 2, ".l") == 0)))
-      side = -1, flat = (n.rfind("l_", 0) == 0) ? flat.substr(1) : flat.substr(0, flat.size() - 1);
-    else if ((n.size() > 2 && (n.rfind("r_", 0) == 0 || n.compare(n.size() - 2, 2, "_r") == 0 ||
-                               n.compare(n.size() - 2, 2, ".r") == 0)))
-      side = 1, flat = (n.rfind("r_", 0) == 0) ? flat.substr(1) : flat.substr(0, flat.size() - 1);
+    if (side == 0) {
+      if (strip("left")) side = -1;
+      else if (strip("right")) side = 1;
+    }
     int joint = -1;
-    auto is = [&](std::initializer_list<const char*> words) {
-      return std::any_of(words.begin(), words.end(), [&](const char* w) { return flat == w; });
+    auto is = [&](std::initializer_list<const char*> names) {
+      return std::any_of(names.begin(), names.end(), [&](const char* w) { return flat == w; });
     };
     if (side == 0) {
       if (is({"hips", "pelvis", "hip"})) joint = kPelvis;
       else if (is({"neck"})) joint = kNeck;
       else if (is({"head"})) joint = kHead;
-      else if (is({"chest", "spine2", "upperchest", "spine03"})) joint = kSpine3;
-      else if (is({"spine02"})) joint = kSpine2;
-      else if (is({"spine", "spine1", "spine01"})) joint = kSpine1;
+      else if (is({"chest", "upperchest"}) || (flat.rfind("spine", 0) == 0 &&
+                                                 flat.find_first_not_of("0123456789", 5) == std::string::npos))
+        spine.push_back(static_cast<int>(index));
     } else {
       const bool left = side < 0;
       if (is({"upleg", "upperleg", "thigh", "hip"})) joint = left ? kLeftHip : kRightHip;
       else if (is({"leg", "lowerleg", "knee", "shin", "calf"})) joint = left ? kLeftKnee : kRightKnee;
       else if (is({"foot", "ankle"})) joint = left ? kLeftAnkle : kRightAnkle;
-      else if (is({"toe", "toes", "toebase", "ball"})) joint = left ? kLeftFoot : kRightFoot;
+      else if (is({"toe", "toes", "toebase", "ball", "toe0"})) joint = left ? kLeftFoot : kRightFoot;
       else if (is({"shoulder", "clavicle", "collar"})) joint = left ? kLeftCollar : kRightCollar;
       else if (is({"arm", "upperarm"})) joint = left ? kLeftShoulder : kRightShoulder;
       else if (is({"forearm", "lowerarm", "elbow"})) joint = left ? kLeftElbow : kRightElbow;
@@ -128,6 +141,17 @@ bool GuessMap(const RawClip& raw, JointMap& out) {
       ++hits[joint];
       out.source[joint] = j.name;
     }
+  }
+  // The spine joints must form one chain (each a descendant of the one before).
+  for (size_t i = 1; i < spine.size(); ++i) {
+    int p = raw.joints[spine[i]].parent;
+    while (p >= 0 && p != spine[i - 1]) p = raw.joints[p].parent;
+    if (p < 0) return false;
+  }
+  if (!spine.empty()) {
+    out.source[kSpine3] = raw.joints[spine.back()].name, hits[kSpine3] = 1;
+    if (spine.size() >= 2) out.source[kSpine1] = raw.joints[spine.front()].name, hits[kSpine1] = 1;
+    if (spine.size() >= 3) out.source[kSpine2] = raw.joints[spine[spine.size() / 2]].name, hits[kSpine2] = 1;
   }
   for (int j = 0; j < kCanonicalJointCount; ++j) {
     if (hits[j] > 1) return false;  // ambiguous: refuse to guess
@@ -157,6 +181,38 @@ struct Retargeter {
   const RawClip& raw;
   const JointMap& map;
   std::array<int, kCanonicalJointCount> src{};  // source index or -1
+  // A toe the file lacks (older mocap stops at the ankle): its offset from
+  // the ankle in the rest pose (metres, world axes), carried by the ankle's
+  // rotation every frame. Set by PlaceMissingToes.
+  std::array<glm::vec3, 2> toe_rest_offset{};
+
+  // The missing toes' rest offsets: along the ankle's End Site when it has
+  // one (the foot's direction in the file), else forward and down as on the
+  // canonical skeleton, facing where the rest pose faces (left hip minus
+  // right hip, crossed with up); the length is the canonical foot's, scaled
+  // by the leg length of the file to the canonical one.
+  void PlaceMissingToes() {
+    const auto& canon = CanonicalSkeleton();
+    std::vector<glm::vec3> sp;
+    std::vector<glm::quat> sr;
+    raw.GlobalPose(-1, sp, sr);
+    const glm::vec3 up(0, 1, 0);
+    const glm::vec3 lateral = SafeDirection(sp[src[kLeftHip]] - sp[src[kRightHip]], glm::vec3(1, 0, 0));
+    const glm::vec3 forward = SafeDirection(glm::cross(lateral, up), glm::vec3(0, 0, 1));
+    for (int side = 0; side < 2; ++side) {
+      const int toe = side == 0 ? kLeftFoot : kRightFoot, ankle = canon.parents[toe], knee = canon.parents[ankle],
+                hip = canon.parents[knee];
+      if (src[toe] >= 0) continue;
+      const float leg = glm::length(sp[src[knee]] - sp[src[hip]]) + glm::length(sp[src[ankle]] - sp[src[knee]]);
+      const float canon_leg = glm::length(canon.rest_offsets_m[knee]) + glm::length(canon.rest_offsets_m[ankle]);
+      const glm::vec3 o = canon.rest_offsets_m[toe];  // x lateral, y up, z forward
+      const glm::vec3 guess = o.x * lateral + o.y * up + o.z * forward;
+      const RawJoint& a = raw.joints[src[ankle]];
+      const glm::vec3 end = a.end_site_offset * raw.unit_scale_m;
+      const glm::vec3 dir = a.has_end_site && glm::length(end) > 0.02f ? glm::normalize(end) : glm::normalize(guess);
+      toe_rest_offset[side] = dir * glm::length(o) * (canon_leg > 0.0f ? leg / canon_leg : 1.0f);
+    }
+  }
 
   // Target world positions of the canonical joints (metres) and the
   // "virtual child" directions used for leaves, for one source pose.
@@ -176,6 +232,12 @@ struct Retargeter {
       while (src[chain[hi]] < 0) ++hi;
       const float a = static_cast<float>(i - lo) / (hi - lo);
       t[chain[i]] = glm::mix(t[chain[lo]], t[chain[hi]], a);
+    }
+    for (int side = 0; side < 2; ++side) {
+      const int toe = side == 0 ? kLeftFoot : kRightFoot, ankle = canon.parents[toe];
+      if (src[toe] >= 0) continue;
+      t[toe] = t[ankle] + sr[src[ankle]] * toe_rest_offset[side];
+      leaf_dir[toe] = SafeDirection(sr[src[ankle]] * toe_rest_offset[side], glm::vec3(0, 0, 1));
     }
     // Leaves: the bone into the leaf, turned by the leaf's own rotation.
     for (int leaf : {kHead, kLeftFoot, kRightFoot, kLeftWrist, kRightWrist, kLeftHand, kRightHand}) {
@@ -241,7 +303,8 @@ struct Retargeter {
 }  // namespace
 
 bool IsRequiredCanonicalJoint(int joint) {
-  return joint != kSpine1 && joint != kSpine2 && joint != kLeftHand && joint != kRightHand;
+  return joint != kSpine1 && joint != kSpine2 && joint != kLeftHand && joint != kRightHand && joint != kLeftFoot &&
+         joint != kRightFoot;
 }
 
 const std::vector<JointMap>& BuiltinJointMaps() {
@@ -311,8 +374,9 @@ JointMap ResolveJointMap(const RawClip& raw, const JointMap* user_map) {
   throw Error(raw.source + ": unknown skeleton (no built-in joint map fits and the names are ambiguous). Joints found: " +
               JointList(raw) +
               ". Write a JSON joint map from canonical names to these, e.g. {\"pelvis\": \"Hips\", \"left_hip\": "
-              "\"LeftUpLeg\", ...} covering pelvis, both hips, knees, ankles, toes (left_foot/right_foot), spine3, "
-              "neck, head, collars, shoulders, elbows and wrists, and pass it with --joint-map FILE");
+              "\"LeftUpLeg\", ...} covering pelvis, both hips, knees, ankles, spine3, "
+              "neck, head, collars, shoulders, elbows and wrists (toes left_foot/right_foot, spine1/spine2 and hands "
+              "when the file has them), and pass it with --joint-map FILE");
 }
 
 RetargetResult Retarget(const RawClip& raw, const JointMap& map) {
@@ -327,6 +391,7 @@ RetargetResult Retarget(const RawClip& raw, const JointMap& map) {
                   " unmapped");
   }
   const auto& canon = CanonicalSkeleton();
+  rt.PlaceMissingToes();
 
   // Rest pose: bone lengths, and pelvis/spine3 child offsets in their frames.
   std::vector<glm::vec3> sp;

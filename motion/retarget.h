@@ -19,8 +19,10 @@ struct JointMap {
   std::array<std::string, kCanonicalJointCount> source{};
 };
 
-// Canonical joints every map must provide (all but spine1, spine2 and the
-// hands).
+// Canonical joints every map must provide (all but spine1, spine2, the
+// toes and the hands: a missing spine joint is interpolated, a missing toe
+// is placed from its ankle along the ankle's End Site or forward-down as on
+// the canonical skeleton, a missing hand continues the forearm).
 bool IsRequiredCanonicalJoint(int joint);
 
 // The built-in tables.

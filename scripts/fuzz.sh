@@ -8,9 +8,9 @@ SECONDS_EACH=${1:-300}
 cmake -S . -B build-fuzz -DCMAKE_BUILD_TYPE=RelWithDebInfo -DCMAKE_C_COMPILER=clang -DCMAKE_CXX_COMPILER=clang++ \
   -DAINB_FUZZ=ON -DAINB_WITH_TORCH=OFF -DAINB_WITH_GL=OFF -DAINB_BUILD_TESTS=OFF \
   -DCMAKE_CXX_FLAGS="-fsanitize=fuzzer-no-link,address,undefined -fno-sanitize-recover=undefined" >/dev/null
-cmake --build build-fuzz -j2 --target fuzz_bvh fuzz_npz fuzz_gltf fuzz_joint_map fuzz_session fuzz_safetensors
+cmake --build build-fuzz -j2 --target fuzz_bvh fuzz_npz fuzz_gltf fuzz_joint_map fuzz_session fuzz_safetensors fuzz_training_data
 status=0
-for h in bvh npz gltf joint_map session safetensors; do
+for h in bvh npz gltf joint_map session safetensors training_data; do
   mkdir -p build-fuzz/corpus-$h build-fuzz/artifacts-$h
   echo "fuzz: $h for ${SECONDS_EACH}s"
   (cd build-fuzz && ./tests/fuzz/fuzz_$h -max_total_time="$SECONDS_EACH" -max_len=65536 -rss_limit_mb=2048 \

@@ -13,7 +13,7 @@ PACKAGES=(
   libglfw3-dev libglm-dev libimgui-dev libosmesa6-dev python3-glad
   libtinygltf-dev libstb-dev
   libgtest-dev
-  libzip-dev zipcmp zipmerge ziptool
+  libzip-dev zipcmp zipmerge ziptool liblzma-dev
   nlohmann-json3-dev libcli11-dev libcairo2-dev
   xvfb xauth
   clang libclang-rt-14-dev

@@ -1,5 +1,6 @@
 // `ainb train vae|sampler|mdm|recognizer|wat|rmi`: the project's training commands.
 #include <cstdio>
+#include <filesystem>
 
 #include <CLI/CLI.hpp>
 
@@ -12,12 +13,16 @@
 #include "ml/train_vae.h"
 #include "ml/wat.h"
 #include "motion/error.h"
+#include "motion/training_data.h"
 
 namespace ainb::cli {
 namespace {
 
+constexpr const char* kDataHelp =
+    "Data folder (default ../shared/data/bandai-namco), or a file `ainb train --export-windows` wrote";
+
 struct TrainArgs {
-  std::string data, out, variant = "ainb";
+  std::string data, out, variant = "ainb", device = ml::kDefaultDevice;
   int epochs = 10, batch = 64, threads = 0, stride = 5, tb = 40, max_windows = 0;
   int dim = 128, layers = 2, heads = 4, ffn = 256, latent = 64;
   double lr = 1e-3, checkpoint_minutes = 10.0, max_minutes = 0.0;
@@ -62,6 +67,11 @@ void AddMirrorOption(CLI::App* cmd, TrainArgs* a) {
   cmd->add_flag("--no-mirror", a->no_mirror, "Train without the left-right mirrored copies of the train clips");
 }
 
+// The models that train on a GPU (vae, mdm).
+void AddDeviceOption(CLI::App* cmd, TrainArgs* a) {
+  cmd->add_option("--device", a->device, "Where to train: cpu, cuda or cuda:N (needs a CUDA LibTorch: scripts/train_gpu.sh)");
+}
+
 void AddCheckpointOptions(CLI::App* cmd, TrainArgs* a) {
   cmd->add_option("--checkpoint-minutes", a->checkpoint_minutes, "Write OUT.ckpt this often (also at each epoch end)");
   cmd->add_flag("--resume", a->resume, "Continue exactly where OUT.ckpt left off (weights, Adam moments, random state)");
@@ -79,6 +89,7 @@ void RunTrainVae(const TrainArgs& a) {
   o.w_foot = a.w_foot;
   o.mirror = !a.no_mirror;
   o.balance_turns = a.balance_turns;
+  o.device = a.device;
   o.config.t_b = a.tb;
   o.config.dim = a.dim;
   o.config.layers = a.layers;
@@ -107,6 +118,7 @@ void RunTrainMdm(const TrainArgs& a, int frames) {
   o.w_foot = a.w_foot;
   o.w_root = a.w_root;
   o.cfg_dropout = a.cfg_dropout;
+  o.device = a.device;
   const ml::MdmTrainReport r = ml::TrainMdm(o);
   std::printf("wrote %s (+ %s.md): %d epochs, %lld steps, %.1f min, final loss %.4f, test loss %.4f\n", a.out.c_str(),
               a.out.c_str(), r.epochs_done, static_cast<long long>(r.steps), r.seconds / 60.0, r.final_loss, r.test_loss);
@@ -128,16 +140,46 @@ void RunTrainSampler(const TrainArgs& a, const std::string& vae, int samples) {
               r.test_min_distance_random);
 }
 
+void ExportTrainingData(const std::string& data_dir, const std::string& out) {
+  motion::DatasetOptions o;
+  o.root = data_dir;
+  const motion::Dataset d = motion::LoadDataset(o);
+  motion::WriteTrainingData(out, d);
+  int64_t frames = 0;
+  for (const motion::DatasetClip& c : d.clips) frames += c.clip.FrameCount();
+  std::error_code ec;
+  std::printf("wrote %s: %zu clips, %lld frames from %s, %.1f MB\n", out.c_str(), d.clips.size(),
+              static_cast<long long>(frames), d.root.c_str(), std::filesystem::file_size(out, ec) / 1e6);
+}
+
 }  // namespace
 
 void AddTrainCommand(CLI::App& app, int argc, char** argv) {
   CLI::App* train = app.add_subcommand("train", "Train the models on mocap laid out like the shared data");
-  train->require_subcommand(1);
+  train->require_subcommand(0, 1);
+  auto export_path = std::make_shared<std::string>();
+  auto export_data = std::make_shared<std::string>();
+  train->add_option("--export-windows", *export_path,
+                    "Write the data folder's clips and labels to one compact file (F16 + xz) that `--data FILE` trains "
+                    "from where the folder is not (a GPU machine); no model is trained");
+  train->add_option("--data", *export_data, "With --export-windows: the data folder (default ../shared/data/bandai-namco)");
+  // The train command's own options with a model named: refused before the
+  // model's callback trains (CLI11 runs the subcommand's callback first).
+  const auto refuse_train_options = [export_path, export_data] {
+    if (!export_path->empty()) throw motion::Error("train: --export-windows trains nothing; give it without a model");
+    if (!export_data->empty()) throw motion::Error("train: --data goes after the model's name (ainb train vae --data DIR)");
+  };
+  train->callback([train, export_path, export_data] {
+    if (!train->get_subcommands().empty()) return;
+    if (export_path->empty())
+      throw motion::Error("train: name a model (vae, mdm, sampler, recognizer, wat, rmi) or give --export-windows FILE");
+    ExportTrainingData(*export_data, *export_path);
+  });
   auto a = std::make_shared<TrainArgs>();
   a->command_line = "ainb";  // argv[0] is wherever the binary was built
   for (int i = 1; i < argc; ++i) a->command_line += " " + std::string(argv[i]);
   CLI::App* vae = train->add_subcommand("vae", "AinB-VAE: action-conditioned in-betweening CVAE with orientation warping");
-  vae->add_option("--data", a->data, "Data folder (default ../shared/data/bandai-namco)");
+  vae->add_option("--data", a->data, kDataHelp);
   vae->add_option("--out", a->out, "Weights file (.safetensors); a model card OUT.md is written beside it")->required();
   vae->add_option("--epochs", a->epochs, "Epochs")->check(CLI::PositiveNumber);
   vae->add_option("--batch", a->batch, "Batch size")->check(CLI::PositiveNumber);
@@ -160,6 +202,7 @@ void AddTrainCommand(CLI::App& app, int argc, char** argv) {
   vae->add_option("--ffn", a->ffn, "Feed-forward width")->check(CLI::PositiveNumber);
   vae->add_option("--latent", a->latent, "Latent size")->check(CLI::PositiveNumber);
   AddCheckpointOptions(vae, a.get());
+  AddDeviceOption(vae, a.get());
   AddMirrorOption(vae, a.get());
   vae->add_option("--balance-turns", a->balance_turns,
                   "Repeat windows of rarer heading-change bins (0-45/45-90/90-180 deg) towards the largest bin's count, "
@@ -167,7 +210,10 @@ void AddTrainCommand(CLI::App& app, int argc, char** argv) {
       ->check(CLI::Range(1, 64));
   vae->add_option("--max-minutes", a->max_minutes, "Stop after this much time (0 = no limit)");
   vae->add_option("--max-windows", a->max_windows, "Use at most this many training windows (0 = all)");
-  vae->callback([a] { RunTrainVae(*a); });
+  vae->callback([a, refuse_train_options] {
+    refuse_train_options();
+    RunTrainVae(*a);
+  });
 
   // MDM: its own defaults (set before parsing; flags override).
   auto m = std::make_shared<TrainArgs>(*a);
@@ -180,7 +226,7 @@ void AddTrainCommand(CLI::App& app, int argc, char** argv) {
   m->stride = 10;
   auto frames = std::make_shared<int>(60);
   CLI::App* mdm = train->add_subcommand("mdm", "Action-conditioned motion diffusion model (the target generator)");
-  mdm->add_option("--data", m->data, "Data folder (default ../shared/data/bandai-namco)");
+  mdm->add_option("--data", m->data, kDataHelp);
   mdm->add_option("--out", m->out, "Weights file (.safetensors); a model card OUT.md is written beside it")->required();
   mdm->add_option("--epochs", m->epochs, "Epochs")->check(CLI::PositiveNumber);
   mdm->add_option("--batch", m->batch, "Batch size")->check(CLI::PositiveNumber);
@@ -196,6 +242,7 @@ void AddTrainCommand(CLI::App& app, int argc, char** argv) {
   mdm->add_option("--max-minutes", m->max_minutes, "Stop after this much time (0 = no limit)");
   mdm->add_option("--max-windows", m->max_windows, "Use at most this many training windows (0 = all)");
   AddCheckpointOptions(mdm, m.get());
+  AddDeviceOption(mdm, m.get());
   AddMirrorOption(mdm, m.get());
   mdm->add_option("--w-foot", m->w_foot,
                   "Weight of the foot-contact term on the x0 estimate, with global translation: speed (m/s) of the "
@@ -205,7 +252,10 @@ void AddTrainCommand(CLI::App& app, int argc, char** argv) {
   mdm->add_option("--cfg-dropout", m->cfg_dropout,
                   "Probability of training a window with the null action, for classifier-free guidance (0 = none)")
       ->check(CLI::Range(0.0, 0.9));
-  mdm->callback([m, frames] { RunTrainMdm(*m, *frames); });
+  mdm->callback([m, frames, refuse_train_options] {
+    refuse_train_options();
+    RunTrainMdm(*m, *frames);
+  });
 
   auto sa = std::make_shared<TrainArgs>(*a);
   sa->epochs = 30;
@@ -216,7 +266,7 @@ void AddTrainCommand(CLI::App& app, int argc, char** argv) {
   auto vae_path = std::make_shared<std::string>();
   auto samples = std::make_shared<int>(10);
   CLI::App* smp = train->add_subcommand("sampler", "DLow-style diversity sampler on a frozen AinB-VAE");
-  smp->add_option("--data", sa->data, "Data folder (default ../shared/data/bandai-namco)");
+  smp->add_option("--data", sa->data, kDataHelp);
   smp->add_option("--vae", *vae_path, "The AinB-VAE weights to sample (frozen)")->required();
   smp->add_option("--out", sa->out, "Weights file (.safetensors); a model card OUT.md is written beside it")->required();
   smp->add_option("--samples", *samples, "L, latents per noise")->check(CLI::Range(2, 64));
@@ -233,7 +283,10 @@ void AddTrainCommand(CLI::App& app, int argc, char** argv) {
   smp->add_option("--max-windows", sa->max_windows, "Use at most this many training windows (0 = all)");
   AddCheckpointOptions(smp, sa.get());
   AddMirrorOption(smp, sa.get());
-  smp->callback([sa, vae_path, samples] { RunTrainSampler(*sa, *vae_path, *samples); });
+  smp->callback([sa, vae_path, samples, refuse_train_options] {
+    refuse_train_options();
+    RunTrainSampler(*sa, *vae_path, *samples);
+  });
 
   auto ra = std::make_shared<TrainArgs>(*a);
   ra->epochs = 20;
@@ -241,7 +294,7 @@ void AddTrainCommand(CLI::App& app, int argc, char** argv) {
   ra->dim = 128;  // GRU hidden size
   auto kind = std::make_shared<std::string>("action");
   CLI::App* rec = train->add_subcommand("recognizer", "GRU action recogniser for FID and action faithfulness (ainb eval)");
-  rec->add_option("--data", ra->data, "Data folder (default ../shared/data/bandai-namco)");
+  rec->add_option("--data", ra->data, kDataHelp);
   rec->add_option("--out", ra->out, "Weights file (.safetensors); a model card OUT.md is written beside it")->required();
   rec->add_option("--kind", *kind, "action (future-action vocabulary, on targets) or gait (Walk/Jog/Run/Step, on transitions)")
       ->check(CLI::IsMember({"action", "gait"}));
@@ -260,7 +313,7 @@ void AddTrainCommand(CLI::App& app, int argc, char** argv) {
   wa->dim = 256;
   wa->latent = 32;
   CLI::App* wat = train->add_subcommand("wat", "WAT-style transition learning baseline (GRU CVAE, re-paired windows)");
-  wat->add_option("--data", wa->data, "Data folder (default ../shared/data/bandai-namco)");
+  wat->add_option("--data", wa->data, kDataHelp);
   wat->add_option("--out", wa->out, "Weights file (.safetensors); a model card OUT.md is written beside it")->required();
   wat->add_option("--epochs", wa->epochs, "Epochs")->check(CLI::PositiveNumber);
   wat->add_option("--batch", wa->batch, "Batch size")->check(CLI::PositiveNumber);
@@ -274,7 +327,8 @@ void AddTrainCommand(CLI::App& app, int argc, char** argv) {
   wat->add_option("--max-minutes", wa->max_minutes, "Stop after this much time (0 = no limit)");
   wat->add_option("--max-windows", wa->max_windows, "Use at most this many training windows (0 = all)");
   AddMirrorOption(wat, wa.get());
-  wat->callback([wa] {
+  wat->callback([wa, refuse_train_options] {
+    refuse_train_options();
     ml::WatTrainOptions o;
     FillCommon(o, *wa);
     o.hidden = wa->dim;
@@ -292,7 +346,7 @@ void AddTrainCommand(CLI::App& app, int argc, char** argv) {
   ia->w_root = 10.0;
   auto noise = std::make_shared<double>(0.5);
   CLI::App* rmi = train->add_subcommand("rmi", "RMI-style learned in-betweening baseline (recurrent transition network)");
-  rmi->add_option("--data", ia->data, "Data folder (default ../shared/data/bandai-namco)");
+  rmi->add_option("--data", ia->data, kDataHelp);
   rmi->add_option("--out", ia->out, "Weights file (.safetensors); a model card OUT.md is written beside it")->required();
   rmi->add_option("--epochs", ia->epochs, "Epochs")->check(CLI::PositiveNumber);
   rmi->add_option("--batch", ia->batch, "Batch size")->check(CLI::PositiveNumber);
@@ -307,7 +361,8 @@ void AddTrainCommand(CLI::App& app, int argc, char** argv) {
   rmi->add_option("--max-minutes", ia->max_minutes, "Stop after this much time (0 = no limit)");
   rmi->add_option("--max-windows", ia->max_windows, "Use at most this many training windows (0 = all)");
   AddMirrorOption(rmi, ia.get());
-  rmi->callback([ia, noise] {
+  rmi->callback([ia, noise, refuse_train_options] {
+    refuse_train_options();
     ml::RmiTrainOptions o;
     FillCommon(o, *ia);
     o.hidden = ia->dim;
@@ -320,7 +375,8 @@ void AddTrainCommand(CLI::App& app, int argc, char** argv) {
                 r.epochs_done, r.seconds / 60.0, r.final_loss, r.test_l1);
   });
 
-  rec->callback([ra, kind] {
+  rec->callback([ra, kind, refuse_train_options] {
+    refuse_train_options();
     ml::RecognizerTrainOptions o;
     FillCommon(o, *ra);
     o.kind = *kind == "gait" ? ml::RecognizerKind::kGait : ml::RecognizerKind::kAction;

@@ -55,12 +55,14 @@ int main(int argc, char** argv) {
   app.require_subcommand(1);
   app.set_version_flag("--version", "ainb 0.1.0");
   ainb::cli::AddInfoCommand(app);
+  ainb::cli::AddTrainCommand(app, argc, argv);
+#if !defined(AINB_TRAINING_ONLY)  // the training-only build (CMake AINB_TRAINING_ONLY): no renderer, glTF or plots
   ainb::cli::AddConvertCommand(app);
   ainb::cli::AddPredictCommand(app);
   ainb::cli::AddRenderCommand(app);
-  ainb::cli::AddTrainCommand(app, argc, argv);
   ainb::cli::AddEvalCommand(app, argc, argv);
   ainb::cli::AddBenchCommand(app);
+#endif
   try {
     app.parse(argc, argv);
   } catch (const CLI::ParseError& e) {

@@ -227,6 +227,32 @@ TEST(Cli, TrainingResumedFromItsCheckpointEqualsAnUninterruptedRun) {
   }
 }
 
+// `ainb train --export-windows`: the data in one file that trains like the
+// folder (the same clips: a short run gives the same weights within the
+// file's F16 rounding), and the train command's own usage errors.
+TEST(Cli, TrainingFromTheExportedFileMatchesTheFolder) {
+  EXPECT_NE(Ainb("train").out.find("name a model"), std::string::npos);
+  EXPECT_NE(Ainb("train --data /nowhere vae --out x.safetensors").out.find("--data goes after the model"), std::string::npos);
+  EXPECT_NE(Ainb("train --export-windows x.ainbtd mdm --out x.safetensors").out.find("trains nothing"), std::string::npos);
+  EXPECT_NE(Ainb("train mdm --out x.safetensors --device cuda:1").out.find("--device cuda:1: "), std::string::npos);
+  AINB_REQUIRE_SHARED_DATA(root);
+  const std::string dir = ainb::test::ScratchDir("export_windows");
+  const CliRun exported = Ainb("train --export-windows " + dir + "/d.ainbtd --data " + root);
+  ASSERT_EQ(exported.code, 0) << exported.out;
+  EXPECT_NE(exported.out.find("859 clips"), std::string::npos) << exported.out;
+  EXPECT_NE(Ainb("train mdm --data " + dir + "/d.ainbtd.missing --out " + dir + "/m.safetensors").code, 0);
+  const std::string args = " --max-windows 64 --batch 16 --threads 2 --seed 3 --max-steps 2 --dim 32 --layers 1 --ffn 64";
+  std::vector<double> losses;
+  for (const std::string& data : {root, dir + "/d.ainbtd"}) {
+    const CliRun r = Ainb("train mdm --data " + data + args + " --out " + dir + "/m.safetensors");
+    ASSERT_EQ(r.code, 0) << r.out;
+    const size_t at = r.out.find("final loss ");
+    ASSERT_NE(at, std::string::npos) << r.out;
+    losses.push_back(std::stod(r.out.substr(at + 11)));
+  }
+  EXPECT_NEAR(losses[0], losses[1], 1e-3 * losses[0]) << "reproduce: ainb train mdm --data DIR|FILE" << args;
+}
+
 TEST(Cli, ThreadsHaveARangeAndReproFilesFailCleanly) {
   // --threads past ml::kMaxThreads is a usage error, not a 22 s slow-down.
   for (const char* cmd : {"predict --action kick --out /tmp/x.glb --threads 1000", "eval --out /tmp/x --threads 1000",

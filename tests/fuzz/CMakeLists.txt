@@ -4,7 +4,7 @@
 # and ml/, compiled into their harnesses directly.
 set(fuzz_extra_session ${PROJECT_SOURCE_DIR}/app/studio/session.cpp)
 set(fuzz_extra_safetensors ${PROJECT_SOURCE_DIR}/ml/safetensors.cpp)
-foreach(h bvh npz gltf joint_map session safetensors)
+foreach(h bvh npz gltf joint_map session safetensors training_data)
   add_executable(fuzz_${h} fuzz_${h}.cpp ${fuzz_extra_${h}})
   target_link_libraries(fuzz_${h} PRIVATE ainb_motion)
   target_compile_options(fuzz_${h} PRIVATE -fsanitize=fuzzer,address,undefined)

@@ -10,13 +10,14 @@
 #include "motion/gltf_import.h"
 #include "motion/npz.h"
 #include "motion/retarget.h"
+#include "motion/training_data.h"
 
 namespace fs = std::filesystem;
 using namespace ainb::motion;
 
 TEST(FuzzRegressions, EveryStoredInputFailsCleanlyOrParses) {
   int files = 0;
-  for (const char* sub : {"tests/fuzz/regressions", "tests/fuzz/corpus/bvh", "tests/fuzz/corpus/npz"}) {
+  for (const char* sub : {"tests/fuzz/regressions", "tests/fuzz/corpus/bvh", "tests/fuzz/corpus/npz", "tests/fuzz/corpus/training_data"}) {
     const fs::path dir = fs::path(AINB_SOURCE_DIR) / sub;
     if (!fs::is_directory(dir)) continue;
     for (const auto& e : fs::directory_iterator(dir)) {
@@ -33,6 +34,10 @@ TEST(FuzzRegressions, EveryStoredInputFailsCleanlyOrParses) {
       }
       try {
         ParseNpy(bytes, e.path().string());
+      } catch (const Error&) {
+      }
+      try {
+        ParseTrainingData(bytes, e.path().string());
       } catch (const Error&) {
       }
       const std::string ext = FileExtension(e.path().string());

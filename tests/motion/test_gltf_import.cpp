@@ -3,6 +3,9 @@
 #include <gtest/gtest.h>
 
 #include <cstring>
+#include <filesystem>
+
+#include <nlohmann/json.hpp>
 
 #include "motion/builtin_clip.h"
 #include "motion/error.h"
@@ -75,4 +78,37 @@ TEST(GltfImport, DeepJsonIsRefusedBeforeParsing) {
   } catch (const Error& e) {
     EXPECT_EQ(std::string(e.what()).find("nests deeper"), std::string::npos) << e.what();
   }
+}
+
+// A .gltf whose buffer is an external file: read relative to the .gltf's
+// folder from any working folder; a missing or non-regular buffer is one
+// error naming the file.
+TEST(GltfImport, ExternalBuffersAreReadBesideTheFile) {
+  const std::string glb = WalkGlb(30.0f, false);
+  uint32_t json_len = 0, bin_len = 0;
+  std::memcpy(&json_len, glb.data() + 12, 4);
+  std::memcpy(&bin_len, glb.data() + 20 + json_len, 4);
+  nlohmann::json j = nlohmann::json::parse(glb.substr(20, json_len));
+  const std::string dir = ainb::test::ScratchDir("gltf_external");
+  std::filesystem::create_directories(dir + "/sub");
+  WriteFileAtomic(dir + "/sub/walk.bin", glb.substr(20 + json_len + 8, bin_len));
+  j["buffers"][0]["uri"] = "walk.bin";
+  WriteFileAtomic(dir + "/sub/walk.gltf", j.dump());
+  const std::filesystem::path cwd = std::filesystem::current_path();
+  std::filesystem::current_path(dir);  // the buffer is not in the working folder
+  std::vector<ImportedAnimation> a;
+  EXPECT_NO_THROW(a = ReadGltfAnimations("sub/walk.gltf"));
+  ASSERT_EQ(a.size(), 1u);
+  EXPECT_EQ(a[0].clip.FrameCount(), Resample(MakeBuiltinWalk(), 30.0f).FrameCount());
+  for (const char* uri : {"missing.bin", "/dev/zero", "."}) {
+    j["buffers"][0]["uri"] = uri;
+    WriteFileAtomic(dir + "/sub/bad.gltf", j.dump());
+    try {
+      ReadGltfAnimations("sub/bad.gltf");
+      ADD_FAILURE() << uri << " was read";
+    } catch (const Error& e) {
+      EXPECT_NE(std::string(e.what()).find("sub/bad.gltf"), std::string::npos) << e.what();
+    }
+  }
+  std::filesystem::current_path(cwd);
 }

@@ -1,3 +1,4 @@
+#include <algorithm>
 #include <filesystem>
 #include <map>
 #include <regex>
@@ -183,4 +184,78 @@ TEST(Retarget, ImportRefusesALargeRetargetErrorUnlessAccepted) {
   ImportOptions accept;
   accept.accept_retarget_error = true;
   EXPECT_GT(ImportClip(dir + "/shifted.bvh", accept).retarget_mean_error_m, kMaxRetargetMeanErrorM);
+}
+
+namespace {
+// `raw` without its toe joints (left_foot/right_foot): their channels leave
+// every frame; with end_sites the ankles get End Sites where the toes were.
+RawClip WithoutToes(RawClip raw, bool end_sites) {
+  for (const char* name : {"left_foot", "right_foot"}) {
+    const int t = raw.Find(name);
+    EXPECT_GE(t, 0) << name;
+    const RawJoint toe = raw.joints[t];
+    EXPECT_EQ(std::count_if(raw.joints.begin(), raw.joints.end(), [&](const RawJoint& j) { return j.parent == t; }), 0);
+    raw.joints[toe.parent].has_end_site = end_sites;
+    raw.joints[toe.parent].end_site_offset = end_sites ? toe.offset : glm::vec3(0.0f);
+    const int n = static_cast<int>(toe.channels.size()), stride = raw.channels_per_frame;
+    std::vector<float> values;
+    for (int f = 0; f < raw.frame_count; ++f)
+      for (int c = 0; c < stride; ++c)
+        if (c < toe.first_channel || c >= toe.first_channel + n) values.push_back(raw.values[static_cast<size_t>(f) * stride + c]);
+    raw.values = values;
+    raw.channels_per_frame -= n;
+    raw.joints.erase(raw.joints.begin() + t);
+    for (RawJoint& j : raw.joints) {
+      if (j.parent > t) --j.parent;
+      if (j.first_channel > toe.first_channel) j.first_channel -= n;
+    }
+  }
+  return raw;
+}
+
+// Mean distance (m) of the retargeted toes from the original walk's.
+float ToeError(const RetargetResult& r, const Clip& walk) {
+  const std::vector<glm::vec3> a = GlobalPositions(r.clip), b = GlobalPositions(walk);
+  double sum = 0.0;
+  for (int f = 0; f < walk.FrameCount(); ++f)
+    for (int j : {kLeftFoot, kRightFoot}) sum += glm::length(a[f * kCanonicalJointCount + j] - b[f * kCanonicalJointCount + j]);
+  return static_cast<float>(sum / (2.0 * walk.FrameCount()));
+}
+}  // namespace
+
+// Older libraries stop the leg at the ankle: the toe is placed from the
+// ankle (along its End Site, else forward-down as on the canonical
+// skeleton), for a built-in table and for guessed names (3ds Max Biped's
+// "Bip01 L Thigh" with Spine/Spine1/Spine2 among them).
+TEST(Retarget, ToelessSkeletonsGetTheirToesFromTheAnkle) {
+  const Clip walk = MakeBuiltinWalk();
+  const RawClip full = ParseBvh(WriteBvh(walk), "walk.bvh");
+  for (const bool end_sites : {true, false}) {
+    const RawClip raw = WithoutToes(full, end_sites);
+    const JointMap map = ResolveJointMap(raw);
+    EXPECT_EQ(map.source[kLeftFoot], "");
+    const RetargetResult r = Retarget(raw, map);
+    EXPECT_LT(ToeError(r, walk), 0.005f) << "end sites " << end_sites;
+    EXPECT_LT(r.mean_position_error_m, 0.005f);
+  }
+  const std::map<std::string, std::string> biped = {
+      {"pelvis", "Bip01 Pelvis"},        {"left_hip", "Bip01 L Thigh"},     {"right_hip", "Bip01 R Thigh"},
+      {"left_knee", "Bip01 L Calf"},     {"right_knee", "Bip01 R Calf"},    {"left_ankle", "Bip01 L Foot"},
+      {"right_ankle", "Bip01 R Foot"},   {"spine1", "Bip01 Spine"},         {"spine2", "Bip01 Spine1"},
+      {"spine3", "Bip01 Spine2"},        {"neck", "Bip01 Neck"},            {"head", "Bip01 Head"},
+      {"left_collar", "Bip01 L Clavicle"}, {"right_collar", "Bip01 R Clavicle"}, {"left_shoulder", "Bip01 L UpperArm"},
+      {"right_shoulder", "Bip01 R UpperArm"}, {"left_elbow", "Bip01 L Forearm"}, {"right_elbow", "Bip01 R Forearm"},
+      {"left_wrist", "Bip01 L Hand"},    {"right_wrist", "Bip01 R Hand"},   {"left_hand", "Bip01 L Finger0"},
+      {"right_hand", "Bip01 R Finger0"}};
+  RawClip raw = WithoutToes(full, true);
+  for (RawJoint& j : raw.joints) j.name = biped.at(j.name);
+  const JointMap map = ResolveJointMap(raw);
+  EXPECT_EQ(map.name, "guessed");
+  EXPECT_EQ(map.source[kLeftHip], "Bip01 L Thigh");
+  EXPECT_EQ(map.source[kSpine1], "Bip01 Spine");
+  EXPECT_EQ(map.source[kSpine2], "Bip01 Spine1");
+  EXPECT_EQ(map.source[kSpine3], "Bip01 Spine2");
+  const RetargetResult r = Retarget(raw, map);
+  EXPECT_LT(ToeError(r, walk), 0.005f);
+  EXPECT_LT(r.mean_position_error_m, 0.01f);
 }

@@ -1,0 +1,47 @@
+// The losses of one training step of the VAE and the MDM, apart from their
+// loops and their modules (the model is a function). Every tensor they make
+// is on their input's device, so they train on any --device.
+// ml-internal (torch).
+#pragma once
+
+#include <functional>
+
+#include <torch/torch.h>
+
+#include "ml/ainb_vae.h"
+#include "ml/mdm.h"
+#include "ml/train_mdm.h"
+#include "ml/train_vae.h"
+
+namespace ainb::ml {
+
+// Normalised features back to units: x * std + mean (both on x's device).
+struct FeatureScale {
+  torch::Tensor mean, std;
+};
+
+struct VaeStepLoss {
+  torch::Tensor total, mse, kl;
+  torch::Tensor foot;  // defined with o.w_foot > 0
+};
+// x: (B, T_s + T_b + T_e, features) normalised windows, g: (B, gaits).
+// o supplies the weights (w_mse, w_kl, w_root, w_foot) and the config.
+// The model: (start, end, transition, gait) -> VaeOutput (AinbVaeImpl::Forward).
+using VaeForward = std::function<VaeOutput(const torch::Tensor&, const torch::Tensor&, const torch::Tensor&, const torch::Tensor&)>;
+VaeStepLoss VaeTrainingLoss(const VaeForward& model, const VaeTrainOptions& o, const FeatureScale& scale,
+                            const torch::Tensor& x, const torch::Tensor& g);
+
+struct MdmStepLoss {
+  torch::Tensor total, mse;
+  torch::Tensor foot;  // defined with o.w_foot > 0
+};
+// x0: (B, frames, features) normalised, a: (B) action labels; a random
+// diffusion step and noise per window; drop_labels applies the
+// classifier-free dropout (training only).
+// The denoiser: (x_t, t, action) -> x0 estimate (MdmDenoiserImpl::forward); c its config.
+using MdmDenoise = std::function<torch::Tensor(const torch::Tensor&, const torch::Tensor&, const torch::Tensor&)>;
+MdmStepLoss MdmTrainingLoss(const MdmDenoise& model, const MdmConfig& c, const DiffusionSchedule& schedule,
+                            const MdmTrainOptions& o, const FeatureScale& scale, const torch::Tensor& x0, torch::Tensor a,
+                            bool drop_labels);
+
+}  // namespace ainb::ml
