@@ -5,6 +5,9 @@
 #include <algorithm>
 #include <cmath>
 #include <cstring>
+#include <cstdint>
+#include <type_traits>
+#include <vector>
 
 #include <nlohmann/json.hpp>
 
@@ -17,6 +20,22 @@ namespace {
 
 using motion::FloatToHalf;
 using motion::HalfToFloat;
+
+// A header array of integers (shape, data_offsets): every element must be a
+// JSON integer that fits (a number too large for an integer is parsed as a
+// float, and converting that is undefined; found by fuzz_safetensors).
+template <typename Int>
+std::vector<Int> Integers(const nlohmann::json& a, const std::string& what, const std::string& name, const char* field) {
+  if (!a.is_array()) throw motion::Error(what + ": tensor '" + name + "' " + field + " is not an array");
+  std::vector<Int> out;
+  for (const nlohmann::json& v : a) {
+    const bool fits = std::is_signed_v<Int> ? v.is_number_integer() && (v.is_number_unsigned() ? v.get<uint64_t>() <= INT64_MAX : true)
+                                           : v.is_number_unsigned();
+    if (!fits) throw motion::Error(what + ": tensor '" + name + "' " + field + " holds " + v.dump() + ", not an integer in range");
+    out.push_back(v.get<Int>());
+  }
+  return out;
+}
 
 
 }  // namespace
@@ -75,8 +94,8 @@ SafetensorsFile ParseSafetensors(const std::string& bytes, const std::string& wh
     }
     try {
       const std::string dtype = entry.at("dtype").get<std::string>();
-      const auto shape = entry.at("shape").get<std::vector<int64_t>>();
-      const auto offsets = entry.at("data_offsets").get<std::vector<uint64_t>>();
+      const auto shape = Integers<int64_t>(entry.at("shape"), what, name, "shape");
+      const auto offsets = Integers<uint64_t>(entry.at("data_offsets"), what, name, "data_offsets");
       const size_t item = dtype == "F32" ? 4 : (dtype == "F16" || dtype == "BF16") ? 2 : 0;
       if (!item) throw motion::Error(what + ": tensor '" + name + "' has unsupported dtype " + dtype);
       if (offsets.size() != 2 || offsets[0] > offsets[1] || offsets[1] > data_size)

@@ -157,6 +157,14 @@ TEST(Safetensors, RoundTripHalfAndErrors) {
   bad.replace(bad.find("F32"), 3, "I64");
   EXPECT_THROW(ParseSafetensors(bad, "dtype"), motion::Error);
   EXPECT_THROW(ReadSafetensors(dir + "/missing.safetensors"), motion::Error);
+  // Found by fuzz_safetensors: a data offset too large for an integer (JSON
+  // parses it as 1.7e60) was converted to uint64 (undefined behaviour).
+  try {
+    ParseSafetensors(motion::ReadFileBytes(std::string(AINB_SOURCE_DIR) + "/tests/fuzz/regressions/safetensors_offset_1e60.safetensors"), "fuzz");
+    ADD_FAILURE() << "a 1e60 data offset was accepted";
+  } catch (const motion::Error& e) {
+    EXPECT_NE(std::string(e.what()).find("not an integer in range"), std::string::npos) << e.what();
+  }
 }
 
 // ---- MDM ----
