@@ -3,14 +3,8 @@
 # table/setting/method/metric, with 95% intervals) and the plots; only
 # validation styles are used; bad arguments fail with a message.
 file(REMOVE_RECURSE ${OUT})
-set(DATA ${SRC}/../shared/data/bandai-namco)
-if(NOT EXISTS ${DATA}/dataset-1)
-  if(DEFINED ENV{CI})
-    message(FATAL_ERROR "shared data missing under CI: ${DATA}")
-  endif()
-  message(STATUS "SKIPPED: shared data not found at ${DATA}")
-  return()
-endif()
+include(${CMAKE_CURRENT_LIST_DIR}/shared_data.cmake)
+ainb_require_shared_data()
 set(cmd ${AINB} eval --data ${DATA} --split val --samples 3 --seeds 1,2 --max-conditions 8 --steps 5 --threads 2
     --image-prefix results/ --foot-lock --out ${OUT})
 execute_process(COMMAND ${cmd} RESULT_VARIABLE rc OUTPUT_VARIABLE out ERROR_VARIABLE err TIMEOUT 900)
