@@ -2,6 +2,7 @@
 
 #include <nlohmann/json.hpp>
 
+#include "motion/contacts.h"
 #include "motion/error.h"
 
 namespace ainb::ml {
@@ -17,7 +18,7 @@ std::string VaeConfig::ToJson() const {
                               {"latent", latent}, {"period", period}, {"gaits", gaits}, {"dropout", dropout},
                               {"decoder", decoder == VaeDecoder::kSelfAttention ? "mhsa" : "owm_cross"},
                               {"orientation_extractors", orientation_extractors},
-                              {"root_residual", root_residual}};
+                              {"root_residual", root_residual}, {"contact_head", contact_head}};
   return j.dump();
 }
 
@@ -40,6 +41,7 @@ VaeConfig VaeConfig::FromJson(const std::string& text, const std::string& what) 
     c.decoder = j.at("decoder").get<std::string>() == "mhsa" ? VaeDecoder::kSelfAttention : VaeDecoder::kOwmCrossAttention;
     c.orientation_extractors = j.at("orientation_extractors");
     c.root_residual = j.value("root_residual", false);  // absent in the first shipped models
+    c.contact_head = j.value("contact_head", false);
   } catch (const std::exception& e) {
     throw motion::Error(what + ": bad VAE config (" + e.what() + ")");
   }
@@ -97,6 +99,7 @@ AinbVaeImpl::AinbVaeImpl(const VaeConfig& c) : config(c) {
   }
   out_norm = register_module("out_norm", torch::nn::LayerNorm(torch::nn::LayerNormOptions({d})));
   output = register_module("output", torch::nn::Linear(d, c.feature_dim));
+  if (c.contact_head) contact_head = register_module(kContactHeadName, torch::nn::Linear(d, motion::kFootSlotCount));
   // The decoder's queries must tell every output frame apart: a period
   // shorter than T_b would give frames t and t + period the same query
   // (nothing causal breaks the tie there), so the period is at least T_b.
@@ -114,6 +117,11 @@ std::pair<torch::Tensor, torch::Tensor> AinbVaeImpl::Prior(const torch::Tensor& 
 
 torch::Tensor AinbVaeImpl::Decode(const torch::Tensor& z, const torch::Tensor& condition, const torch::Tensor& start,
                                   const torch::Tensor& end) {
+  return DecodeWithContacts(z, condition, start, end).frames;
+}
+
+VaeDecoded AinbVaeImpl::DecodeWithContacts(const torch::Tensor& z, const torch::Tensor& condition, const torch::Tensor& start,
+                                           const torch::Tensor& end) {
   const int64_t B = z.size(0), d = config.dim;
   const auto parts = condition.split(d, -1);  // F^s, F^e, F^a
   // The condition as tokens: (z, F^a, F^s, F^e).
@@ -135,7 +143,10 @@ torch::Tensor AinbVaeImpl::Decode(const torch::Tensor& z, const torch::Tensor& c
     for (const auto& m : *decoder) x = m->as<EncoderBlock>()->forward(x);
     y = x.narrow(1, 4, config.t_b);
   }
-  torch::Tensor out = output(out_norm(y));
+  const torch::Tensor hidden = out_norm(y);
+  torch::Tensor out = output(hidden);
+  VaeDecoded decoded;
+  if (config.contact_head) decoded.contact_logits = contact_head(hidden);
   if (config.root_residual) {
     // The root translation is decoded as an offset from the straight line
     // between the last start and the first end frame (normalisation is one
@@ -149,7 +160,8 @@ torch::Tensor AinbVaeImpl::Decode(const torch::Tensor& z, const torch::Tensor& c
     const torch::Tensor line = a + (b - a) * u;
     out = torch::cat({out.narrow(-1, 0, F - 3), out.narrow(-1, F - 3, 3) + line}, -1);
   }
-  return out;
+  decoded.frames = out;
+  return decoded;
 }
 
 VaeOutput AinbVaeImpl::Forward(const torch::Tensor& start, const torch::Tensor& end, const torch::Tensor& transition,
@@ -162,15 +174,22 @@ VaeOutput AinbVaeImpl::Forward(const torch::Tensor& start, const torch::Tensor& 
   out.logvar = post[1].clamp(-10.0, 10.0);
   std::tie(out.prior_mu, out.prior_logvar) = Prior(cond);
   const torch::Tensor z = out.mu + torch::randn_like(out.mu) * (0.5 * out.logvar).exp();
-  out.transition = Decode(z, cond, start, end);
+  VaeDecoded decoded = DecodeWithContacts(z, cond, start, end);
+  out.transition = decoded.frames;
+  out.contact_logits = decoded.contact_logits;
   return out;
 }
 
 torch::Tensor AinbVaeImpl::Sample(const torch::Tensor& start, const torch::Tensor& end, const torch::Tensor& gait,
                                   const torch::Tensor& noise) {
+  return SampleWithContacts(start, end, gait, noise).frames;
+}
+
+VaeDecoded AinbVaeImpl::SampleWithContacts(const torch::Tensor& start, const torch::Tensor& end, const torch::Tensor& gait,
+                                           const torch::Tensor& noise) {
   const torch::Tensor cond = Condition(start, end, gait);
   const auto [mu, logvar] = Prior(cond);
-  return Decode(mu + noise * (0.5 * logvar).exp(), cond, start, end);
+  return DecodeWithContacts(mu + noise * (0.5 * logvar).exp(), cond, start, end);
 }
 
 VaeLoss ComputeVaeLoss(const VaeOutput& out, const torch::Tensor& target, double w_mse, double w_kl,

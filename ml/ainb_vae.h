@@ -4,6 +4,7 @@
 
 #include <torch/torch.h>
 
+#include "ml/contact_head.h"
 #include "ml/nn.h"
 #include "ml/vae_config.h"
 
@@ -26,8 +27,15 @@ TORCH_MODULE(ContextEncoder);
 
 struct VaeOutput {
   torch::Tensor transition;          // (B, T_b, feature_dim), normalised features
+  torch::Tensor contact_logits;      // (B, T_b, 4) with config.contact_head, else undefined
   torch::Tensor mu, logvar;          // posterior (training) or prior (sampling)
   torch::Tensor prior_mu, prior_logvar;
+};
+
+// Decoded frames and, with a contact head, their foot-contact logits.
+struct VaeDecoded {
+  torch::Tensor frames;          // (B, T_b, feature_dim), normalised
+  torch::Tensor contact_logits;  // (B, T_b, 4), motion::FootJointSlot order; undefined without a head
 };
 
 struct AinbVaeImpl : torch::nn::Module {
@@ -40,18 +48,23 @@ struct AinbVaeImpl : torch::nn::Module {
   // Decodes T_b frames from z (B, latent) given the condition and contexts.
   torch::Tensor Decode(const torch::Tensor& z, const torch::Tensor& condition, const torch::Tensor& start,
                        const torch::Tensor& end);
+  VaeDecoded DecodeWithContacts(const torch::Tensor& z, const torch::Tensor& condition, const torch::Tensor& start,
+                                const torch::Tensor& end);
   // Training pass: posterior from the true transition, reparameterised z.
   VaeOutput Forward(const torch::Tensor& start, const torch::Tensor& end, const torch::Tensor& transition,
                     const torch::Tensor& gait_one_hot);
   // Sampling: z from the learnable prior with the given noise (B, latent).
   torch::Tensor Sample(const torch::Tensor& start, const torch::Tensor& end, const torch::Tensor& gait_one_hot,
                        const torch::Tensor& noise);
+  VaeDecoded SampleWithContacts(const torch::Tensor& start, const torch::Tensor& end, const torch::Tensor& gait_one_hot,
+                                const torch::Tensor& noise);
 
   VaeConfig config;
   ContextEncoder start_encoder{nullptr}, end_encoder{nullptr}, inbetween_encoder{nullptr};
   Mlp action_encoder{nullptr}, posterior{nullptr}, prior{nullptr};
   Mlp ofe_start{nullptr}, ofe_end{nullptr}, offset_regressor{nullptr};
   torch::nn::Linear z_token{nullptr}, condition_query{nullptr}, output{nullptr};
+  torch::nn::Linear contact_head{nullptr};  // with config.contact_head
   torch::nn::ModuleList decoder;
   torch::nn::LayerNorm out_norm{nullptr};
   torch::Tensor query_pe;  // buffer (T_b, dim)

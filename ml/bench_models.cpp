@@ -110,7 +110,7 @@ std::map<std::string, std::vector<double>> BenchModels(const ModelBenchOptions& 
       const torch::Tensor labels = torch::randint(0, static_cast<int64_t>(c.actions.size()), {batch}, torch::kLong);
       const FeatureScale scale{torch::zeros({c.feature_dim}), torch::ones({c.feature_dim})};
       const MdmDenoise denoise = [&](const torch::Tensor& x_t, const torch::Tensor& t, const torch::Tensor& a) {
-        return tm->forward(x_t, t, a);
+        return tm->Estimate(x_t, t, a);
       };
       auto step = [&] { TrainStep(opt, *tm, MdmTrainingLoss(denoise, c, sched, defaults, scale, x0, labels, true).total); };
       step();  // warm-up

@@ -38,10 +38,12 @@ SafetensorsFile ModuleToSafetensors(torch::nn::Module& module, bool half) {
   return f;
 }
 
-void LoadModuleTensors(torch::nn::Module& module, const SafetensorsFile& file, const std::string& what) {
+void LoadModuleTensors(torch::nn::Module& module, const SafetensorsFile& file, const std::string& what,
+                       const std::string& optional) {
   torch::NoGradGuard no_grad;
   auto load = [&](const std::string& name, torch::Tensor& t) {
     auto it = file.tensors.find(name);
+    if (it == file.tensors.end() && !optional.empty() && name.rfind(optional + ".", 0) == 0) return;
     if (it == file.tensors.end()) throw motion::Error(what + ": weights lack tensor '" + name + "' (wrong model file?)");
     const std::vector<int64_t> want(t.sizes().begin(), t.sizes().end());
     if (it->second.shape != want)

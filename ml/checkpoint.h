@@ -18,7 +18,10 @@ namespace ainb::ml {
 SafetensorsFile ModuleToSafetensors(torch::nn::Module& module, bool half);
 // Copies tensors into `module`; every parameter and buffer must be present
 // with the right shape (throws motion::Error naming `what` and the tensor).
-void LoadModuleTensors(torch::nn::Module& module, const SafetensorsFile& file, const std::string& what);
+// Tensors under the submodule `optional` ("" = none) may be absent: they
+// keep their values (a contact head added to trained weights starts fresh).
+void LoadModuleTensors(torch::nn::Module& module, const SafetensorsFile& file, const std::string& what,
+                       const std::string& optional = "");
 
 // Where a training run stands, so a resumed run continues exactly where an
 // uninterrupted one would be.

@@ -6,6 +6,7 @@
 #include <map>
 #include <set>
 
+#include "ml/contact_eval.h"
 #include "ml/eval_cell.h"
 #include "ml/metrics.h"
 #include "ml/stats.h"
@@ -256,20 +257,26 @@ void InbetweeningTable(const EvalOptions& o, const motion::Dataset& data, const 
       };
       // Each method as generated and, with --foot-lock, through the foot
       // lock with both contexts fixed (row <method>_lock).
-      auto record = [&](const std::string& method, const std::vector<motion::Clip>& samples) {
+      // contacts: a model's own for each sample's frames (T_b * 4), or empty.
+      auto record = [&](const std::string& method, const std::vector<motion::Clip>& samples,
+                        const std::vector<std::vector<uint8_t>>& contacts = {}) {
         record_one(method, samples);
         if (!o.foot_lock) return;
         std::vector<motion::Clip> locked;
-        for (const motion::Clip& s : samples) {
-          const motion::Clip whole = motion::ConcatClips({&before, &s, &after}, "window");
-          locked.push_back(motion::LockFeet(whole, kContext, {}, LockParams(o), kContext + t_b).clip.Slice(kContext, t_b));
+        for (size_t k = 0; k < samples.size(); ++k) {
+          const motion::Clip whole = motion::ConcatClips({&before, &samples[k], &after}, "window");
+          std::vector<uint8_t> model;
+          if (k < contacts.size()) PlaceContacts(model, whole.FrameCount(), kContext, contacts[k]);
+          locked.push_back(motion::LockFeet(whole, kContext, LockContactsWith(whole, model, LockParams(o), o.lock_contacts), LockParams(o), kContext + t_b)
+                               .clip.Slice(kContext, t_b));
         }
         record_one(method + "_lock", locked);
       };
       const uint64_t seed = o.seeds[si] * 1000003ull + ci;
       for (const auto& [key, model] : models) {
         const std::vector<motion::Clip> targets(o.samples, after);
-        record(key, model->Generate(before, targets, *dc.gait, seed, key == "ainb_sampler", true).transitions);
+        const GeneratedTransitions g = model->Generate(before, targets, *dc.gait, seed, key == "ainb_sampler", true);
+        record(key, g.transitions, g.contacts);
       }
       if (rmi) record("rmi", rmi->Generate(before, std::vector<motion::Clip>(o.samples, after), *dc.gait, seed, true));
       if (si > 0) continue;  // the rest is deterministic: measured once
@@ -401,10 +408,30 @@ void PredictionTable(const EvalOptions& o, const motion::Dataset& data, const st
         if (std::isfinite(target_ade)) un.value[kAde] = target_ade;
       };
       add_targets(target_table["mdm"], targets, f, pred, ade);
+      // The models' contacts of each sample's frames (kNoContactEstimate
+      // where none): every method's transition goes into the same MDM
+      // target, so its rows lock the target with the MDM's contacts; only
+      // ainb's transition frames have the VAE's.
+      std::vector<std::vector<uint8_t>> ainb_contacts, target_contacts, target_only;
+      for (const auto& ps : p.samples) {
+        const auto at = [](int frame) { return static_cast<std::ptrdiff_t>(frame) * motion::kFootSlotCount; };
+        const PredictedSegment &tr = ps.segments[1], &tg = ps.segments[2];
+        std::vector<uint8_t> mine = ps.model_contact, other, target;
+        if (!mine.empty()) {
+          mine.resize(static_cast<size_t>(at(tg.first + tg.count)));
+          other = mine;  // another method's transition: no estimate there
+          std::fill(other.begin() + at(tr.first), other.begin() + at(tg.first), kNoContactEstimate);
+          target.assign(mine.begin() + at(tg.first), mine.end());
+        }
+        ainb_contacts.push_back(std::move(mine));
+        target_contacts.push_back(std::move(other));
+        target_only.push_back(std::move(target));
+      }
       if (o.foot_lock) {
         std::vector<motion::Clip> lt, lt_canon;
-        for (const motion::Clip& t : targets) {
-          lt.push_back(motion::LockFeet(t, 0, {}, LockParams(o)).clip);
+        for (size_t k = 0; k < targets.size(); ++k) {
+          const motion::Clip& t = targets[k];
+          lt.push_back(motion::LockFeet(t, 0, LockContactsWith(t, target_only[k], LockParams(o), o.lock_contacts), LockParams(o)).clip);
           lt_canon.push_back(motion::Canonicalize(lt.back(), 0));
         }
         std::vector<std::vector<float>> lf;
@@ -435,13 +462,17 @@ void PredictionTable(const EvalOptions& o, const motion::Dataset& data, const st
       // Each method as generated and, with --foot-lock, through the foot lock
       // after the history (row <method>_lock: its targets change too, so
       // they are recognised and compared again).
+      // contacts: per whole, the models' contacts of its frames (or empty).
       auto add_method = [&](const std::string& m, const std::vector<motion::Clip>& wholes, const std::vector<std::vector<float>>& features,
-                            const std::vector<int>& predicted, double row_ade) {
+                            const std::vector<int>& predicted, double row_ade, const std::vector<std::vector<uint8_t>>& contacts) {
         add_method_one(m, wholes, features, predicted, row_ade);
         if (!o.foot_lock) return;
         std::vector<motion::Clip> locked, locked_targets, locked_canon;
-        for (const motion::Clip& c : wholes) {
-          locked.push_back(motion::LockFeet(c, h, {}, LockParams(o)).clip);
+        for (size_t k = 0; k < wholes.size(); ++k) {
+          const motion::Clip& c = wholes[k];
+          const std::vector<uint8_t> none;
+          locked.push_back(motion::LockFeet(c, h, LockContactsWith(c, k < contacts.size() ? contacts[k] : none, LockParams(o), o.lock_contacts),
+                                            LockParams(o)).clip);
           locked_targets.push_back(locked.back().Slice(h + t_b, locked.back().FrameCount() - h - t_b));
           locked_canon.push_back(motion::Canonicalize(locked_targets.back(), 0));
         }
@@ -461,7 +492,7 @@ void PredictionTable(const EvalOptions& o, const motion::Dataset& data, const st
         const std::vector<int> wp = action_rec.Classify(Pointers(tg), &wf);
         const double wade = closest_ade(tg_canon);
         add_targets(target_table["wat"], tg, wf, wp, wade);
-        add_method("wat", wholes, wf, wp, wade);
+        add_method("wat", wholes, wf, wp, wade, {});
       }
       for (const std::string& m : methods_here) {
         if (!Wanted(o, m)) continue;
@@ -479,7 +510,7 @@ void PredictionTable(const EvalOptions& o, const motion::Dataset& data, const st
           for (size_t s = 0; s < transitions.size(); ++s)
             wholes.push_back(motion::ConcatClips({&history, &transitions[s], &targets[s]}, "prediction"));
         }
-        add_method(m, wholes, f, pred, ade);
+        add_method(m, wholes, f, pred, ade, m == "ainb" ? ainb_contacts : target_contacts);
       }
     }
   // The reference row: the real continuation of each history in its own
@@ -522,7 +553,10 @@ void PredictionTable(const EvalOptions& o, const motion::Dataset& data, const st
   result["prediction_targets"][T] = Summaries(target_table, T, &real_tr, &real_te);
   meta["prediction_conditions"] = hist.size();
   meta["foot_lock"] = o.foot_lock;
-  if (o.foot_lock) meta["foot_lock_contact_speed_m_s"] = LockParams(o).contact_speed_m_s;
+  if (o.foot_lock) {
+    meta["foot_lock_contact_speed_m_s"] = LockParams(o).contact_speed_m_s;
+    meta["foot_lock_contacts"] = LockContactSourceName(o.lock_contacts);
+  }
 }
 
 }  // namespace
@@ -550,6 +584,7 @@ json RunEvaluation(const EvalOptions& o) {
                {"model_dir", model_dir}, {"missing", json::array()}, {"models", json::object()}};
   for (int t_b : {40, 20}) InbetweeningTable(o, data, model_dir, t_b, *gait_rec, result, meta);
   if (o.prediction_table) PredictionTable(o, data, model_dir, *action_rec, result, meta);
+  if (nlohmann::json heads = MeasureContactHeads(data, o.split, model_dir); !heads.empty()) result["contact_heads"] = heads;
   std::set<std::string> styles;
   for (const auto& st : meta["styles"]) styles.insert(st.get<std::string>());
   meta["styles"] = styles;

@@ -11,6 +11,8 @@
 
 #include <nlohmann/json.hpp>
 
+#include "ml/predictor.h"
+
 namespace ainb::ml {
 
 struct EvalOptions {
@@ -33,6 +35,11 @@ struct EvalOptions {
   bool foot_lock = false;
   // The foot lock's contact speed limit (m/s; NaN = motion::FootLockParams').
   double foot_lock_speed = NAN;
+  // The lock's contacts (ml::LockContactsWith): with kModel / kEither the
+  // models' contact heads count where they made the frames (the AinB-VAE's
+  // in its transitions, the MDM's in its targets, for every method's rows
+  // alike).
+  LockContactSource lock_contacts = kDefaultLockContacts;
   std::function<void(const std::string& stage, int done, int total)> progress;
 };
 

@@ -6,6 +6,8 @@
 #include <nlohmann/json.hpp>
 
 #include "ml/kernels.h"
+#include "ml/safetensors.h"
+#include "motion/contacts.h"
 #include "motion/error.h"
 
 namespace ainb::ml {
@@ -14,7 +16,7 @@ std::string MdmConfig::ToJson() const {
   nlohmann::ordered_json j = {{"feature_dim", feature_dim}, {"frames", frames}, {"dim", dim}, {"heads", heads},
                               {"layers", layers}, {"ffn", ffn}, {"diffusion_steps", diffusion_steps},
                               {"dropout", dropout}, {"actions", actions},
-                              {"null_action", null_action}};
+                              {"null_action", null_action}, {"contact_head", contact_head}};
   return j.dump();
 }
 
@@ -32,6 +34,7 @@ MdmConfig MdmConfig::FromJson(const std::string& text, const std::string& what) 
     c.dropout = j.at("dropout");
     c.actions = j.at("actions").get<std::vector<std::string>>();
     c.null_action = j.value("null_action", false);
+    c.contact_head = j.value("contact_head", false);
   } catch (const std::exception& e) {
     throw motion::Error(what + ": bad MDM config (" + e.what() + ")");
   }
@@ -86,6 +89,7 @@ torch::Tensor TimestepEmbedding(const torch::Tensor& t, int64_t dim) {
 MdmDenoiserImpl::MdmDenoiserImpl(const MdmConfig& c) : config(c) {
   input = register_module("input", torch::nn::Linear(c.feature_dim, c.dim));
   output = register_module("output", torch::nn::Linear(c.dim, c.feature_dim));
+  if (c.contact_head) contact_head = register_module(kContactHeadName, torch::nn::Linear(c.dim, motion::kFootSlotCount));
   time_mlp = register_module("time_mlp", Mlp(c.dim, c.dim, c.dim));
   action_embedding = register_module("action_embedding", torch::nn::Embedding(static_cast<int64_t>(c.actions.size()) + (c.null_action ? 1 : 0), c.dim));
   blocks = register_module("blocks", torch::nn::ModuleList());
@@ -96,11 +100,19 @@ MdmDenoiserImpl::MdmDenoiserImpl(const MdmConfig& c) : config(c) {
 }
 
 torch::Tensor MdmDenoiserImpl::forward(const torch::Tensor& x_t, const torch::Tensor& t, const torch::Tensor& action) {
+  return Estimate(x_t, t, action).x0;
+}
+
+MdmEstimate MdmDenoiserImpl::Estimate(const torch::Tensor& x_t, const torch::Tensor& t, const torch::Tensor& action) {
   // One prefix token: timestep embedding + action embedding.
   const torch::Tensor prefix = (time_mlp(TimestepEmbedding(t, config.dim)) + action_embedding(action)).unsqueeze(1);
   torch::Tensor x = torch::cat({prefix, Linear(x_t, input->weight, input->bias)}, 1) + frame_pe.unsqueeze(0);
   for (const auto& m : *blocks) x = m->as<EncoderBlock>()->forward(x);
-  return Linear(out_norm(x.narrow(1, 1, config.frames)), output->weight, output->bias);
+  const torch::Tensor hidden = out_norm(x.narrow(1, 1, config.frames));
+  MdmEstimate e;
+  e.x0 = Linear(hidden, output->weight, output->bias);
+  if (config.contact_head) e.contact_logits = Linear(hidden, contact_head->weight, contact_head->bias);
+  return e;
 }
 
 double DefaultGuidance(const MdmConfig& c) { return c.null_action ? kDefaultGuidance : 1.0; }
@@ -134,9 +146,18 @@ torch::Tensor SampleMdm(MdmDenoiser& model, const DiffusionSchedule& s, const st
     const int64_t t = ts[k];
     const torch::Tensor xin = guided ? torch::cat({x, x}) : x, tin = torch::full({rows}, t, torch::kLong);
     // Rows are independent: each thread runs the whole denoiser on its share.
+    // With a contact head wanted at the last step, its logits ride along as
+    // 4 more channels.
+    const bool contacts = o.contact_logits && c.contact_head && k + 1 == ts.size();
     torch::Tensor x0 = ParallelRows(rows, [&](int64_t first, int64_t count) {
-      return model->forward(xin.narrow(0, first, count), tin.narrow(0, first, count), act.narrow(0, first, count));
+      if (!contacts) return model->forward(xin.narrow(0, first, count), tin.narrow(0, first, count), act.narrow(0, first, count));
+      const MdmEstimate e = model->Estimate(xin.narrow(0, first, count), tin.narrow(0, first, count), act.narrow(0, first, count));
+      return torch::cat({e.x0, e.contact_logits}, -1);
     });
+    if (contacts) {
+      *o.contact_logits = x0.narrow(0, 0, B).narrow(-1, c.feature_dim, motion::kFootSlotCount).contiguous();
+      x0 = x0.narrow(-1, 0, c.feature_dim);
+    }
     if (guided) {
       const torch::Tensor uncond = x0.narrow(0, B, B);
       x0 = uncond + o.guidance * (x0.narrow(0, 0, B) - uncond);

@@ -25,6 +25,9 @@ struct MdmConfig {
   // Classifier-free guidance: one more embedding row (index actions.size())
   // for "no action", trained by dropping labels; false in older weights.
   bool null_action = false;
+  // A contact head: 4 foot-contact logits per frame of the x0 estimate
+  // (ml/contact_head.h); false in older weights.
+  bool contact_head = false;
 
   std::string ToJson() const;
   static MdmConfig FromJson(const std::string& json, const std::string& what);
@@ -43,12 +46,21 @@ struct DiffusionSchedule {
   std::vector<int64_t> Respaced(int64_t count) const;
 };
 
+// The denoiser's estimate of the clean motion and, with a contact head,
+// its foot-contact logits.
+struct MdmEstimate {
+  torch::Tensor x0;              // (B, frames, feature_dim), normalised
+  torch::Tensor contact_logits;  // (B, frames, 4), motion::FootJointSlot order; undefined without a head
+};
+
 struct MdmDenoiserImpl : torch::nn::Module {
   explicit MdmDenoiserImpl(const MdmConfig& c);
   // x_t (B, frames, feature_dim), t (B) long, action (B) long -> x0 estimate.
   torch::Tensor forward(const torch::Tensor& x_t, const torch::Tensor& t, const torch::Tensor& action);
+  MdmEstimate Estimate(const torch::Tensor& x_t, const torch::Tensor& t, const torch::Tensor& action);
   MdmConfig config;
   torch::nn::Linear input{nullptr}, output{nullptr};
+  torch::nn::Linear contact_head{nullptr};  // with config.contact_head
   Mlp time_mlp{nullptr};
   torch::nn::Embedding action_embedding{nullptr};
   torch::nn::ModuleList blocks;
@@ -72,6 +84,9 @@ struct MdmSampleOptions {
   std::function<bool(int, int)> progress;
   // Achieved denoiser FLOP count is added here when non-null (for the bench).
   double* flops = nullptr;
+  // Non-null with a contact head: receives the last denoising step's
+  // contact logits (B, frames, 4) (guided: the conditional rows').
+  torch::Tensor* contact_logits = nullptr;
 };
 
 // Samples one motion per action (B = actions.size()), normalised features.

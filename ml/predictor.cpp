@@ -8,6 +8,7 @@
 #include <torch/torch.h>
 
 #include "ml/checkpoint.h"
+#include "ml/contact_head.h"
 #include "ml/mdm.h"
 #include "ml/safetensors.h"
 #include "ml/transition_model.h"
@@ -24,6 +25,13 @@ using Clock = std::chrono::steady_clock;
 double Ms(Clock::time_point a) { return std::chrono::duration<double, std::milli>(Clock::now() - a).count(); }
 
 motion::Clip Concat(const std::vector<const motion::Clip*>& parts) { return motion::ConcatClips(parts, "prediction"); }
+
+// Frames [first, first + count) of a sample's model_contact (empty stays empty).
+std::vector<uint8_t> ContactFrames(const std::vector<uint8_t>& all, int first, int count) {
+  if (all.empty()) return {};
+  const auto b = all.begin() + static_cast<std::ptrdiff_t>(first) * motion::kFootSlotCount;
+  return {b, b + static_cast<std::ptrdiff_t>(count) * motion::kFootSlotCount};
+}
 
 class TwoStagePredictor final : public Predictor {
  public:
@@ -80,6 +88,8 @@ class TwoStagePredictor final : public Predictor {
     so.guidance = std::isnan(o.guidance) ? DefaultGuidance() : o.guidance;
     so.flops = &pred.mdm_flops;
     if (o.progress) so.progress = [&](int k, int n) { return o.progress("target", k, n); };
+    torch::Tensor target_logits;  // the MDM's contact head, when it has one
+    if (mdm_config_.contact_head) so.contact_logits = &target_logits;
     const torch::Tensor targets = SampleMdm(mdm_, schedule_, std::vector<int64_t>(S, it - acts.begin()), so);
     pred.mdm_ms = Ms(t_mdm);
     const int target_len = o.target_frames > 0 ? std::min<int>(o.target_frames, mdm_config_.frames) : mdm_config_.frames;
@@ -92,6 +102,7 @@ class TwoStagePredictor final : public Predictor {
     std::uniform_real_distribution<float> turn_dist(-range, range);
 
     std::vector<motion::Clip> target_clips;
+    std::vector<std::vector<uint8_t>> target_contacts(S);
     std::vector<float> turns, distances;
     for (int s = 0; s < S; ++s) {
       torch::Tensor f = targets[s].contiguous();
@@ -112,9 +123,10 @@ class TwoStagePredictor final : public Predictor {
       turns.push_back(turn_deg);
       distances.push_back(dist);
       target_clips.push_back(std::move(target));
+      if (target_logits.defined()) target_contacts[s] = ContactFlags(target_logits[s].narrow(0, 0, target_len));
     }
 
-    TransitionsInto(pred, history, target_clips, turns, distances, gait, o.seed, o);
+    TransitionsInto(pred, history, target_clips, turns, distances, gait, o.seed, o, target_contacts);
     pred.total_ms = Ms(t_start);
     return pred;
   }
@@ -124,7 +136,7 @@ class TwoStagePredictor final : public Predictor {
   // then assembled history + transition + target per sample.
   void TransitionsInto(Prediction& pred, const motion::Clip& history, const std::vector<motion::Clip>& target_clips,
                        const std::vector<float>& turns, const std::vector<float>& distances, motion::Gait gait,
-                       uint64_t seed, const PredictOptions& o) {
+                       uint64_t seed, const PredictOptions& o, const std::vector<std::vector<uint8_t>>& target_contacts) {
     const int t_b = transitions_->TransitionFrames();
     const int S = static_cast<int>(target_clips.size());
     const float yaw_h = motion::RootHeadingRad(history, history.FrameCount() - 1);
@@ -146,6 +158,9 @@ class TwoStagePredictor final : public Predictor {
       ps.transition_heading_change_deg =
           motion::WrapAngle(motion::RootHeadingRad(ps.clip, history.FrameCount() + t_b - 1) - yaw_h) * 57.29578f;
       ps.transition_sliding = motion::AnalyzeContacts(ps.clip.Slice(history.FrameCount(), t_b)).stats;
+      const int frames = ps.clip.FrameCount();
+      if (!g.contacts.empty()) PlaceContacts(ps.model_contact, frames, history.FrameCount(), g.contacts[s]);
+      PlaceContacts(ps.model_contact, frames, history.FrameCount() + t_b, target_contacts[s]);
       pred.samples.push_back(std::move(ps));
     }
   }
@@ -168,8 +183,10 @@ class TwoStagePredictor final : public Predictor {
     const motion::Clip history = sample.clip.Slice(0, ts.first);
     const motion::Clip target = sample.clip.Slice(gs.first, gs.count);
     Prediction p;
-    TransitionsInto(p, history, {target}, {sample.turn_deg}, {sample.distance_m}, gait, seed, o);
+    TransitionsInto(p, history, {target}, {sample.turn_deg}, {sample.distance_m}, gait, seed, o,
+                    {ContactFrames(sample.model_contact, gs.first, gs.count)});
     PredictedSample out = std::move(p.samples[0]);
+    PlaceContacts(out.model_contact, out.clip.FrameCount(), 0, ContactFrames(sample.model_contact, 0, ts.first));
     // Keep the earlier stages' segments: the clip is the same length.
     out.segments = sample.segments;
     out.history_frames = sample.history_frames;
@@ -219,8 +236,49 @@ Prediction Predictor::Continue(const PredictedSample& from, const std::string& a
     segs.push_back(n.segments[2]);
     n.segments = std::move(segs);
     n.history_frames = from.history_frames;
+    PlaceContacts(n.model_contact, n.clip.FrameCount(), 0, from.model_contact);
   }
   return next;
+}
+
+void PlaceContacts(std::vector<uint8_t>& all, int total, int first, const std::vector<uint8_t>& part) {
+  if (part.empty()) return;
+  if (all.empty()) all.assign(static_cast<size_t>(total) * motion::kFootSlotCount, kNoContactEstimate);
+  if (first < 0 || (static_cast<size_t>(first) * motion::kFootSlotCount + part.size()) > all.size())
+    throw motion::Error("contacts: frames " + std::to_string(first) + ".. do not fit a clip of " + std::to_string(total));
+  std::copy(part.begin(), part.end(), all.begin() + static_cast<std::ptrdiff_t>(first) * motion::kFootSlotCount);
+}
+
+const char* LockContactSourceName(LockContactSource s) {
+  switch (s) {
+    case LockContactSource::kModel: return "model";
+    case LockContactSource::kEither: return "either";
+    default: return "rule";
+  }
+}
+
+LockContactSource ParseLockContactSource(const std::string& name) {
+  for (LockContactSource s : {LockContactSource::kRule, LockContactSource::kModel, LockContactSource::kEither})
+    if (name == LockContactSourceName(s)) return s;
+  throw motion::Error("unknown contact source '" + name + "' (valid: rule, model, either)");
+}
+
+std::vector<uint8_t> LockContactsWith(const motion::Clip& clip, const std::vector<uint8_t>& model_contact,
+                                      const motion::FootLockParams& params, LockContactSource source) {
+  std::vector<uint8_t> contact = motion::LockContacts(clip, params);
+  if (model_contact.empty() || source == LockContactSource::kRule) return contact;
+  if (model_contact.size() != contact.size())
+    throw motion::Error("foot lock: the model's contacts cover " + std::to_string(model_contact.size() / motion::kFootSlotCount) +
+                        " frames, the clip " + std::to_string(clip.FrameCount()));
+  for (size_t i = 0; i < contact.size(); ++i) {
+    if (model_contact[i] == kNoContactEstimate) continue;
+    contact[i] = source == LockContactSource::kModel ? model_contact[i] : (contact[i] | model_contact[i]);
+  }
+  return contact;
+}
+
+motion::FootLockResult LockSample(const PredictedSample& s, const motion::FootLockParams& params, LockContactSource source) {
+  return motion::LockFeet(s.clip, s.history_frames, LockContactsWith(s.clip, s.model_contact, params, source), params);
 }
 
 Prediction Predictor::PredictChain(const motion::Clip& history, const std::vector<std::pair<std::string, motion::Gait>>& stages,

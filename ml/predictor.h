@@ -14,6 +14,7 @@
 #include "motion/contacts.h"
 #include "motion/dataset.h"
 #include "motion/error.h"
+#include "motion/foot_lock.h"
 
 namespace ainb::ml {
 
@@ -68,7 +69,39 @@ struct PredictedSample {
   float transition_heading_change_deg = 0.0f;  // measured across the transition
   motion::SlidingStats transition_sliding;      // feet during the transition
   float raw_start_gap_m = 0.0f, raw_end_gap_m = 0.0f;  // the model's join mismatch before correction
+  // The models' own foot contacts (contact heads, ml/contact_head.h):
+  // clip.FrameCount() * 4, 0/1 in the frames a model with a head made,
+  // kNoContactEstimate elsewhere (the history, frames of a model without
+  // one); empty when no model estimated any.
+  std::vector<uint8_t> model_contact;
 };
+inline constexpr uint8_t kNoContactEstimate = 255;
+
+// Writes `part` (frames * 4 contacts) at frame `first` of `all`, a clip's
+// model contacts of `total` frames, creating it kNoContactEstimate
+// everywhere on first use; an empty part changes nothing.
+void PlaceContacts(std::vector<uint8_t>& all, int total, int first, const std::vector<uint8_t>& part);
+// Where the foot lock's contacts come from: the lock's rule everywhere
+// (motion::LockContacts), the models' contact heads where they made the
+// frames (the rule elsewhere), or a contact wherever either says so.
+enum class LockContactSource { kRule, kModel, kEither };
+// "rule", "model", "either"; Parse throws motion::Error listing them.
+const char* LockContactSourceName(LockContactSource s);
+LockContactSource ParseLockContactSource(const std::string& name);
+// The default of `ainb predict`, `ainb eval` and the studio, chosen on the
+// validation split (README "Learned contacts"): the rule, which held feet
+// better than the heads' contacts.
+inline constexpr LockContactSource kDefaultLockContacts = LockContactSource::kRule;
+
+// The contacts the foot lock of a clip uses: model_contact (frames * 4 or
+// empty) combined with the lock's rule as `source` says.
+std::vector<uint8_t> LockContactsWith(const motion::Clip& clip, const std::vector<uint8_t>& model_contact,
+                                      const motion::FootLockParams& params = {},
+                                      LockContactSource source = kDefaultLockContacts);
+// The foot lock of a sample (motion::LockFeet after its history) with
+// LockContactsWith(its clip, its model_contact, params, source).
+motion::FootLockResult LockSample(const PredictedSample& sample, const motion::FootLockParams& params = {},
+                                  LockContactSource source = kDefaultLockContacts);
 
 struct Prediction {
   std::vector<PredictedSample> samples;

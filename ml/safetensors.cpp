@@ -165,6 +165,7 @@ std::string TensorFingerprint(const SafetensorsFile& file) {
     for (size_t i = 0; i < n; ++i) h = (h ^ b[i]) * 1099511628211ull;
   };
   for (const auto& [name, t] : file.tensors) {  // std::map: sorted by name
+    if (name.rfind(std::string(kContactHeadName) + ".", 0) == 0) continue;
     mix(name.data(), name.size());
     mix(t.shape.data(), t.shape.size() * sizeof(int64_t));
     mix(t.data.data(), t.data.size() * sizeof(float));

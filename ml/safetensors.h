@@ -36,9 +36,15 @@ std::string RequiredMetadata(const SafetensorsFile& file, const std::string& key
 SafetensorsFile ReadModelFile(const std::string& path, const std::string& kind, const std::string& description);
 SafetensorsFile ParseSafetensors(const std::string& bytes, const std::string& what);
 
+// The module name of the models' contact heads (ml/contact_head.h): their
+// tensors are "contact_head.weight" and "contact_head.bias".
+inline constexpr const char* kContactHeadName = "contact_head";
+
 // A fingerprint of a file's tensors (names, shapes and values; FNV-1a 64,
 // hex): a model trained for another one records it, so a mismatched pair is
-// refused at load.
+// refused at load. The contact head's tensors are left out: the head
+// changes neither a VAE's latent space nor its frames, so a sampler trained
+// for the VAE stays valid when a head is trained onto it.
 std::string TensorFingerprint(const SafetensorsFile& file);
 
 }  // namespace ainb::ml

@@ -4,9 +4,11 @@
 #include <cstdio>
 #include <filesystem>
 #include <numeric>
+#include <optional>
 #include <random>
 
 #include "ml/checkpoint.h"
+#include "ml/contact_head.h"
 #include "ml/mdm.h"
 #include "ml/runtime.h"
 #include "ml/train_common.h"
@@ -14,44 +16,32 @@
 #include "ml/device.h"
 #include "ml/safetensors.h"
 #include "ml/torch_fk.h"
+#include "ml/windows.h"
 #include "motion/dataset.h"
 #include "motion/error.h"
 #include "motion/file_util.h"
 
 namespace ainb::ml {
-namespace {
-
-torch::Tensor BuildTargets(const motion::Dataset& d, const std::vector<motion::ClipWindow>& w,
-                           const motion::FeatureStats& stats, const std::vector<std::string>& actions, torch::Tensor& labels) {
-  const int64_t N = static_cast<int64_t>(w.size()), L = w.empty() ? 0 : w[0].length;
-  torch::Tensor x = torch::empty({N, L, motion::kFeatureDim});
-  labels = torch::empty({N}, torch::kLong);
-  for (int64_t i = 0; i < N; ++i) {
-    std::vector<float> f = motion::EncodeWindow(d.clips[w[i].clip_index].clip, w[i].first, w[i].length, 0);
-    stats.Normalize(f.data(), w[i].length);
-    std::copy(f.begin(), f.end(), x.data_ptr<float>() + i * L * motion::kFeatureDim);
-    const auto it = std::find(actions.begin(), actions.end(), d.clips[w[i].clip_index].content);
-    labels[i] = static_cast<int64_t>(it - actions.begin());
-  }
-  return x;
-}
-
-}  // namespace
-
 MdmStepLoss MdmTrainingLoss(const MdmDenoise& model, const MdmConfig& c, const DiffusionSchedule& schedule,
                             const MdmTrainOptions& o, const FeatureScale& scale, const torch::Tensor& x0, torch::Tensor a,
-                            bool drop_labels) {
+                            bool drop_labels, const torch::Tensor& contacts) {
   const torch::TensorOptions on = x0.options();
   const torch::Tensor t = torch::randint(0, c.diffusion_steps, {x0.size(0)}, on.dtype(torch::kLong));
   const torch::Tensor noise = torch::randn_like(x0);
   if (drop_labels && c.null_action)
     a = torch::where(torch::rand({a.size(0)}, on) < o.cfg_dropout, torch::full_like(a, static_cast<int64_t>(c.actions.size())), a);
-  const torch::Tensor estimate = model(schedule.QSample(x0, t, noise), t, a);
+  const MdmEstimate e = model(schedule.QSample(x0, t, noise), t, a);
+  const torch::Tensor& estimate = e.x0;
   MdmStepLoss l;
   l.mse = o.w_root == 1.0 ? torch::mse_loss(estimate, x0)
                           : ((estimate - x0).pow(2) * RootWeightedFeatureWeights(x0.size(-1), o.w_root, on)).mean();
   l.total = l.mse;
-  if (o.w_foot > 0.0) {
+  if (e.contact_logits.defined() && contacts.defined()) {
+    l.contact = ContactLoss(e.contact_logits, contacts);
+    // Head only: the MSE is reported, not trained.
+    l.total = o.only_contact_head ? o.w_contact * l.contact : l.total + o.w_contact * l.contact;
+  }
+  if (o.w_foot > 0.0 && !o.only_contact_head) {
     const torch::Tensor alpha_bar = torch::tensor(schedule.alpha_bar, torch::kDouble).to(x0.device(), torch::kFloat32);
     const torch::Tensor low_noise = torch::nonzero(alpha_bar.index_select(0, t) >= o.foot_min_alpha_bar).flatten();
     if (low_noise.numel() > 0) {
@@ -71,83 +61,120 @@ MdmStepLoss MdmTrainingLoss(const MdmDenoise& model, const MdmConfig& c, const D
   return l;
 }
 
-MdmTrainReport TrainMdm(const MdmTrainOptions& o) {
+MdmTrainReport TrainMdm(const MdmTrainOptions& options) {
+  CheckContactOptions("train mdm", options.w_contact, options.init, options.only_contact_head);
+  MdmTrainOptions o = options;
+  SafetensorsFile init;
+  std::optional<MdmConfig> init_config;
+  std::optional<motion::FeatureStats> init_stats;
+  if (!o.init.empty()) {
+    // The architecture, vocabulary and normalisation are the file's.
+    init = ReadModelFile(o.init, "mdm", "an MDM model file");
+    init_config = MdmConfig::FromJson(RequiredMetadata(init, "config", o.init), o.init);
+    init_stats = motion::FeatureStats::FromJson(RequiredMetadata(init, "feature_stats", o.init), o.init);
+    o.frames = static_cast<int>(init_config->frames);
+  }
   TrainingRun run = StartTraining("train mdm", o.out, o.threads, o.seed, o.data_dir, o.progress, o.mirror, o.device);
   const torch::Device device = TorchDevice(o.device);
   const motion::Dataset& data = run.data;
   std::mt19937_64& rng = run.rng;
   MdmConfig c;
-  c.frames = o.frames;
-  c.dim = o.dim;
-  c.heads = o.heads;
-  c.layers = o.layers;
-  c.ffn = o.ffn;
-  c.actions = data.Contents();
-  c.null_action = o.cfg_dropout > 0.0;
+  if (init_config) {
+    c = *init_config;
+    if (c.actions != data.Contents()) throw motion::Error(o.init + ": its action vocabulary is not the data's contents");
+  } else {
+    c.frames = o.frames;
+    c.dim = o.dim;
+    c.heads = o.heads;
+    c.layers = o.layers;
+    c.ffn = o.ffn;
+    c.actions = data.Contents();
+    c.null_action = o.cfg_dropout > 0.0;
+  }
+  if (o.w_contact > 0.0) c.contact_head = true;
   std::vector<motion::ClipWindow> train = motion::TargetWindows(data, motion::Split::kTrain, o.frames, o.stride);
   std::vector<motion::ClipWindow> test = motion::TargetWindows(data, motion::Split::kVal, o.frames, std::max(o.stride, 20));
   if (train.empty()) throw motion::Error(data.root + ": no " + std::to_string(o.frames) + "-frame windows in the train split");
   std::shuffle(train.begin(), train.end(), rng);
   if (o.max_windows > 0 && static_cast<int>(train.size()) > o.max_windows) train.resize(o.max_windows);
   if (test.size() > 1000) test.resize(1000);
-  const motion::FeatureStats stats = motion::FeatureStats::Compute(data, train, 0);
+  const motion::FeatureStats stats = init_stats ? *init_stats : motion::FeatureStats::Compute(data, train, 0);
+  // The rule's contacts of every window frame, the head's labels.
+  const torch::Tensor contacts = c.contact_head ? WindowContacts(data, train, 0, o.frames).to(device) : torch::Tensor();
+  const torch::Tensor val_contacts = c.contact_head && !test.empty() ? WindowContacts(data, test, 0, o.frames).to(device) : torch::Tensor();
   torch::Tensor labels, test_labels;
   // The windows move to the device once (a few hundred MB at most), so a
   // step's batch is gathered there.
-  const torch::Tensor x = BuildTargets(data, train, stats, c.actions, labels).to(device);
+  const torch::Tensor x = BuildTargetWindows(data, train, stats, c.actions, labels).to(device);
   labels = labels.to(device);
   const FeatureScale scale{torch::tensor(stats.mean).to(device), torch::tensor(stats.std).to(device)};
-  torch::Tensor tx = test.empty() ? torch::Tensor() : BuildTargets(data, test, stats, c.actions, test_labels).to(device);
+  torch::Tensor tx = test.empty() ? torch::Tensor() : BuildTargetWindows(data, test, stats, c.actions, test_labels).to(device);
   if (test_labels.defined()) test_labels = test_labels.to(device);
   run.Log("train mdm: " + std::to_string(train.size()) + " train windows of " + std::to_string(o.frames) + " frames, " +
       std::to_string(c.actions.size()) + " actions");
 
   const DiffusionSchedule sched = DiffusionSchedule::Cosine(c.diffusion_steps);
   MdmDenoiser model(c);
+  if (!o.init.empty()) LoadModuleTensors(*model, init, o.init, kContactHeadName);
   model->to(device);
-  torch::optim::AdamW opt(model->parameters(), torch::optim::AdamWOptions(o.lr).weight_decay(0.0));
+  torch::optim::AdamW opt(TrainableParameters(*model, o.only_contact_head), torch::optim::AdamWOptions(o.lr).weight_decay(0.0));
   const int64_t N = x.size(0), steps_per_epoch = (N + o.batch - 1) / o.batch;
   MdmTrainReport rep;
   rep.windows = static_cast<int>(N);
-  auto step_loss = [&](const torch::Tensor& x0, const torch::Tensor& a, bool drop_labels) {
-    return MdmTrainingLoss([&](const torch::Tensor& x_t, const torch::Tensor& t, const torch::Tensor& act) { return model->forward(x_t, t, act); },
-                           c, sched, o, scale, x0, a, drop_labels);
+  auto step_loss = [&](const torch::Tensor& x0, const torch::Tensor& a, bool drop_labels, const torch::Tensor& labels_c) {
+    return MdmTrainingLoss([&](const torch::Tensor& x_t, const torch::Tensor& t, const torch::Tensor& act) { return model->Estimate(x_t, t, act); },
+                           c, sched, o, scale, x0, a, drop_labels, labels_c);
   };
   TrainingCheckpoint ckpt(*model, opt, o.out + ".ckpt", o.checkpoint_minutes, o.resume);
   EpochLoop loop = CheckpointedEpochLoop(o, steps_per_epoch, ckpt, {"mse"});
-  if (o.w_foot > 0.0) loop.term_names.push_back("foot");
+  const bool foot_term = o.w_foot > 0.0 && !o.only_contact_head;
+  if (foot_term) loop.term_names.push_back("foot");
+  if (c.contact_head) loop.term_names.push_back("contact");
   torch::Tensor perm;
   const EpochsDone done = RunEpochs(
       run, loop,
       [&] {
-        model->train();
+        // Head only: the frozen rest runs as at inference (no dropout).
+        if (o.only_contact_head) model->eval();
+        else model->train();
         perm = torch::tensor(ShuffledIndices(N, rng), torch::kLong).to(device);
       },
       [&](int64_t s) {
         const torch::Tensor idx = perm.narrow(0, s * o.batch, std::min<int64_t>(o.batch, N - s * o.batch));
-        const MdmStepLoss loss = step_loss(x.index_select(0, idx), labels.index_select(0, idx), true);
+        const MdmStepLoss loss = step_loss(x.index_select(0, idx), labels.index_select(0, idx), true,
+                                           contacts.defined() ? contacts.index_select(0, idx) : torch::Tensor());
         StepLosses out = {TrainStep(opt, *model, loss.total), loss.mse.item<double>()};
-        if (loss.foot.defined()) out.push_back(loss.foot.item<double>());
+        if (foot_term) out.push_back(loss.foot.item<double>());
+        if (c.contact_head) out.push_back(loss.contact.item<double>());
         return out;
       });
   rep.epochs_done = done.epochs_done;
   rep.steps = done.steps;
   rep.final_loss = done.final_loss;
   rep.final_mse = done.final_terms.at(0);
-  rep.final_foot_m_s = o.w_foot > 0.0 ? done.final_terms.at(1) : 0.0;
+  rep.final_foot_m_s = foot_term ? done.final_terms.at(1) : 0.0;
+  if (c.contact_head) rep.final_contact = done.final_terms.back();
   if (tx.defined() && tx.size(0) > 0) {
     torch::NoGradGuard ng;
     model->eval();
     torch::manual_seed(o.seed + 7);
-    rep.test_loss = step_loss(tx, test_labels, false).mse.item<double>();
+    rep.test_loss = step_loss(tx, test_labels, false, torch::Tensor()).mse.item<double>();
+    if (c.contact_head) {
+      // At the step a prediction's contacts come from: the last denoising
+      // step, t = 0, the real window barely noised.
+      const torch::Tensor t0 = torch::zeros({tx.size(0)}, tx.options().dtype(torch::kLong));
+      const MdmEstimate e = model->Estimate(sched.QSample(tx, t0, torch::randn_like(tx)), t0, test_labels);
+      rep.val_contacts = MeasureContactAgreement(e.contact_logits, val_contacts);
+    }
   }
   rep.seconds = run.Seconds();
   SafetensorsFile f = ModuleToSafetensors(*model, true);
   f.metadata = {{"model", "mdm"}, {"config", c.ToJson()}, {"feature_stats", stats.ToJson()},
                 {"epochs_done", std::to_string(rep.epochs_done)}, {"command", o.command_line}};
+  if (!o.init.empty()) f.metadata["init"] = std::filesystem::path(o.init).filename().string();
   WriteSafetensors(o.out, f);
   char loss_text[400];
-  if (o.w_foot > 0.0)
+  if (foot_term)
     std::snprintf(loss_text, sizeof loss_text,
                   "MSE on x0 (root translation x%g) + %g * foot contact on the windows with alpha_bar_t >= %g (FK of the x0 "
                   "estimate with its global root translation: ankle/toe speed where the real foot is planted, last epoch "
@@ -174,14 +201,18 @@ MdmTrainReport TrainMdm(const MdmTrainOptions& o) {
                 "stride %d, canonicalised on their first frame\n"
                 "- Training: AdamW lr %g, batch %d, %s, seed %llu, %d epoch(s), %lld steps, %.1f min on %s\n"
                 "- Final: train loss %.4f, MSE %.4f (last epoch means), validation-split MSE %.4f (normalised features, random t)\n"
-                "- Command: `%s`\n\nData: Bandai-Namco Research Motion Dataset (Kobayashi et al. 2023), CC BY-NC 4.0: the "
-                "weights are derived from it and inherit its non-commercial terms.\n",
+                "- Command: `%s`\n",
                 std::filesystem::path(o.out).filename().c_str(), static_cast<long long>(c.dim), static_cast<long long>(c.heads),
                 static_cast<long long>(c.layers), static_cast<long long>(c.ffn), static_cast<long long>(c.diffusion_steps),
                 guidance_text, data.root.c_str(), c.actions.size(), MirrorNote(o.mirror), rep.windows, o.frames, o.stride, o.lr, o.batch, loss_text,
                 static_cast<unsigned long long>(o.seed), rep.epochs_done, static_cast<long long>(rep.steps),
                 rep.seconds / 60.0, DeviceDescription(device).c_str(), rep.final_loss, rep.final_mse, rep.test_loss, o.command_line.c_str());
-  motion::WriteFileAtomic(o.out + ".md", buf);
+  std::string card = buf;
+  card += ContactCardLines({o.init, o.only_contact_head, c.contact_head, "its targets are", "per frame of the x0 estimate, at every noise level",
+                            "t = 0, the step a prediction's contacts come from", o.w_contact, rep.final_contact, rep.val_contacts});
+  card += "\nData: Bandai-Namco Research Motion Dataset (Kobayashi et al. 2023), CC BY-NC 4.0: the weights are derived from it "
+          "and inherit its non-commercial terms.\n";
+  motion::WriteFileAtomic(o.out + ".md", card);
   return rep;
 }
 

@@ -5,6 +5,7 @@
 #include <functional>
 #include <string>
 
+#include "ml/contact_agreement.h"
 #include "ml/runtime.h"
 
 namespace ainb::ml {
@@ -36,6 +37,10 @@ struct MdmTrainOptions {
   // Weight of the 3 root-translation features in the MSE (1 = plain mean):
   // among 147 features they barely count otherwise.
   double w_root = 1.0;
+  // Contact head, initial weights, head-only training: as VaeTrainOptions.
+  double w_contact = 0.0;
+  std::string init;
+  bool only_contact_head = false;
   double max_minutes = 0.0;
   int64_t max_steps = 0;             // > 0: stop after this many steps (OUT.ckpt continues it)
   double checkpoint_minutes = 10.0;  // OUT.ckpt every so often (and at each epoch end)
@@ -52,6 +57,10 @@ struct MdmTrainReport {
   int windows = 0;
   double seconds = 0.0, final_loss = 0.0, test_loss = 0.0;
   double final_mse = 0.0, final_foot_m_s = 0.0;  // last epoch means of the two terms (foot only with w_foot > 0)
+  double final_contact = 0.0;    // contact cross-entropy, last epoch mean (with a head)
+  // The head against the rule on validation windows at the sampler's last
+  // denoising step (t = 0), with a head.
+  ContactAgreement val_contacts;
 };
 
 MdmTrainReport TrainMdm(const MdmTrainOptions& options);

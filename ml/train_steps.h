@@ -23,25 +23,31 @@ struct FeatureScale {
 struct VaeStepLoss {
   torch::Tensor total, mse, kl;
   torch::Tensor foot;  // defined with o.w_foot > 0
+  torch::Tensor contact;  // defined with a contact head and labels
 };
-// x: (B, T_s + T_b + T_e, features) normalised windows, g: (B, gaits).
+// x: (B, T_s + T_b + T_e, features) normalised windows, g: (B, gaits);
+// contacts: the rule's contacts of the transition frames (B, T_b, 4), or
+// undefined (no contact term). With o.only_contact_head the total is the
+// contact term alone.
 // o supplies the weights (w_mse, w_kl, w_root, w_foot) and the config.
 // The model: (start, end, transition, gait) -> VaeOutput (AinbVaeImpl::Forward).
 using VaeForward = std::function<VaeOutput(const torch::Tensor&, const torch::Tensor&, const torch::Tensor&, const torch::Tensor&)>;
 VaeStepLoss VaeTrainingLoss(const VaeForward& model, const VaeTrainOptions& o, const FeatureScale& scale,
-                            const torch::Tensor& x, const torch::Tensor& g);
+                            const torch::Tensor& x, const torch::Tensor& g, const torch::Tensor& contacts = {});
 
 struct MdmStepLoss {
   torch::Tensor total, mse;
   torch::Tensor foot;  // defined with o.w_foot > 0
+  torch::Tensor contact;  // defined with a contact head and labels
 };
 // x0: (B, frames, features) normalised, a: (B) action labels; a random
 // diffusion step and noise per window; drop_labels applies the
 // classifier-free dropout (training only).
-// The denoiser: (x_t, t, action) -> x0 estimate (MdmDenoiserImpl::forward); c its config.
-using MdmDenoise = std::function<torch::Tensor(const torch::Tensor&, const torch::Tensor&, const torch::Tensor&)>;
+// contacts: the rule's contacts of x0's frames (B, frames, 4) or undefined.
+// The denoiser: (x_t, t, action) -> estimate (MdmDenoiserImpl::Estimate); c its config.
+using MdmDenoise = std::function<MdmEstimate(const torch::Tensor&, const torch::Tensor&, const torch::Tensor&)>;
 MdmStepLoss MdmTrainingLoss(const MdmDenoise& model, const MdmConfig& c, const DiffusionSchedule& schedule,
                             const MdmTrainOptions& o, const FeatureScale& scale, const torch::Tensor& x0, torch::Tensor a,
-                            bool drop_labels);
+                            bool drop_labels, const torch::Tensor& contacts = {});
 
 }  // namespace ainb::ml

@@ -6,12 +6,14 @@
 #include <cstdio>
 #include <filesystem>
 #include <numeric>
+#include <optional>
 #include <random>
 
 #include <torch/torch.h>
 
 #include "ml/ainb_vae.h"
 #include "ml/checkpoint.h"
+#include "ml/contact_head.h"
 #include "ml/runtime.h"
 #include "ml/train_common.h"
 #include "ml/train_steps.h"
@@ -40,13 +42,18 @@ void SaveVae(AinbVae& model, const std::string& path, const VaeConfig& c, const 
 }  // namespace
 
 VaeStepLoss VaeTrainingLoss(const VaeForward& model, const VaeTrainOptions& o, const FeatureScale& scale,
-                            const torch::Tensor& x, const torch::Tensor& g) {
+                            const torch::Tensor& x, const torch::Tensor& g, const torch::Tensor& contacts) {
   const VaeConfig& c = o.config;
   const torch::Tensor start = x.narrow(1, 0, c.t_s), mid = x.narrow(1, c.t_s, c.t_b), end = x.narrow(1, c.t_s + c.t_b, c.t_e);
   const VaeOutput out = model(start, end, mid, g);
   const VaeLoss loss = ComputeVaeLoss(out, mid, o.w_mse, o.w_kl, o.w_root);
-  VaeStepLoss l{loss.total, loss.mse, loss.kl, torch::Tensor()};
-  if (o.w_foot > 0.0) {
+  VaeStepLoss l{loss.total, loss.mse, loss.kl, torch::Tensor(), torch::Tensor()};
+  if (out.contact_logits.defined() && contacts.defined()) {
+    l.contact = ContactLoss(out.contact_logits, contacts);
+    // Head only: the frames' terms are reported, not trained.
+    l.total = o.only_contact_head ? o.w_contact * l.contact : l.total + o.w_contact * l.contact;
+  }
+  if (o.w_foot > 0.0 && !o.only_contact_head) {
     // Foot contact on the transition with both seams: the last start
     // frame, the generated frames, the first end frame (in metres).
     const torch::Tensor predicted = torch::cat({start.narrow(1, c.t_s - 1, 1), out.transition, end.narrow(1, 0, 1)}, 1);
@@ -63,7 +70,18 @@ VaeStepLoss VaeTrainingLoss(const VaeForward& model, const VaeTrainOptions& o, c
   return l;
 }
 
-VaeTrainReport TrainVae(const VaeTrainOptions& o) {
+VaeTrainReport TrainVae(const VaeTrainOptions& options) {
+  CheckContactOptions("train vae", options.w_contact, options.init, options.only_contact_head);
+  // With --init the architecture and the normalisation are the file's.
+  VaeTrainOptions o = options;
+  SafetensorsFile init;
+  std::optional<motion::FeatureStats> init_stats;
+  if (!o.init.empty()) {
+    init = ReadModelFile(o.init, "ainb_vae", "an AinB-VAE model file");
+    o.config = VaeConfig::FromJson(RequiredMetadata(init, "config", o.init), o.init);
+    init_stats = motion::FeatureStats::FromJson(RequiredMetadata(init, "feature_stats", o.init), o.init);
+  }
+  if (o.w_contact > 0.0) o.config.contact_head = true;
   TrainingRun run = StartTraining("train vae", o.out, o.threads, o.seed, o.data_dir, o.progress, o.mirror, o.device);
   const torch::Device device = TorchDevice(o.device);
   const motion::Dataset& data = run.data;
@@ -78,7 +96,7 @@ VaeTrainReport TrainVae(const VaeTrainOptions& o) {
   std::shuffle(train.begin(), train.end(), rng);
   if (o.max_windows > 0 && static_cast<int>(train.size()) > o.max_windows) train.resize(o.max_windows);
   if (test.size() > 2000) test.resize(2000);
-  const motion::FeatureStats stats = motion::FeatureStats::Compute(data, train, static_cast<int>(c.t_s - 1));
+  const motion::FeatureStats stats = init_stats ? *init_stats : motion::FeatureStats::Compute(data, train, static_cast<int>(c.t_s - 1));
   // The heading changes the training windows span (last start frame to
   // first end frame): the predictor draws its default turns from this range.
   std::vector<float> turns;
@@ -104,18 +122,25 @@ VaeTrainReport TrainVae(const VaeTrainOptions& o) {
   const FeatureScale scale{torch::tensor(stats.mean).to(device), torch::tensor(stats.std).to(device)};
   WindowTensor vw = test.empty() ? WindowTensor{} : BuildInbetweenWindows(data, test, stats, c);
   if (vw.x.defined()) vw = {vw.x.to(device), vw.gait.to(device)};
+  // The rule's contacts of the transition frames, the head's labels.
+  const torch::Tensor contacts = c.contact_head ? WindowContacts(data, train, c.t_s, c.t_b).to(device) : torch::Tensor();
+  const torch::Tensor val_contacts =
+      c.contact_head && !test.empty() ? WindowContacts(data, test, c.t_s, c.t_b).to(device) : torch::Tensor();
   log("train vae (" + c.VariantName() + ", T_b=" + std::to_string(c.t_b) + "): " + std::to_string(train.size()) +
       " train windows, " + std::to_string(test.size()) + " validation windows from " + std::to_string(data.clips.size()) + " clips");
 
   AinbVae model(c);
+  if (!o.init.empty()) LoadModuleTensors(*model, init, o.init, kContactHeadName);
   model->to(device);
-  torch::optim::Adam opt(model->parameters(), torch::optim::AdamOptions(o.lr));
+  torch::optim::Adam opt(TrainableParameters(*model, o.only_contact_head), torch::optim::AdamOptions(o.lr));
   const int64_t N = tw.x.size(0), steps_per_epoch = (N + o.batch - 1) / o.batch;
   VaeTrainReport rep;
   rep.windows = static_cast<int>(N);
   TrainingCheckpoint ckpt(*model, opt, o.out + ".ckpt", o.checkpoint_minutes, o.resume);
   EpochLoop loop = CheckpointedEpochLoop(o, steps_per_epoch, ckpt, {"mse", "kl"});
-  if (o.w_foot > 0.0) loop.term_names.push_back("foot");
+  const bool foot_term = o.w_foot > 0.0 && !o.only_contact_head;
+  if (foot_term) loop.term_names.push_back("foot");
+  if (c.contact_head) loop.term_names.push_back("contact");
   const VaeForward forward = [&](const torch::Tensor& s, const torch::Tensor& e, const torch::Tensor& m, const torch::Tensor& g) {
     return model->Forward(s, e, m, g);
   };
@@ -123,14 +148,18 @@ VaeTrainReport TrainVae(const VaeTrainOptions& o) {
   const EpochsDone done = RunEpochs(
       run, loop,
       [&] {
-        model->train();
+        // Head only: the frozen rest runs as at inference (no dropout).
+        if (o.only_contact_head) model->eval();
+        else model->train();
         perm = torch::tensor(ShuffledIndices(N, rng), torch::kLong).to(device);
       },
       [&](int64_t s) {
         const torch::Tensor idx = perm.narrow(0, s * o.batch, std::min<int64_t>(o.batch, N - s * o.batch));
-        const VaeStepLoss loss = VaeTrainingLoss(forward, o, scale, tw.x.index_select(0, idx), tw.gait.index_select(0, idx));
+        const VaeStepLoss loss = VaeTrainingLoss(forward, o, scale, tw.x.index_select(0, idx), tw.gait.index_select(0, idx),
+                                                 contacts.defined() ? contacts.index_select(0, idx) : torch::Tensor());
         StepLosses l = {TrainStep(opt, *model, loss.total), loss.mse.item<double>(), loss.kl.item<double>()};
-        if (loss.foot.defined()) l.push_back(loss.foot.item<double>());
+        if (foot_term) l.push_back(loss.foot.item<double>());
+        if (c.contact_head) l.push_back(loss.contact.item<double>());
         return l;
       });
   rep.epochs_done = done.epochs_done;
@@ -138,7 +167,8 @@ VaeTrainReport TrainVae(const VaeTrainOptions& o) {
   rep.final_loss = done.final_loss;
   rep.final_mse = done.final_terms.at(0);
   rep.final_kl = done.final_terms.at(1);
-  rep.final_foot_m_s = o.w_foot > 0.0 ? done.final_terms.at(2) : 0.0;
+  rep.final_foot_m_s = foot_term ? done.final_terms.at(2) : 0.0;
+  if (c.contact_head) rep.final_contact = done.final_terms.back();
   // Held-out reconstruction error (posterior z), in normalised units.
   if (vw.x.defined() && vw.x.size(0) > 0) {
     torch::NoGradGuard ng;
@@ -146,6 +176,7 @@ VaeTrainReport TrainVae(const VaeTrainOptions& o) {
     const torch::Tensor x = vw.x;
     const VaeOutput out = model->Forward(x.narrow(1, 0, c.t_s), x.narrow(1, c.t_s + c.t_b, c.t_e), x.narrow(1, c.t_s, c.t_b), vw.gait);
     rep.test_mse = torch::mse_loss(out.transition, x.narrow(1, c.t_s, c.t_b)).item<double>();
+    if (c.contact_head) rep.val_contacts = MeasureContactAgreement(out.contact_logits, val_contacts);
   }
   rep.seconds = run.Seconds();
   char num[64];
@@ -158,13 +189,14 @@ VaeTrainReport TrainVae(const VaeTrainOptions& o) {
   meta["turn_range_deg"] = num;
   meta["mirror"] = o.mirror ? "true" : "false";
   meta["balance_turns"] = std::to_string(o.balance_turns);
+  if (!o.init.empty()) meta["init"] = std::filesystem::path(o.init).filename().string();
   std::snprintf(num, sizeof num, "%.6f", rep.final_loss);
   meta["final_loss"] = num;
   SaveVae(model, o.out, c, stats, meta, true);
 
   // The model card beside the weights.
   std::string foot_text;
-  if (o.w_foot > 0.0) {
+  if (foot_term) {
     char f[256];
     std::snprintf(f, sizeof f, " + %g*foot contact (FK on the canonical skeleton: ankle/toe speed where the real foot is planted, "
                   "last epoch %.1f cm/s)", o.w_foot, 100.0 * rep.final_foot_m_s);
@@ -198,6 +230,8 @@ VaeTrainReport TrainVae(const VaeTrainOptions& o) {
                 rep.epochs_done < o.epochs ? " (stopped by --max-minutes)" : "", static_cast<long long>(rep.steps),
                 rep.seconds / 60.0, DeviceDescription(device).c_str(), turn_p95_deg, rep.final_loss, rep.final_mse, rep.final_kl, rep.test_mse, o.command_line.c_str());
   card += buf;
+  card += ContactCardLines({o.init, o.only_contact_head, c.contact_head, "its frames and its diversity sampler are",
+                            "per transition frame", "posterior z", o.w_contact, rep.final_contact, rep.val_contacts});
   card += "\nData: Bandai-Namco Research Motion Dataset (Kobayashi et al. 2023), CC BY-NC 4.0: the weights are "
           "derived from it and inherit its non-commercial terms.\n";
   motion::WriteFileAtomic(o.out + ".md", card);

@@ -6,6 +6,7 @@
 #include <memory>
 #include <string>
 
+#include "ml/contact_agreement.h"
 #include "ml/runtime.h"
 #include <vector>
 
@@ -24,6 +25,17 @@ struct VaeTrainOptions {
   double w_mse = 100.0, w_kl = 0.001;  // the paper's weights
   double w_root = 1.0;           // weight of the root-translation features in the MSE (1 = plain MSE)
   double w_foot = 0.0;           // weight of the foot-contact term (m/s of the feet where the real ones are planted; 0 = off)
+  // > 0: the model gets a contact head (ml/contact_head.h) trained with
+  // this weight on its cross-entropy against the rule's contacts.
+  double w_contact = 0.0;
+  // Start from these weights (their config and feature statistics; the
+  // architecture options above are ignored). A contact head they lack
+  // starts fresh.
+  std::string init;
+  // Train the contact head alone (needs init and w_contact > 0): every
+  // other tensor stays as in init, so the frames, and a sampler trained
+  // for init, are unchanged.
+  bool only_contact_head = false;
   int threads = 0;               // 0 = all cores
   std::string device = kDefaultDevice;    // "cpu", "cuda" or "cuda:N" (ml::CheckDevice)
   uint64_t seed = 1;
@@ -48,7 +60,9 @@ struct VaeTrainReport {
   double seconds = 0.0;
   double final_loss = 0.0, final_mse = 0.0, final_kl = 0.0;  // mean over the last epoch
   double final_foot_m_s = 0.0;   // foot-contact term, last epoch mean (computed only with w_foot > 0)
-  double test_mse = 0.0;         // reconstruction MSE on the test split (posterior z)
+  double test_mse = 0.0;         // reconstruction MSE on the validation split (posterior z)
+  double final_contact = 0.0;    // contact cross-entropy, last epoch mean (with a head)
+  ContactAgreement val_contacts;  // the head against the rule on validation windows (with a head)
 };
 
 // Trains on gait windows of the train split; throws motion::Error on bad

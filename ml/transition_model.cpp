@@ -51,6 +51,7 @@ std::unique_ptr<TransitionModel> TransitionModel::Load(const std::string& vae_pa
 int TransitionModel::TransitionFrames() const { return static_cast<int>(impl_->config.t_b); }
 int TransitionModel::ContextFrames() const { return static_cast<int>(impl_->config.t_s); }
 bool TransitionModel::HasSampler() const { return !impl_->sampler.is_empty(); }
+bool TransitionModel::HasContactHead() const { return impl_->config.contact_head; }
 std::string TransitionModel::Variant() const { return impl_->config.VariantName(); }
 float TransitionModel::TrainingTurnRangeDeg() const { return impl_->turn_range_deg; }
 
@@ -75,7 +76,7 @@ GeneratedTransitions TransitionModel::Generate(const motion::Clip& history, cons
   torch::Generator gen = at::detail::createCPUGenerator(seed + 0x9e3779b97f4a7c15ull);
   const torch::Tensor noise = at::randn({S, d.config.latent}, gen, at::TensorOptions().dtype(torch::kFloat32));
   const torch::Tensor start_f = x.narrow(1, 0, t_s), end_f = x.narrow(1, t_s + t_b, t_e);
-  torch::Tensor y;
+  VaeDecoded y;
   if (use_sampler && HasSampler()) {
     // DLow: one noise for all samples; sample s takes latent slot s mod L
     // of the sampler's L (each sample has its own condition: its target).
@@ -84,17 +85,20 @@ GeneratedTransitions TransitionModel::Generate(const motion::Clip& history, cons
     const torch::Tensor z_all = d.sampler(cond, noise.narrow(0, 0, 1).expand({S, d.config.latent}));  // (S, L, latent)
     std::vector<torch::Tensor> zs;
     for (int s = 0; s < S; ++s) zs.push_back(z_all[s][s % slots]);
-    y = d.vae->Decode(torch::stack(zs), cond, start_f, end_f).contiguous();
+    y = d.vae->DecodeWithContacts(torch::stack(zs), cond, start_f, end_f);
   } else {
-    y = d.vae->Sample(start_f, end_f, gait_hot, noise).contiguous();
+    y = d.vae->SampleWithContacts(start_f, end_f, gait_hot, noise);
   }
+  const torch::Tensor frames = y.frames.contiguous();
   // Back to the world frame.
   GeneratedTransitions out;
   for (int s = 0; s < S; ++s) {
     motion::JoinGaps gaps;
-    out.transitions.push_back(TransitionToWorld(std::vector<float>(y[s].data_ptr<float>(), y[s].data_ptr<float>() + y[s].numel()),
+    const torch::Tensor f = frames[s];
+    out.transitions.push_back(TransitionToWorld(std::vector<float>(f.data_ptr<float>(), f.data_ptr<float>() + f.numel()),
                                                 t_b, history, targets[s], d.stats, correct_joins, &gaps));
     out.raw_gaps.push_back(gaps);
+    if (y.contact_logits.defined()) out.contacts.push_back(ContactFlags(y.contact_logits[s]));
   }
   return out;
 }

@@ -17,6 +17,9 @@ namespace ainb::ml {
 struct GeneratedTransitions {
   std::vector<motion::Clip> transitions;  // one per target, T_b frames, world frame
   std::vector<motion::JoinGaps> raw_gaps; // the model's join mismatch before correction
+  // With a contact head: per transition, its frames' contacts (T_b * 4,
+  // 0/1, motion::FootJointSlot order); empty otherwise.
+  std::vector<std::vector<uint8_t>> contacts;
 };
 
 class TransitionModel {
@@ -29,6 +32,7 @@ class TransitionModel {
   int TransitionFrames() const;
   int ContextFrames() const;     // T_s (= T_e)
   bool HasSampler() const;
+  bool HasContactHead() const;
   std::string Variant() const;   // "ainb", "ainb_mhsa", "ainb_no_ofe"
   // 95th percentile of |heading change| across the training windows
   // (degrees), from the weights' metadata; NaN for models without it.

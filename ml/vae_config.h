@@ -25,6 +25,11 @@ struct VaeConfig {
   // Root translation decoded as an offset from the straight line between
   // the contexts (see AinbVaeImpl::Decode); false in the first models.
   bool root_residual = true;
+  // A contact head: 4 foot-contact logits per transition frame (left
+  // ankle, left toe, right ankle, right toe: motion::FootJointSlot order),
+  // trained against the height/speed rule on the real frames. False in
+  // older weights.
+  bool contact_head = false;
 
   // "ainb" / "ainb_mhsa" / "ainb_no_ofe".
   std::string VariantName() const;

@@ -28,6 +28,21 @@ WindowTensor BuildInbetweenWindows(const motion::Dataset& d, const std::vector<m
   return w;
 }
 
+torch::Tensor BuildTargetWindows(const motion::Dataset& d, const std::vector<motion::ClipWindow>& w,
+                           const motion::FeatureStats& stats, const std::vector<std::string>& actions, torch::Tensor& labels) {
+  const int64_t N = static_cast<int64_t>(w.size()), L = w.empty() ? 0 : w[0].length;
+  torch::Tensor x = torch::empty({N, L, motion::kFeatureDim});
+  labels = torch::empty({N}, torch::kLong);
+  for (int64_t i = 0; i < N; ++i) {
+    std::vector<float> f = motion::EncodeWindow(d.clips[w[i].clip_index].clip, w[i].first, w[i].length, 0);
+    stats.Normalize(f.data(), w[i].length);
+    std::copy(f.begin(), f.end(), x.data_ptr<float>() + i * L * motion::kFeatureDim);
+    const auto it = std::find(actions.begin(), actions.end(), d.clips[w[i].clip_index].content);
+    labels[i] = static_cast<int64_t>(it - actions.begin());
+  }
+  return x;
+}
+
 float InbetweenTurnDeg(const motion::Dataset& d, const motion::ClipWindow& w, int t_s, int t_b) {
   const motion::Clip& clip = d.clips[w.clip_index].clip;
   const float change = motion::WrapAngle(motion::RootHeadingRad(clip, w.first + t_s + t_b) -

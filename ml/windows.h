@@ -24,6 +24,12 @@ struct WindowTensor {
 WindowTensor BuildInbetweenWindows(const motion::Dataset& d, const std::vector<motion::ClipWindow>& windows,
                                    const motion::FeatureStats& stats, const VaeConfig& c);
 
+// Target windows as the MDM sees them: (N, length, feature_dim) normalised,
+// each canonicalised on its first frame; labels receives each window's
+// clip content as an index into `actions` (actions.size() when absent).
+torch::Tensor BuildTargetWindows(const motion::Dataset& d, const std::vector<motion::ClipWindow>& windows,
+                                 const motion::FeatureStats& stats, const std::vector<std::string>& actions, torch::Tensor& labels);
+
 // |heading change| in degrees an in-betweening window asks for: from its
 // last start frame (first + t_s - 1) to its first end frame (first + t_s + t_b).
 float InbetweenTurnDeg(const motion::Dataset& d, const motion::ClipWindow& w, int t_s, int t_b);

@@ -1,7 +1,7 @@
 # motion/: skeletons, clips, kinematics, file formats, contacts, datasets.
 # Pure C++ (GLM, libzip, liblzma, nlohmann-json): no torch, no GL.
 set(AINB_MOTION_SOURCES
-  rotation.cpp skeleton.cpp clip.cpp kinematics.cpp contacts.cpp
+  rotation.cpp skeleton.cpp clip.cpp kinematics.cpp contacts.cpp contact_heights.cpp
   file_util.cpp bvh.cpp retarget.cpp builtin_clip.cpp import.cpp dataset.cpp
   join.cpp transitions.cpp foot_lock.cpp mirror.cpp training_data.cpp)
 # The formats only the desktop tool reads and writes (the training-only

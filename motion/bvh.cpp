@@ -173,14 +173,32 @@ void ParseJointBody(Reader& r, RawClip& clip, int index, int depth) {
   }
 }
 
-// Guesses metres per file unit from the longest root-to-leaf path length.
+// Guesses metres per file unit from the longest path from the body's first
+// branching joint (the first with two or more children: the pelvis in every
+// hierarchy seen) to a leaf. The joints above it only place the body: the
+// Bandai-Namco files' joint_Root holds the Hips 4.6 m (460 units) from the
+// origin in the rest pose, which counted as body size would make their
+// centimetres millimetres. Without a branching joint, paths start at the root.
 float GuessUnitScale(const RawClip& clip) {
-  std::vector<float> path(clip.joints.size(), 0.0f);
+  const size_t n = clip.joints.size();
+  std::vector<int> children(n, 0);
+  for (const RawJoint& j : clip.joints)
+    if (j.parent >= 0) ++children[j.parent];
+  size_t body = 0;
+  for (size_t i = 0; i < n; ++i)
+    if (children[i] >= 2) {
+      body = i;
+      break;
+    }
+  // Parents come before children, so one pass measures every path.
+  std::vector<float> path(n, -1.0f);  // -1: not below the body joint
   float longest = 0.0f;
-  for (size_t i = 0; i < clip.joints.size(); ++i) {
+  for (size_t i = body; i < n; ++i) {
     const int p = clip.joints[i].parent;
-    path[i] = (p >= 0 ? path[p] + glm::length(clip.joints[i].offset) : 0.0f);
-    float leaf = path[i] + (clip.joints[i].has_end_site ? glm::length(clip.joints[i].end_site_offset) : 0.0f);
+    if (i == body) path[i] = 0.0f;
+    else if (p >= 0 && path[p] >= 0.0f) path[i] = path[p] + glm::length(clip.joints[i].offset);
+    else continue;
+    const float leaf = path[i] + (clip.joints[i].has_end_site ? glm::length(clip.joints[i].end_site_offset) : 0.0f);
     longest = std::max(longest, leaf);
   }
   // A human's pelvis-to-hand or pelvis-to-head path is ~0.7-1.1 m.

@@ -27,7 +27,9 @@ namespace ainb::motion {
 namespace {
 
 // Bump when retargeting, resampling or the cache layout changes.
-constexpr uint32_t kCacheVersion = 3;
+// 4: BVH units guessed from the body (a cache of version 3 may hold the
+// shared clips read as millimetres).
+constexpr uint32_t kCacheVersion = 4;
 constexpr char kCacheMagic[8] = {'A', 'I', 'N', 'B', 'D', 'S', 'C', '1'};
 
 std::string Lower(std::string s) {

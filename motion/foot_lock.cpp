@@ -200,14 +200,18 @@ bool FootLockJob::Run() const {
   return true;
 }
 
+std::vector<uint8_t> LockContacts(const Clip& clip, const FootLockParams& params) {
+  ContactParams rule;
+  rule.contact_speed_threshold_m_s = params.contact_speed_m_s;
+  return AnalyzeContacts(clip, rule).contact;
+}
+
 FootLockResult LockFeet(const Clip& clip, int first_editable, const std::vector<uint8_t>& contact, const FootLockParams& params,
                         int end_editable) {
   if (!IsCanonicalTopology(clip.GetSkeleton()))
     throw Error("foot lock: the clip is not on the canonical 24-joint skeleton (retarget it first)");
   const int frames = clip.FrameCount();
-  ContactParams rule;
-  rule.contact_speed_threshold_m_s = params.contact_speed_m_s;
-  std::vector<uint8_t> flags = contact.empty() ? AnalyzeContacts(clip, rule).contact : contact;
+  std::vector<uint8_t> flags = contact.empty() ? LockContacts(clip, params) : contact;
   if (flags.size() != static_cast<size_t>(frames) * kFootSlotCount)
     throw Error("foot lock: contact flags for " + std::to_string(flags.size() / kFootSlotCount) + " frames, clip has " +
                 std::to_string(frames));

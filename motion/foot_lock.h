@@ -74,8 +74,12 @@ struct FootLockResult {
   Clip clip;
   int unreachable_frames = 0;  // frames where either leg could not reach its lock
 };
+// The contacts LockFeet finds without flags: motion/contacts.h's rule with
+// the lock's speed limit (params.contact_speed_m_s). frames * 4.
+std::vector<uint8_t> LockContacts(const Clip& clip, const FootLockParams& params = {});
+
 // The job on a whole clip (allocating wrapper). `contact` as for the job;
-// empty = the height/speed rule of motion/contacts.h on the clip itself.
+// empty = LockContacts(clip, params).
 FootLockResult LockFeet(const Clip& clip, int first_editable, const std::vector<uint8_t>& contact = {},
                         const FootLockParams& params = {}, int end_editable = -1);
 

@@ -197,7 +197,8 @@ const BodyMesh& BodyLibrary::For(const motion::Skeleton& skeleton, BodyDetail de
 }
 
 PreparedClip PreparedClip::Make(const motion::Clip& clip, std::vector<ClipSegment> segments, glm::vec3 offset_m,
-                                float opacity) {
+                                float opacity,
+                                const motion::ContactParams& contact_params) {
   if (!motion::IsCanonicalTopology(clip.GetSkeleton()))
     throw motion::Error("render: the clip is not on the canonical skeleton");
   PreparedClip p;
@@ -207,7 +208,7 @@ PreparedClip PreparedClip::Make(const motion::Clip& clip, std::vector<ClipSegmen
   p.opacity = opacity;
   p.positions_m = motion::GlobalPositions(clip);
   p.rotations = motion::GlobalRotations(clip);
-  p.contacts = motion::AnalyzeContacts(motion::Span<const glm::vec3>(p.positions_m), clip.FrameCount(), clip.Fps());
+  p.contacts = motion::AnalyzeContacts(motion::Span<const glm::vec3>(p.positions_m), clip.FrameCount(), clip.Fps(), contact_params);
   for (glm::vec3& v : p.positions_m) v += offset_m;
   return p;
 }

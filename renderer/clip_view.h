@@ -84,8 +84,11 @@ struct PreparedClip {
   motion::ContactAnalysis contacts;
 
   // clip must outlive this. Throws when the clip is not canonical.
+  // contact_params: the contact overlay's thresholds (a loaded clip's own:
+  // motion::ContactParamsForClip; generated motion keeps the defaults).
   static PreparedClip Make(const motion::Clip& clip, std::vector<ClipSegment> segments = {},
-                           glm::vec3 offset_m = glm::vec3(0.0f), float opacity = 1.0f);
+                           glm::vec3 offset_m = glm::vec3(0.0f), float opacity = 1.0f,
+                           const motion::ContactParams& contact_params = {});
   SegmentKind KindAt(int frame) const;
 };
 

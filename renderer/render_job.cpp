@@ -88,7 +88,7 @@ std::vector<uint8_t> OffscreenRenderer::Render(const RenderRequest& r) {
   if (!reuse) {
     prepared_.clear();
     prepared_.reserve(r.clips.size());
-    for (const RenderClip& c : r.clips) prepared_.push_back(PreparedClip::Make(*c.clip, c.segments, c.offset_m, c.opacity));
+    for (const RenderClip& c : r.clips) prepared_.push_back(PreparedClip::Make(*c.clip, c.segments, c.offset_m, c.opacity, c.contact_params));
     prepared_for_ = r.clips;
     prepared_fingerprints_ = prints;
   }

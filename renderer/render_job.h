@@ -22,6 +22,7 @@ struct RenderClip {
   std::vector<ClipSegment> segments;
   glm::vec3 offset_m{0.0f};
   float opacity = 1.0f;
+  motion::ContactParams contact_params;  // the contact overlay's thresholds
 };
 
 struct RenderRequest {

@@ -246,6 +246,12 @@ void AddEvalCommand(CLI::App& app, int argc, char** argv) {
   cmd->add_flag("--foot-lock", a->o.foot_lock, "Also every method through the foot lock, as rows <method>_lock");
   cmd->add_option("--foot-lock-speed", a->o.foot_lock_speed, "The foot lock's contact speed limit, m/s (default: its own)")
       ->check(FiniteIn(0.1, 10.0));
+  cmd->add_option_function<std::string>(
+         "--lock-contacts", [a](const std::string& v) { a->o.lock_contacts = ml::ParseLockContactSource(v); },
+         std::string("The foot lock's contacts: rule (the height/speed rule), model (the models' contact heads where they "
+                     "made the frames, the rule elsewhere) or either (a contact where either says so) (default ") +
+             ml::LockContactSourceName(ml::kDefaultLockContacts) + ")")
+      ->check(CLI::IsMember({"rule", "model", "either"}));
   cmd->callback([a] { RunEval(*a); });
 }
 

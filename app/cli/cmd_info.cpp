@@ -7,6 +7,7 @@
 
 #include "app/cli/commands.h"
 #include "motion/file_util.h"
+#include "motion/contact_heights.h"
 #include "motion/contacts.h"
 #include "motion/kinematics.h"
 
@@ -23,7 +24,13 @@ struct InfoArgs {
 nlohmann::ordered_json Describe(const std::string& path, const InfoArgs& a) {
   const motion::ImportedClip in = LoadClipArg(path, a.read, false);
   const motion::Clip& c = in.clip;
-  const motion::ContactAnalysis ca = motion::AnalyzeContacts(c);
+  // Contacts at this clip's own planted-foot heights (the defaults on the
+  // shared mocap and anything like it: motion/contact_heights.h).
+  const motion::ContactParams params = motion::ContactParamsForClip(c);
+  const motion::ContactParams defaults;
+  const bool moved = params.toe_height_threshold_m != defaults.toe_height_threshold_m ||
+                     params.ankle_height_threshold_m != defaults.ankle_height_threshold_m;
+  const motion::ContactAnalysis ca = motion::AnalyzeContacts(c, params);
   const float turn_deg = motion::TotalHeadingChangeRad(c) * 57.2957795f;
   nlohmann::ordered_json j;
   j["file"] = path;
@@ -38,6 +45,8 @@ nlohmann::ordered_json Describe(const std::string& path, const InfoArgs& a) {
   j["contact_frames"] = {{"left", ca.stats.contact_frames_left}, {"right", ca.stats.contact_frames_right}};
   j["mean_sliding_cm_s"] = ca.stats.mean_sliding_cm_s;
   j["skating_ratio"] = ca.stats.skating_ratio;
+  j["contact_heights_m"] = {{"toe", params.toe_height_threshold_m}, {"ankle", params.ankle_height_threshold_m},
+                            {"skate", params.skate_height_threshold_m}, {"from_clip", moved}};
   if (a.json) return j;
   std::printf("file                %s\n", path.c_str());
   std::printf("format              %s (joint map: %s)\n", in.format.c_str(), in.mapping.c_str());
@@ -48,7 +57,13 @@ nlohmann::ordered_json Describe(const std::string& path, const InfoArgs& a) {
   std::printf("foot contact        left %d frames, right %d frames\n", ca.stats.contact_frames_left,
               ca.stats.contact_frames_right);
   std::printf("sliding in contact  %.2f cm/s mean\n", ca.stats.mean_sliding_cm_s);
-  std::printf("skating ratio       %.3f (GMD: toe < 5 cm in both frames, > 0.5 m/s)\n", ca.stats.skating_ratio);
+  std::printf("skating ratio       %.3f (GMD: toe < %.1f cm in both frames, > 0.5 m/s)\n", ca.stats.skating_ratio,
+              100.0f * params.skate_height_threshold_m);
+  if (moved)
+    std::printf("contact heights     toe %.1f cm, ankle %.1f cm (this clip's planted feet stand apart from the shared "
+                "mocap's, whose are %.0f / %.0f cm)\n",
+                100.0f * params.toe_height_threshold_m, 100.0f * params.ankle_height_threshold_m,
+                100.0f * defaults.toe_height_threshold_m, 100.0f * defaults.ankle_height_threshold_m);
   return j;
 }
 

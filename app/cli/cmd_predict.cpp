@@ -26,6 +26,7 @@ namespace {
 struct PredictArgs {
   std::string history = "builtin", action, transition = "Walk", out, bvh_dir, json, render, models, mdm, vae, sampler;
   bool no_sampler = false, no_join_correction = false, no_foot_lock = false;
+  std::string lock_contacts = ml::LockContactSourceName(ml::kDefaultLockContacts);
   ClipReadArgs read;
   std::vector<std::string> then;
   int history_frames = 10, history_end = -1, samples = 10, steps = ml::kDefaultDiffusionSteps, length = 0, threads = 0;
@@ -108,8 +109,9 @@ void RunPredict(const PredictArgs& a) {
   ml::Prediction p = predictor->PredictChain(history, stages, o);
   std::fprintf(stderr, "\n");
   // Foot lock (motion/foot_lock.h) on everything after the history, with the
-  // contacts the height/speed rule finds in the generated frames; the raw
-  // model output stays measurable in the report.
+  // models' own contacts where they have contact heads (ml/contact_head.h)
+  // and the height/speed rule elsewhere (--lock-contacts rule: the rule
+  // everywhere); the raw model output stays measurable in the report.
   struct Feet {
     motion::SlidingStats transition_raw, target_raw, transition, target;
     int unreachable_frames = 0;
@@ -125,7 +127,7 @@ void RunPredict(const PredictArgs& a) {
     feet[i].transition_raw = feet[i].transition = part(s.clip, s, "transition");
     feet[i].target_raw = feet[i].target = part(s.clip, s, "target");
     if (a.no_foot_lock) continue;
-    motion::FootLockResult locked = motion::LockFeet(s.clip, s.history_frames);
+    motion::FootLockResult locked = ml::LockSample(s, {}, ml::ParseLockContactSource(a.lock_contacts));
     s.clip = std::move(locked.clip);
     feet[i].unreachable_frames = locked.unreachable_frames;
     feet[i].transition = part(s.clip, s, "transition");
@@ -192,6 +194,8 @@ void RunPredict(const PredictArgs& a) {
                                       {"contact_frames_right", st.contact_frames_right}};
       };
       js["foot_lock"] = !a.no_foot_lock;
+      // Whose contacts the lock held (ml::LockContactSource; "rule" when the models have no contact heads).
+      if (!a.no_foot_lock) js["foot_lock_contacts"] = s.model_contact.empty() ? "rule" : a.lock_contacts;
       js["transition_sliding"] = stats(ft.transition);          // what was written
       js["transition_sliding_raw"] = stats(ft.transition_raw);  // the model's own frames
       js["target_sliding"] = stats(ft.target);
@@ -242,6 +246,11 @@ void AddPredictCommand(CLI::App& app) {
                   std::string("Diversity sampler weights (default MODELS/") + ml::kSamplerFile + " when present)");
   cmd->add_flag("--no-join-correction", a->no_join_correction,
                 "Keep the transition exactly as the model decoded it (joins may jump; the report gives the gaps)");
+  cmd->add_option("--lock-contacts", a->lock_contacts,
+                  "The foot lock's contacts: rule (the height/speed rule), model (the models' contact heads where they made "
+                  "the frames, the rule elsewhere) or either (a contact where either says so)")
+      ->check(CLI::IsMember({"rule", "model", "either"}))
+      ->capture_default_str();
   cmd->add_flag("--no-foot-lock", a->no_foot_lock,
                 "Write the models' raw frames (default: planted feet held by leg IK after the history; the report gives both)");
   cmd->add_flag("--no-sampler", a->no_sampler, "Sample the VAE's prior directly instead of the diversity sampler");

@@ -8,6 +8,7 @@
 
 #include "app/cli/commands.h"
 #include "motion/error.h"
+#include "motion/contact_heights.h"
 #include "motion/file_util.h"
 #include "motion/gltf_import.h"
 #include "renderer/render_job.h"
@@ -69,8 +70,11 @@ void RunRender(const RenderArgs& a) {
   req.overlays = renderer::ParseOverlays(a.overlays);
   req.filmstrip_every = a.filmstrip;
   req.legend = !a.no_legend;
-  for (size_t i = 0; i < clips.size(); ++i)
-    req.clips.push_back({&clips[i], segments[i], glm::vec3(1.2f * static_cast<float>(i), 0.0f, 0.0f), 1.0f});
+  for (size_t i = 0; i < clips.size(); ++i) {
+    req.clips.push_back({&clips[i], segments[i], glm::vec3(1.2f * static_cast<float>(i), 0.0f, 0.0f), 1.0f, {}});
+    // A recorded clip's contacts at its own feet's heights; predictions keep the defaults.
+    if (!a.clip.empty()) req.clips.back().contact_params = motion::ContactParamsForClip(clips[i]);
+  }
   const int frame_count = clips[0].FrameCount();
 
   renderer::OffscreenRenderer r(a.width, a.height, smpl, a.msaa);

@@ -27,7 +27,9 @@ struct TrainArgs {
   int dim = 128, layers = 2, heads = 4, ffn = 256, latent = 64;
   double lr = 1e-3, checkpoint_minutes = 10.0, max_minutes = 0.0;
   int64_t max_steps = 0;
-  double w_mse = 100.0, w_kl = 0.001, w_root = 1.0, w_foot = 0.0;
+  double w_mse = 100.0, w_kl = 0.001, w_root = 1.0, w_foot = 0.0, w_contact = 0.0;
+  std::string init;
+  bool only_contact_head = false;
   double cfg_dropout = 0.1;
   double w_div = 200.0, sigma = 20.0;  // sampler
   uint64_t seed = 1;
@@ -72,6 +74,31 @@ void AddDeviceOption(CLI::App* cmd, TrainArgs* a) {
   cmd->add_option("--device", a->device, "Where to train: cpu, cuda or cuda:N (needs a CUDA LibTorch: scripts/train_gpu.sh)");
 }
 
+// The learned contacts (vae, mdm: ml/contact_head.h).
+void AddContactOptions(CLI::App* cmd, TrainArgs* a) {
+  cmd->add_option("--w-contact", a->w_contact,
+                  "Give the model a contact head (4 foot-contact logits per frame) trained with this weight on its "
+                  "cross-entropy against the height/speed rule on the real frames (0 = no head)")
+      ->check(CLI::NonNegativeNumber);
+  cmd->add_option("--init", a->init,
+                  "Start from these weights (their architecture and feature statistics: the size options are ignored); a "
+                  "contact head they lack starts fresh");
+  cmd->add_flag("--only-contact-head", a->only_contact_head,
+                "Train the contact head alone (needs --init and --w-contact): every other tensor stays the file's");
+}
+
+template <typename Options>
+void FillContact(Options& o, const TrainArgs& a) {
+  o.w_contact = a.w_contact;
+  o.init = a.init;
+  o.only_contact_head = a.only_contact_head;
+}
+
+// "; contact head: accuracy ... on validation" when the run had one.
+std::string ContactReportText(const ml::ContactAgreement& v) {
+  return v.frames > 0 ? "; contact head on validation: " + ml::ContactAgreementText(v) : "";
+}
+
 void AddCheckpointOptions(CLI::App* cmd, TrainArgs* a) {
   cmd->add_option("--checkpoint-minutes", a->checkpoint_minutes, "Write OUT.ckpt this often (also at each epoch end)");
   cmd->add_flag("--resume", a->resume, "Continue exactly where OUT.ckpt left off (weights, Adam moments, random state)");
@@ -90,6 +117,7 @@ void RunTrainVae(const TrainArgs& a) {
   o.mirror = !a.no_mirror;
   o.balance_turns = a.balance_turns;
   o.device = a.device;
+  FillContact(o, a);
   o.config.t_b = a.tb;
   o.config.dim = a.dim;
   o.config.layers = a.layers;
@@ -100,9 +128,9 @@ void RunTrainVae(const TrainArgs& a) {
   else if (a.variant == "no_ofe") o.config.orientation_extractors = false;
   else if (a.variant != "ainb") throw motion::Error("train vae: --variant must be ainb, mhsa or no_ofe");
   const ml::VaeTrainReport r = ml::TrainVae(o);
-  std::printf("wrote %s (+ %s.md): %d epochs, %lld steps, %.1f min, final loss %.4f (mse %.4f, kl %.3f), test mse %.4f\n",
+  std::printf("wrote %s (+ %s.md): %d epochs, %lld steps, %.1f min, final loss %.4f (mse %.4f, kl %.3f), validation mse %.4f%s\n",
               a.out.c_str(), a.out.c_str(), r.epochs_done, static_cast<long long>(r.steps), r.seconds / 60.0, r.final_loss,
-              r.final_mse, r.final_kl, r.test_mse);
+              r.final_mse, r.final_kl, r.test_mse, ContactReportText(r.val_contacts).c_str());
 }
 
 void RunTrainMdm(const TrainArgs& a, int frames) {
@@ -119,9 +147,11 @@ void RunTrainMdm(const TrainArgs& a, int frames) {
   o.w_root = a.w_root;
   o.cfg_dropout = a.cfg_dropout;
   o.device = a.device;
+  FillContact(o, a);
   const ml::MdmTrainReport r = ml::TrainMdm(o);
-  std::printf("wrote %s (+ %s.md): %d epochs, %lld steps, %.1f min, final loss %.4f, test loss %.4f\n", a.out.c_str(),
-              a.out.c_str(), r.epochs_done, static_cast<long long>(r.steps), r.seconds / 60.0, r.final_loss, r.test_loss);
+  std::printf("wrote %s (+ %s.md): %d epochs, %lld steps, %.1f min, final loss %.4f, validation loss %.4f%s\n", a.out.c_str(),
+              a.out.c_str(), r.epochs_done, static_cast<long long>(r.steps), r.seconds / 60.0, r.final_loss, r.test_loss,
+              ContactReportText(r.val_contacts).c_str());
 }
 
 void RunTrainSampler(const TrainArgs& a, const std::string& vae, int samples) {
@@ -203,6 +233,7 @@ void AddTrainCommand(CLI::App& app, int argc, char** argv) {
   vae->add_option("--latent", a->latent, "Latent size")->check(CLI::PositiveNumber);
   AddCheckpointOptions(vae, a.get());
   AddDeviceOption(vae, a.get());
+  AddContactOptions(vae, a.get());
   AddMirrorOption(vae, a.get());
   vae->add_option("--balance-turns", a->balance_turns,
                   "Repeat windows of rarer heading-change bins (0-45/45-90/90-180 deg) towards the largest bin's count, "
@@ -243,6 +274,7 @@ void AddTrainCommand(CLI::App& app, int argc, char** argv) {
   mdm->add_option("--max-windows", m->max_windows, "Use at most this many training windows (0 = all)");
   AddCheckpointOptions(mdm, m.get());
   AddDeviceOption(mdm, m.get());
+  AddContactOptions(mdm, m.get());
   AddMirrorOption(mdm, m.get());
   mdm->add_option("--w-foot", m->w_foot,
                   "Weight of the foot-contact term on the x0 estimate, with global translation: speed (m/s) of the "

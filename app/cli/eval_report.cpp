@@ -270,9 +270,23 @@ std::string EvalReport(const json& r, const ReportInfo& info) {
        "the ground truth itself: its figures are the floor a model should approach.\n\n";
   if (meta.value("foot_lock", false))
     s << "**Foot lock.** Every method also appears as `<method>_lock`: its frames through the foot lock "
-         "(motion/foot_lock.h; contacts by the height/speed rule; in-betweening with both contexts fixed, prediction "
+         "(motion/foot_lock.h; contacts as `--lock-contacts` says, by default the height/speed rule; in-betweening with both contexts fixed, prediction "
          "after the history, `mdm_lock` = the MDM targets alone), beside the raw rows, so post-processing is "
          "compared for every method alike.\n\n";
+  if (r.contains("contact_heads")) {
+    s << "**Contact heads.** The models' own foot contacts (4 per frame: left/right ankle and toe) against the "
+         "height/speed rule on the split's real windows (AinB-VAE: the transition frames through the posterior of the "
+         "real transition; MDM: the real window at t = 0, the step a prediction's contacts come from):\n\n"
+         "| model | accuracy | rule's contact share | precision | recall | foot-frames |\n| --- | ---: | ---: | ---: | ---: | ---: |\n";
+    for (const auto& [name, h] : r["contact_heads"].items()) {
+      char row[200];
+      std::snprintf(row, sizeof row, "| %s | %.1f%% | %.1f%% | %.1f%% | %.1f%% | %lld |\n", name.c_str(), 100.0 * h["accuracy"].get<double>(),
+                    100.0 * h["contact_share"].get<double>(), 100.0 * h["precision"].get<double>(),
+                    100.0 * h["recall"].get<double>(), static_cast<long long>(h["frames"].get<int64_t>()));
+      s << row;
+    }
+    s << "\nThe foot lock's rows take their contacts from: " << meta.value("foot_lock_contacts", std::string("rule")) << ".\n\n";
+  }
   if (r.contains("inbetweening")) {
     s << "In-betweening methods: ainb = AinB-VAE (prior samples), ainb_sampler = with the diversity sampler, ainb_mhsa / "
          "ainb_no_ofe = the ablations, rmi = RMI-style recurrent transition network, interp = LERP root + SLERP "

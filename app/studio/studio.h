@@ -37,6 +37,7 @@
 #include "ml/runtime.h"
 #include "motion/builtin_clip.h"
 #include "motion/bvh.h"
+#include "motion/contact_heights.h"
 #include "motion/error.h"
 #include "motion/file_util.h"
 #include "motion/foot_lock.h"

@@ -17,7 +17,9 @@ void Studio::LoadSource(const std::string& path) {
     name = path;
   }
   if (clip->FrameCount() < 5) throw motion::Error(path + ": only " + std::to_string(clip->FrameCount()) + " frames; a history needs at least 5");
-  auto prepared = std::make_unique<renderer::PreparedClip>(renderer::PreparedClip::Make(*clip));
+  // The loaded clip's contact overlay at its own feet's heights (motion/contact_heights.h).
+  auto prepared = std::make_unique<renderer::PreparedClip>(
+      renderer::PreparedClip::Make(*clip, {}, glm::vec3(0.0f), 1.0f, motion::ContactParamsForClip(*clip)));
   // Replace only once everything succeeded: a bad file keeps the previous state.
   worker_->Cancel();
   source_ = std::move(clip);
@@ -88,7 +90,7 @@ void Studio::ApplyFootLock() {
   prediction_ = raw_prediction_;
   if (prediction_ && session_.foot_lock)
     for (ml::PredictedSample& s : prediction_->samples) {
-      s.clip = motion::LockFeet(s.clip, s.history_frames).clip;
+      s.clip = ml::LockSample(s).clip;
       s.transition_sliding = motion::AnalyzeContacts(s.clip.Slice(s.history_frames, s.transition_frames)).stats;
     }
   RebuildDisplay();

@@ -7,7 +7,10 @@
 #include <gtest/gtest.h>
 #include <nlohmann/json.hpp>
 
+#include "motion/builtin_clip.h"
+#include "motion/bvh.h"
 #include "motion/file_util.h"
+#include "motion/kinematics.h"
 #include "test_support.h"
 
 namespace fs = std::filesystem;
@@ -103,6 +106,19 @@ TEST(Cli, InfoOnBuiltinClipAsJson) {
   EXPECT_TRUE(j.contains("mean_root_speed_m_s"));
   const CliRun text = Ainb("info builtin");
   EXPECT_NE(text.out.find("heading change"), std::string::npos);
+  EXPECT_FALSE(j["contact_heights_m"]["from_clip"].get<bool>());
+  // The same walk with its feet 8 cm higher (another library's skeleton or
+  // floor): info takes the heights from the clip and finds its contacts.
+  const std::string dir = ainb::test::ScratchDir("cli_info_heights");
+  const ainb::motion::Clip raised = ainb::motion::TransformClip(ainb::motion::MakeBuiltinWalk(), 0.0f, glm::vec3(0.0f, 0.08f, 0.0f));
+  ainb::motion::WriteFileAtomic(dir + "/raised.bvh", ainb::motion::WriteBvh(raised));
+  const CliRun up = Ainb("info " + dir + "/raised.bvh --json");
+  ASSERT_EQ(up.code, 0) << up.out;
+  const auto k = nlohmann::json::parse(up.out);
+  EXPECT_TRUE(k["contact_heights_m"]["from_clip"].get<bool>()) << up.out;
+  EXPECT_NEAR(k["contact_frames"]["left"].get<double>(), j["contact_frames"]["left"].get<double>(),
+              0.1 * j["contact_frames"]["left"].get<double>()) << up.out;
+  EXPECT_NE(Ainb("info " + dir + "/raised.bvh").out.find("contact heights"), std::string::npos);
 }
 
 TEST(Cli, InfoOnEverySharedClip) {
@@ -356,4 +372,39 @@ TEST(Cli, NonUtf8PathsAndControlBytesAreSafe) {
   EXPECT_EQ(bad.out.find('\x1b'), std::string::npos) << "raw escape byte on the terminal";
   EXPECT_EQ(bad.out.find('\x07'), std::string::npos);
   EXPECT_NE(bad.out.find("\\x1b"), std::string::npos) << bad.out;
+}
+
+// Learned contacts on the command line: a contact head trained alone onto
+// trained weights keeps every other tensor (the prediction's frames), the
+// option rules fail in one line, and predict reports whose contacts the
+// foot lock held.
+TEST(Cli, ContactHeadsTrainOntoTrainedWeights) {
+  ExpectCleanFailure(Ainb("train vae --out /tmp/never.safetensors --only-contact-head --w-contact 1"), "--only-contact-head needs --init");
+  for (const std::string cmd : {"predict --action kick --out /tmp/never.glb", "eval --out /tmp/never"}) {
+    const CliRun r = Ainb(cmd + " --lock-contacts heads");
+    EXPECT_NE(r.code, 0) << r.out;
+    EXPECT_NE(r.out.find("--lock-contacts: heads not in {rule,model,either}"), std::string::npos) << r.out;
+  }
+  const std::string dir = ainb::test::ScratchDir("cli_contact_heads");
+  const CliRun p = Ainb("predict --action kick --samples 2 --steps 2 --seed 1 --lock-contacts either --out " + dir + "/p.glb --json " +
+                        dir + "/p.json");
+  ASSERT_EQ(p.code, 0) << p.out;
+  const auto j = nlohmann::json::parse(ainb::motion::ReadFileBytes(dir + "/p.json"));
+  EXPECT_EQ(j["samples"][0]["foot_lock_contacts"], "either") << "the shipped models have contact heads";
+  AINB_REQUIRE_SHARED_DATA(root);
+  const std::string data = " --data " + root + " --max-windows 64 --batch 16 --threads 2 --seed 3 --epochs 1";
+  for (const std::string kind : {"mdm", "vae"}) {
+    SCOPED_TRACE(kind);
+    const std::string base = dir + "/" + kind + ".safetensors", head = dir + "/" + kind + "_head.safetensors";
+    const std::string size = kind == "mdm" ? " --dim 32 --layers 1 --ffn 64" : " --dim 32 --layers 1 --ffn 64 --latent 8";
+    ASSERT_EQ(Ainb("train " + kind + data + size + " --max-steps 2 --out " + base).code, 0);
+    const CliRun r = Ainb("train " + kind + data + " --init " + base + " --w-contact 1 --only-contact-head --max-steps 3 --out " + head);
+    ASSERT_EQ(r.code, 0) << r.out;
+    EXPECT_NE(r.out.find("contact head on validation: accuracy"), std::string::npos) << r.out;
+    const std::string card = ainb::motion::ReadFileBytes(head + ".md");
+    EXPECT_NE(card.find("the contact head alone was trained"), std::string::npos) << card;
+    // The head's two tensors are added; the rest are the initial file's bytes.
+    EXPECT_GT(TensorBytes(head).size(), TensorBytes(base).size());
+    EXPECT_NE(TensorBytes(head).find(TensorBytes(base).substr(0, 4096)), std::string::npos);
+  }
 }

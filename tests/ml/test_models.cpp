@@ -325,45 +325,10 @@ TEST(Mdm, GuidanceScalesInterpolateBetweenNullAndActionPredictions) {
 #include "motion/contacts.h"
 #include <cstdio>
 
-namespace {
-std::string MakeTinyModels(const std::string& dir) {
-  torch::manual_seed(11);
-  MdmConfig mc;
-  mc.frames = 16;
-  mc.dim = 32;
-  mc.heads = 4;
-  mc.layers = 1;
-  mc.ffn = 64;
-  mc.diffusion_steps = 50;
-  mc.actions = {"bow", "kick", "walk"};
-  MdmDenoiser mdm(mc);
-  motion::FeatureStats stats;
-  stats.mean.assign(motion::kFeatureDim, 0.0f);
-  stats.std.assign(motion::kFeatureDim, 0.05f);  // small: decoded rotations stay near identity
-  for (int j = 0; j < 24; ++j) {
-    stats.mean[6 * j] = 1.0f;      // 6D identity: first column (1,0,0)
-    stats.mean[6 * j + 4] = 1.0f;  // second column (0,1,0)
-  }
-  stats.mean[motion::kFeatureDim - 2] = 0.9f;
-  SafetensorsFile mf = ModuleToSafetensors(*mdm, true);
-  mf.metadata = {{"model", "mdm"}, {"config", mc.ToJson()}, {"feature_stats", stats.ToJson()}};
-  WriteSafetensors(dir + "/mdm.safetensors", mf);
-  VaeConfig vc;
-  vc.t_b = 10;
-  vc.dim = 32;
-  vc.layers = 1;
-  vc.ffn = 64;
-  vc.latent = 8;
-  AinbVae vae(vc);
-  SafetensorsFile vf = ModuleToSafetensors(*vae, true);
-  vf.metadata = {{"model", "ainb_vae"}, {"config", vc.ToJson()}, {"feature_stats", stats.ToJson()}};
-  WriteSafetensors(dir + "/vae.safetensors", vf);
-  return dir;
-}
-}  // namespace
+#include "tiny_models.h"
 
 TEST(Predictor, PipelineShapesPlacementDeterminismAndErrors) {
-  const std::string dir = MakeTinyModels(test::ScratchDir("tiny_models"));
+  const std::string dir = test_models::MakeTinyModels(test::ScratchDir("tiny_models"));
   auto p = Predictor::Load(dir + "/mdm.safetensors", dir + "/vae.safetensors");
   EXPECT_EQ(p->Actions().size(), 3u);
   EXPECT_EQ(p->TransitionFrames(), 10);

@@ -80,6 +80,21 @@ TEST(Bvh, AcceptsCrlfTabsAndScientificNotation) {
   EXPECT_FLOAT_EQ(raw.values[7], -1.5e-3f);
 }
 
+// A placement root far from the body (Bandai-Namco's joint_Root holds the
+// Hips 4.6 m away in the rest pose) is not body size: the body's 110 cm
+// stay centimetres.
+TEST(Bvh, UnitGuessMeasuresTheBodyNotItsPlacement) {
+  const std::string text =
+      "HIERARCHY\nROOT joint_Root\n{\n  OFFSET 0 0 0\n  CHANNELS 6 Xposition Yposition Zposition Zrotation Xrotation Yrotation\n"
+      "  JOINT Hips\n  {\n    OFFSET 0.8 94 -452\n    CHANNELS 3 Zrotation Xrotation Yrotation\n"
+      "    JOINT Spine\n    {\n      OFFSET 0 60 0\n      CHANNELS 3 Zrotation Xrotation Yrotation\n"
+      "      End Site\n      {\n        OFFSET 0 20 0\n      }\n    }\n"
+      "    JOINT LeftLeg\n    {\n      OFFSET 10 -45 0\n      CHANNELS 3 Zrotation Xrotation Yrotation\n"
+      "      End Site\n      {\n        OFFSET 0 -45 0\n      }\n    }\n  }\n}\n"
+      "MOTION\nFrames: 1\nFrame Time: 0.0333333\n0 0 0 0 0 0 0 0 0 0 0 0 0 0 0\n";
+  EXPECT_FLOAT_EQ(ParseBvh(text, "placed.bvh").unit_scale_m, 0.01f);
+}
+
 TEST(Bvh, ThreeChannelRootAndUnitGuess) {
   const RawClip raw = ParseBvh(TinyBvh("3 Zrotation Xrotation Yrotation", "3 Zrotation Xrotation Yrotation", "0 0 0 0 0 0\n", 1), "r.bvh");
   EXPECT_EQ(raw.channels_per_frame, 6);

@@ -119,9 +119,15 @@ TEST(Retarget, EverySharedClipMatchesTheSource) {
     for (const auto& f : std::filesystem::directory_iterator(ds.path() / "data")) {
       if (f.path().extension() != ".bvh") continue;
       const RawClip raw = ReadBvhFile(f.path().string());
+      // Centimetres (a placement root 4.6 m from the body once made them millimetres).
+      ASSERT_FLOAT_EQ(raw.unit_scale_m, 0.01f) << f.path();
       const JointMap map = ResolveJointMap(raw);
       ASSERT_EQ(map.name, "bandai-namco") << f.path();
       const RetargetResult r = Retarget(raw, map);
+      // The body stands at a human's size: the pelvis 0.5-1.3 m up in frame 0
+      // (the retarget error alone is blind to a wrong unit).
+      const float pelvis = r.clip.RootTranslation(0).y;
+      EXPECT_TRUE(pelvis > 0.5f && pelvis < 1.3f) << f.path() << ": pelvis at " << pelvis << " m";
       EXPECT_LT(r.mean_position_error_m, 0.03f) << f.path();
       EXPECT_GT(r.min_foot_height_m, -0.03f) << f.path();
       worst_mean = std::max(worst_mean, r.mean_position_error_m);
@@ -143,6 +149,8 @@ TEST(Retarget, RealClipFacesWhereItWalks) {
   const float travel = std::atan2(v.x, v.z);
   EXPECT_LT(std::fabs(std::remainder(travel - RootHeadingRad(c, mid), 6.2831853f)), 0.5f)
       << "a forward walk must face its direction of travel (left/right not mirrored)";
+  const float speed = std::sqrt(v.x * v.x + v.z * v.z) / (30.0f / c.Fps());
+  EXPECT_TRUE(speed > 0.6f && speed < 2.5f) << "a walk moves at walking speed, not " << speed << " m/s";
 }
 
 #include <sstream>
