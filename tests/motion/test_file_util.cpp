@@ -87,6 +87,8 @@ TEST(FileUtil, SignalledWriteLeavesNoTempFile) {
   EXPECT_TRUE(WIFSIGNALED(status) && WTERMSIG(status) == SIGTERM) << "the child should die of the signal";
   for (const auto& e : fs::directory_iterator(dir))
     EXPECT_EQ(e.path().filename().string().find(".tmp-"), std::string::npos) << "left behind: " << e.path();
-  if (fs::exists(file)) EXPECT_EQ(fs::file_size(file), 32u << 20);
+  if (fs::exists(file)) {
+    EXPECT_EQ(fs::file_size(file), 32u << 20);
+  }
   EXPECT_EQ(TempFilesInFlight(), 0);
 }
