@@ -13,14 +13,16 @@ find_package(PkgConfig REQUIRED)
 pkg_check_modules(CAIRO REQUIRED IMPORTED_TARGET cairo)
 target_link_libraries(ainb PRIVATE ainb_renderer PkgConfig::CAIRO)
 
-# The studio's UI-free parts (playback, worker, session, script): unit-tested.
-add_library(ainb_studio_core STATIC studio/playback.cpp studio/session.cpp studio/script.cpp)
+# The studio's UI-free parts (playback, worker, session, script, document,
+# prediction jobs, script runner): unit-tested without a window or GL.
+add_library(ainb_studio_core STATIC studio/playback.cpp studio/session.cpp studio/script.cpp studio/document.cpp
+            studio/prediction_jobs.cpp studio/script_runner.cpp)
 target_include_directories(ainb_studio_core PUBLIC ${PROJECT_SOURCE_DIR})
 find_package(Threads REQUIRED)
-target_link_libraries(ainb_studio_core PUBLIC ainb_motion Threads::Threads)
+target_link_libraries(ainb_studio_core PUBLIC ainb_ml ainb_renderer ainb_motion Threads::Threads)
 target_compile_options(ainb_studio_core PRIVATE ${AINB_WARNINGS})
 
-add_executable(ainb-studio studio/main.cpp studio/studio_app.cpp studio/studio_document.cpp studio/studio_panels.cpp)
+add_executable(ainb-studio studio/main.cpp studio/studio_app.cpp studio/studio_panels.cpp studio/studio_view.cpp)
 target_link_libraries(ainb-studio PRIVATE ainb_studio_core ainb_ml ainb_renderer ainb_motion CLI11::CLI11)
 target_compile_options(ainb-studio PRIVATE ${AINB_WARNINGS})
 set_target_properties(ainb-studio PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${PROJECT_BINARY_DIR}/bin)

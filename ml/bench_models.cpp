@@ -8,6 +8,7 @@
 #include "ml/ainb_vae.h"
 #include "ml/checkpoint.h"
 #include "ml/mdm.h"
+#include "ml/model_loader.h"
 #include "ml/nn.h"
 #include "ml/train_mdm.h"
 #include "ml/predictor.h"
@@ -39,11 +40,9 @@ std::map<std::string, std::vector<double>> BenchModels(const ModelBenchOptions& 
     for (int r = 0; r < reps; ++r) out["machine_gemm_gflops"].push_back(MeasureGemmGflops(1024, 3));
 
   if (want("vae_decode_10_ms")) {
-    const SafetensorsFile f = ReadSafetensors(vae_path);
-    const VaeConfig c = VaeConfig::FromJson(f.metadata.at("config"), vae_path);
-    AinbVae vae(c);
-    LoadModuleTensors(*vae, f, vae_path);
-    vae->eval();
+    const ModelFile<VaeConfig> f = ReadModel<VaeConfig>(vae_path);
+    const VaeConfig& c = f.config;
+    AinbVae vae = BuildModel<AinbVae>(f);
     torch::manual_seed(0);
     const torch::Tensor s = torch::randn({10, c.t_s, c.feature_dim}), e = torch::randn({10, c.t_e, c.feature_dim});
     const torch::Tensor g = torch::zeros({10, c.gaits}).index_fill_(1, torch::tensor({0}, torch::kLong), 1.0);
@@ -59,10 +58,9 @@ std::map<std::string, std::vector<double>> BenchModels(const ModelBenchOptions& 
                        std::any_of(kMdmBenchSamples.begin(), kMdmBenchSamples.end(),
                                    [&](int n) { return want(MdmBenchKey(n).c_str()); });
   if (any_mdm) {
-    const SafetensorsFile f = ReadSafetensors(mdm_path);
-    const MdmConfig c = MdmConfig::FromJson(f.metadata.at("config"), mdm_path);
-    MdmDenoiser m(c);
-    LoadModuleTensors(*m, f, mdm_path);
+    const ModelFile<MdmConfig> f = ReadModel<MdmConfig>(mdm_path);
+    const MdmConfig& c = f.config;
+    MdmDenoiser m = BuildModel<MdmDenoiser>(f);
     const DiffusionSchedule sched = DiffusionSchedule::Cosine(c.diffusion_steps);
     MdmSampleOptions so;
     so.guidance = DefaultGuidance(c);  // what a prediction pays (guided: two batch rows per sample)
@@ -136,6 +134,28 @@ std::map<std::string, std::vector<double>> BenchModels(const ModelBenchOptions& 
       for (size_t i = 0; i < pred.samples.size(); ++i) anims.push_back({"sample_" + std::to_string(i), &pred.samples[i].clip, {}});
       motion::WriteGlbFile(o.glb_path, anims);
       out["predict_end_to_end_ms"].push_back(MsSince(t));
+    }
+  }
+  if (want("retransition_10_ms")) {
+    // The studio's live target move: 10 samples' targets placed anew, their
+    // transitions regenerated (through the sampler when the folder has one)
+    // and foot-locked; the prediction itself is made once, untimed.
+    const PredictorFiles files = ResolvePredictorFiles(dir, "", "", "");
+    auto p = Predictor::Load(files.mdm, files.vae, files.sampler);
+    const motion::Clip walk = motion::MakeBuiltinWalk();
+    const motion::Clip history = walk.Slice(walk.FrameCount() - 30, 30);
+    PredictOptions po;
+    po.samples = 10;
+    po.seed = 1;
+    po.turn_deg = 45.0f;
+    const Prediction pred = p->Predict(history, p->Actions().front(), motion::Gait::kWalk, po);
+    for (int r = 0; r <= reps; ++r) {  // the first run warms up
+      const auto t = Clock::now();
+      const motion::TargetPlacement at{45.0f + 5.0f * r, 1.8f};
+      std::vector<PredictedSample> placed;
+      for (const PredictedSample& s : pred.samples) placed.push_back(WithTargetPlaced(s, at));
+      for (PredictedSample& s : p->RetransitionAll(placed, motion::Gait::kWalk, 1001, po)) s.clip = LockSample(s).clip;
+      if (r > 0) out["retransition_10_ms"].push_back(MsSince(t));
     }
   }
   return out;

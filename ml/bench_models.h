@@ -26,7 +26,9 @@ std::string MdmBenchKey(int samples);
 // train_mdm_steps_per_s (training steps of batch 64 per second),
 // predict_end_to_end_ms (models loaded from disk, 10 samples, kDefaultDiffusionSteps,
 // .glb written), denoiser_gflops (achieved during the 50-step sampling),
-// machine_gemm_gflops (a 1024^3 float matrix product).
+// machine_gemm_gflops (a 1024^3 float matrix product), retransition_10_ms
+// (the studio's live target move: 10 targets placed anew, their transitions
+// regenerated with the sampler and foot-locked).
 std::map<std::string, std::vector<double>> BenchModels(const ModelBenchOptions& options);
 
 }  // namespace ainb::ml

@@ -8,6 +8,7 @@
 #include "ml/checkpoint.h"
 #include "ml/contact_head.h"
 #include "ml/mdm.h"
+#include "ml/model_loader.h"
 #include "ml/predictor.h"
 #include "ml/safetensors.h"
 #include "ml/windows.h"
@@ -40,19 +41,16 @@ nlohmann::json MeasureContactHeads(const motion::Dataset& data, const std::strin
   std::error_code ec;
   const std::string vae_path = model_dir + "/" + kVaeT40File, mdm_path = model_dir + "/" + kMdmFile;
   if (std::filesystem::exists(vae_path, ec)) {
-    const SafetensorsFile f = ReadModelFile(vae_path, "ainb_vae", "an AinB-VAE model file");
-    const VaeConfig c = VaeConfig::FromJson(RequiredMetadata(f, "config", vae_path), vae_path);
+    const ModelFile<VaeConfig> f = ReadModel<VaeConfig>(vae_path);
+    const VaeConfig& c = f.config;
     std::vector<motion::ClipWindow> w;
     for (motion::Split s : motion::SplitsNamed(split)) {
       const auto part = motion::InbetweenWindows(data, s, c.t_s, c.t_b, c.t_e, 10);
       w.insert(w.end(), part.begin(), part.end());
     }
     if (c.contact_head && !w.empty()) {
-      AinbVae vae(c);
-      LoadModuleTensors(*vae, f, vae_path);
-      vae->eval();
-      const WindowTensor x =
-          BuildInbetweenWindows(data, w, motion::FeatureStats::FromJson(RequiredMetadata(f, "feature_stats", vae_path), vae_path), c);
+      AinbVae vae = BuildModel<AinbVae>(f);
+      const WindowTensor x = BuildInbetweenWindows(data, w, f.stats, c);
       torch::manual_seed(1);  // the posterior's z draw
       const torch::Tensor logits = Batched(x.x.size(0), [&](int64_t k, int64_t n) {
         const torch::Tensor b = x.x.narrow(0, k, n);
@@ -64,20 +62,17 @@ nlohmann::json MeasureContactHeads(const motion::Dataset& data, const std::strin
     }
   }
   if (std::filesystem::exists(mdm_path, ec)) {
-    const SafetensorsFile f = ReadModelFile(mdm_path, "mdm", "an MDM model file");
-    const MdmConfig c = MdmConfig::FromJson(RequiredMetadata(f, "config", mdm_path), mdm_path);
+    const ModelFile<MdmConfig> f = ReadModel<MdmConfig>(mdm_path);
+    const MdmConfig& c = f.config;
     std::vector<motion::ClipWindow> w;
     for (motion::Split s : motion::SplitsNamed(split)) {
       const auto part = motion::TargetWindows(data, s, static_cast<int>(c.frames), 30);
       w.insert(w.end(), part.begin(), part.end());
     }
     if (c.contact_head && !w.empty()) {
-      MdmDenoiser mdm(c);
-      LoadModuleTensors(*mdm, f, mdm_path);
-      mdm->eval();
+      MdmDenoiser mdm = BuildModel<MdmDenoiser>(f);
       torch::Tensor labels;
-      const torch::Tensor x = BuildTargetWindows(
-          data, w, motion::FeatureStats::FromJson(RequiredMetadata(f, "feature_stats", mdm_path), mdm_path), c.actions, labels);
+      const torch::Tensor x = BuildTargetWindows(data, w, f.stats, c.actions, labels);
       // A content outside the vocabulary gets the null action (or the first).
       labels = labels.clamp_max(static_cast<int64_t>(c.actions.size()) - (c.null_action ? 0 : 1));
       const DiffusionSchedule sched = DiffusionSchedule::Cosine(c.diffusion_steps);

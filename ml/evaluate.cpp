@@ -74,7 +74,7 @@ std::vector<const motion::Clip*> Pointers(const std::vector<motion::Clip>& v) {
 std::unique_ptr<RmiModel> LoadRmi(const EvalOptions& o, const std::string& model_dir, int t_b, const std::string& setting,
                                   json& meta) {
   if (!Wanted(o, "rmi")) return nullptr;
-  const std::string file = "rmi_t" + std::to_string(t_b) + ".safetensors";
+  const std::string file = RmiFile(t_b);
   std::error_code ec;
   if (!std::filesystem::exists(model_dir + "/" + file, ec)) {
     meta["missing"].push_back(setting + "/rmi (no " + file + ")");
@@ -141,11 +141,10 @@ void InbetweeningTable(const EvalOptions& o, const motion::Dataset& data, const 
     meta["models"][T + "/" + key] = file + (sampler.empty() ? "" : " + " + sampler);
     models.emplace_back(key, std::move(m));
   };
-  const std::string base = "ainb_vae_t" + std::to_string(t_b);
-  try_load("ainb", base + ".safetensors", "");
-  try_load("ainb_sampler", base + ".safetensors", "ainb_sampler" + std::string(t_b == 40 ? "" : "_t20") + ".safetensors");
-  try_load("ainb_mhsa", base + "_mhsa.safetensors", "");
-  try_load("ainb_no_ofe", base + "_no_ofe.safetensors", "");
+  try_load("ainb", AinbVaeFile(t_b), "");
+  try_load("ainb_sampler", AinbVaeFile(t_b), SamplerFile(t_b));
+  try_load("ainb_mhsa", AinbVaeFile(t_b, "mhsa"), "");
+  try_load("ainb_no_ofe", AinbVaeFile(t_b, "no_ofe"), "");
   const std::unique_ptr<RmiModel> rmi = LoadRmi(o, model_dir, t_b, T, meta);
   if (Wanted(o, "wat")) meta["missing"].push_back(T + "/wat (WAT-style predicts from the history alone, without an end context: evaluated in the prediction table)");
   std::vector<motion::TransitionMethod> baselines;
@@ -333,10 +332,10 @@ void PredictionTable(const EvalOptions& o, const motion::Dataset& data, const st
   // WAT-style predicts the whole future (its own transition and target).
   std::unique_ptr<WatModel> wat;
   if (Wanted(o, "wat")) {
-    if (std::filesystem::exists(model_dir + "/wat.safetensors", ec)) {
-      wat = WatModel::Load(model_dir + "/wat.safetensors");
+    if (std::filesystem::exists(model_dir + "/" + kWatFile, ec)) {
+      wat = WatModel::Load(model_dir + "/" + kWatFile);
       if (wat->TransitionFrames() != t_b) throw motion::Error(model_dir + "/wat.safetensors: its transition length differs from the VAE's");
-      meta["models"]["prediction/wat"] = "wat.safetensors";
+      meta["models"]["prediction/wat"] = kWatFile;
     } else {
       meta["missing"].push_back("prediction/wat (no wat.safetensors)");
     }
@@ -566,7 +565,7 @@ json RunEvaluation(const EvalOptions& o) {
   if (o.samples < 1) throw motion::Error("eval: --samples must be >= 1");
   if (o.seeds.empty()) throw motion::Error("eval: needs at least one seed");
   const std::string model_dir = o.model_dir.empty() ? DefaultModelDir() : o.model_dir;
-  const std::string gait_path = model_dir + "/recognizer_gait.safetensors", action_path = model_dir + "/recognizer_action.safetensors";
+  const std::string gait_path = model_dir + "/" + kGaitRecognizerFile, action_path = model_dir + "/" + kActionRecognizerFile;
   for (const std::string& p : {gait_path, action_path}) {
     std::error_code ec;
     if (!std::filesystem::exists(p, ec))

@@ -1,6 +1,7 @@
 #include "ml/predictor.h"
 
 #include <chrono>
+#include <cstring>
 #include <cstdlib>
 #include <filesystem>
 #include <random>
@@ -10,11 +11,13 @@
 #include "ml/checkpoint.h"
 #include "ml/contact_head.h"
 #include "ml/mdm.h"
+#include "ml/model_loader.h"
 #include "ml/safetensors.h"
 #include "ml/transition_model.h"
 #include "motion/error.h"
 #include "motion/join.h"
 #include "motion/kinematics.h"
+#include "motion/placement.h"
 #include "motion/rotation.h"
 #include "motion/transitions.h"
 
@@ -37,12 +40,10 @@ class TwoStagePredictor final : public Predictor {
  public:
   TwoStagePredictor(const std::string& mdm_path, const std::string& vae_path, const std::string& sampler_path)
       : mdm_(nullptr) {
-    const SafetensorsFile mf = ReadModelFile(mdm_path, "mdm", "an MDM model file");
-    mdm_config_ = MdmConfig::FromJson(RequiredMetadata(mf, "config", mdm_path), mdm_path);
-    mdm_stats_ = motion::FeatureStats::FromJson(RequiredMetadata(mf, "feature_stats", mdm_path), mdm_path);
-    mdm_ = MdmDenoiser(mdm_config_);
-    LoadModuleTensors(*mdm_, mf, mdm_path);
-    mdm_->eval();
+    const ModelFile<MdmConfig> model = ReadModel<MdmConfig>(mdm_path);
+    mdm_config_ = model.config;
+    mdm_stats_ = model.stats;
+    mdm_ = BuildModel<MdmDenoiser>(model);
     schedule_ = DiffusionSchedule::Cosine(mdm_config_.diffusion_steps);
 
     transitions_ = TransitionModel::Load(vae_path, sampler_path);
@@ -94,14 +95,12 @@ class TwoStagePredictor final : public Predictor {
     pred.mdm_ms = Ms(t_mdm);
     const int target_len = o.target_frames > 0 ? std::min<int>(o.target_frames, mdm_config_.frames) : mdm_config_.frames;
 
-    // 2. Placement relative to the last history frame.
+    // 2. Placement relative to the last history frame (motion/placement.h).
     const int last = history.FrameCount() - 1;
-    const float yaw_h = motion::RootHeadingRad(history, last);
-    const glm::vec3 p_h = history.RootTranslation(last);
     const float range = std::isnan(o.max_random_turn_deg) ? DefaultTurnRangeDeg() : o.max_random_turn_deg;
     std::uniform_real_distribution<float> turn_dist(-range, range);
 
-    std::vector<motion::Clip> target_clips;
+    std::vector<motion::Clip> target_clips, as_made;
     std::vector<std::vector<uint8_t>> target_contacts(S);
     std::vector<float> turns, distances;
     for (int s = 0; s < S; ++s) {
@@ -112,14 +111,11 @@ class TwoStagePredictor final : public Predictor {
                                 .WithSkeleton(history.GetSkeleton())
                                 .Slice(0, target_len);
       const float turn_deg = std::isnan(o.turn_deg) ? turn_dist(rng) : o.turn_deg;
-      const float dist = std::isnan(o.distance_m) ? GaitSpeedMS(gait) * (t_b + 1) / 30.0f : o.distance_m;
-      const float turn = turn_deg * 3.14159265f / 180.0f;
-      // Ahead along the mean of the two headings: a turning path arcs.
-      const float dir = yaw_h + 0.5f * turn;
-      const glm::vec3 start_pos(p_h.x + dist * std::sin(dir), 0.0f, p_h.z + dist * std::cos(dir));
+      const float dist = std::isnan(o.distance_m) ? motion::DefaultPlacementDistanceM(gait, t_b) : o.distance_m;
       // Exactly at the origin facing +Z first (the model's frame 0 is only
       // nearly canonical), then placed.
-      target = motion::TransformClip(motion::Canonicalize(target, 0), yaw_h + turn, start_pos);
+      as_made.push_back(target);
+      target = motion::PlaceTarget(target, motion::PlacementStartAfter(history, last, {turn_deg, dist}));
       turns.push_back(turn_deg);
       distances.push_back(dist);
       target_clips.push_back(std::move(target));
@@ -127,6 +123,7 @@ class TwoStagePredictor final : public Predictor {
     }
 
     TransitionsInto(pred, history, target_clips, turns, distances, gait, o.seed, o, target_contacts);
+    for (int s = 0; s < S; ++s) pred.samples[s].target_as_made = std::move(as_made[s]);
     pred.total_ms = Ms(t_start);
     return pred;
   }
@@ -151,9 +148,9 @@ class TwoStagePredictor final : public Predictor {
       const motion::JoinGaps& gaps = g.raw_gaps[s];
       PredictedSample ps{Concat({&history, &transition, &target_clips[s]}), {}, history.FrameCount(), t_b,
                          target_clips[s].FrameCount(), turns[s], distances[s], 0.0f, {}, gaps.start_m, gaps.end_m};
-      ps.segments = {{"history", 0, history.FrameCount()},
-                     {"transition", history.FrameCount(), t_b},
-                     {"target", history.FrameCount() + t_b, target_clips[s].FrameCount()}};
+      ps.segments = {{motion::SegmentKind::kHistory, 0, history.FrameCount()},
+                     {motion::SegmentKind::kTransition, history.FrameCount(), t_b},
+                     {motion::SegmentKind::kTarget, history.FrameCount() + t_b, target_clips[s].FrameCount()}};
       // Across the transition: its last frame against the last history frame.
       ps.transition_heading_change_deg =
           motion::WrapAngle(motion::RootHeadingRad(ps.clip, history.FrameCount() + t_b - 1) - yaw_h) * 57.29578f;
@@ -170,11 +167,8 @@ class TwoStagePredictor final : public Predictor {
     torch::NoGradGuard no_grad;
     // The last transition/target pair: everything before the transition is
     // its history.
-    int tr = -1;
-    for (int i = 0; i < static_cast<int>(sample.segments.size()); ++i)
-      if (sample.segments[i].name == "transition") tr = i;
-    if (tr < 1 || tr + 1 >= static_cast<int>(sample.segments.size()) || sample.segments[tr + 1].name != "target")
-      throw motion::Error("retransition: the sample has no transition followed by a target");
+    const int tr = LastTransitionSegment(sample);
+    if (tr < 0) throw motion::Error("retransition: the sample has no transition followed by a target");
     const PredictedSegment& ts = sample.segments[tr];
     const PredictedSegment& gs = sample.segments[tr + 1];
     if (ts.count != transitions_->TransitionFrames())
@@ -191,7 +185,42 @@ class TwoStagePredictor final : public Predictor {
     out.segments = sample.segments;
     out.history_frames = sample.history_frames;
     out.target_frames = sample.target_frames;
+    out.target_as_made = sample.target_as_made;
     return out;
+  }
+
+  std::vector<PredictedSample> RetransitionAll(const std::vector<PredictedSample>& samples, motion::Gait gait, uint64_t seed,
+                                               const PredictOptions& o) override {
+    // Chains, and transitions of another length (Retransition says so), go sample by sample.
+    if (!SharedHistory(samples) ||
+        samples[0].segments[LastTransitionSegment(samples[0])].count != transitions_->TransitionFrames())
+      return Predictor::RetransitionAll(samples, gait, seed, o);
+    if (o.progress && !o.progress("transition", 0, 1)) throw PredictionCancelled();
+    torch::NoGradGuard no_grad;
+    const int tr = LastTransitionSegment(samples[0]);
+    const PredictedSegment& ts = samples[0].segments[tr];
+    const motion::Clip history = samples[0].clip.Slice(0, ts.first);
+    std::vector<motion::Clip> targets;
+    std::vector<float> turns, distances;
+    std::vector<std::vector<uint8_t>> target_contacts;
+    for (const PredictedSample& s : samples) {
+      const PredictedSegment& gs = s.segments[tr + 1];
+      targets.push_back(s.clip.Slice(gs.first, gs.count));
+      turns.push_back(s.turn_deg);
+      distances.push_back(s.distance_m);
+      target_contacts.push_back(ContactFrames(s.model_contact, gs.first, gs.count));
+    }
+    Prediction p;
+    TransitionsInto(p, history, targets, turns, distances, gait, seed, o, target_contacts);
+    for (size_t i = 0; i < samples.size(); ++i) {
+      PredictedSample& out = p.samples[i];
+      PlaceContacts(out.model_contact, out.clip.FrameCount(), 0, ContactFrames(samples[i].model_contact, 0, ts.first));
+      out.segments = samples[i].segments;
+      out.history_frames = samples[i].history_frames;
+      out.target_frames = samples[i].target_frames;
+      out.target_as_made = samples[i].target_as_made;
+    }
+    return std::move(p.samples);
   }
 
  private:
@@ -204,15 +233,6 @@ class TwoStagePredictor final : public Predictor {
 
 }  // namespace
 
-float GaitSpeedMS(motion::Gait g) {
-  switch (g) {
-    case motion::Gait::kWalk: return 1.2f;
-    case motion::Gait::kJog: return 2.4f;
-    case motion::Gait::kRun: return 3.6f;
-    default: return 0.6f;
-  }
-}
-
 std::unique_ptr<Predictor> Predictor::Load(const std::string& mdm_path, const std::string& vae_path,
                                            const std::string& sampler_path) {
   return std::make_unique<TwoStagePredictor>(mdm_path, vae_path, sampler_path);
@@ -224,6 +244,17 @@ void Predictor::RequireAction(const std::string& action) const {
   std::string list;
   for (const auto& a : acts) list += (list.empty() ? "" : ", ") + a;
   throw motion::Error("unknown action '" + action + "' (valid: " + list + ")");
+}
+
+std::vector<PredictedSample> Predictor::RetransitionAll(const std::vector<PredictedSample>& samples, motion::Gait gait,
+                                                       uint64_t seed, const PredictOptions& options) {
+  std::vector<PredictedSample> out;
+  for (size_t i = 0; i < samples.size(); ++i) {
+    if (options.progress && !options.progress("transition", static_cast<int>(i), static_cast<int>(samples.size())))
+      throw PredictionCancelled();
+    out.push_back(Retransition(samples[i], gait, seed + i, options));
+  }
+  return out;
 }
 
 Prediction Predictor::Continue(const PredictedSample& from, const std::string& action, motion::Gait gait,
@@ -279,6 +310,48 @@ std::vector<uint8_t> LockContactsWith(const motion::Clip& clip, const std::vecto
 
 motion::FootLockResult LockSample(const PredictedSample& s, const motion::FootLockParams& params, LockContactSource source) {
   return motion::LockFeet(s.clip, s.history_frames, LockContactsWith(s.clip, s.model_contact, params, source), params);
+}
+
+bool SharedHistory(const std::vector<PredictedSample>& samples) {
+  if (samples.empty()) return false;
+  const int tr = LastTransitionSegment(samples[0]);
+  if (tr < 0) return false;
+  const int first = samples[0].segments[tr].first, count = samples[0].segments[tr].count;
+  const motion::Clip& a = samples[0].clip;
+  for (const PredictedSample& s : samples) {
+    const int t = LastTransitionSegment(s);
+    if (t != tr || s.segments[t].first != first || s.segments[t].count != count || s.clip.JointCount() != a.JointCount())
+      return false;
+    for (int f = 0; f < first; ++f)
+      if (s.clip.RootTranslation(f) != a.RootTranslation(f) ||
+          std::memcmp(s.clip.FrameRotations(f).data(), a.FrameRotations(f).data(), sizeof(glm::quat) * a.JointCount()) != 0)
+        return false;
+  }
+  return true;
+}
+
+int LastTransitionSegment(const PredictedSample& s) {
+  int tr = -1;
+  for (int i = 0; i < static_cast<int>(s.segments.size()); ++i)
+    if (s.segments[i].kind == motion::SegmentKind::kTransition) tr = i;
+  if (tr < 1 || tr + 1 >= static_cast<int>(s.segments.size()) || s.segments[tr + 1].kind != motion::SegmentKind::kTarget) return -1;
+  return tr;
+}
+
+PredictedSample WithTargetPlaced(const PredictedSample& sample, const motion::TargetPlacement& placement) {
+  const int tr = LastTransitionSegment(sample);
+  if (tr < 0) throw motion::Error("placing the target: the sample has no transition followed by a target");
+  const PredictedSegment& ts = sample.segments[tr];
+  const PredictedSegment& gs = sample.segments[tr + 1];
+  const motion::Clip before = sample.clip.Slice(0, gs.first);
+  const bool as_made = sample.target_as_made && sample.target_as_made->FrameCount() == gs.count;
+  const motion::Clip target = motion::PlaceTarget(as_made ? *sample.target_as_made : sample.clip.Slice(gs.first, gs.count),
+                                                  motion::PlacementStartAfter(sample.clip, ts.first - 1, placement));
+  PredictedSample out = sample;
+  out.clip = motion::ConcatClips({&before, &target}, "prediction");
+  out.turn_deg = placement.turn_deg;
+  out.distance_m = placement.distance_m;
+  return out;
 }
 
 Prediction Predictor::PredictChain(const motion::Clip& history, const std::vector<std::pair<std::string, motion::Gait>>& stages,

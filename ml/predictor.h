@@ -6,15 +6,19 @@
 #include <cmath>
 #include <functional>
 #include <memory>
+#include <optional>
 #include <stdexcept>
 #include <string>
 #include <vector>
 
+#include "ml/model_files.h"
 #include "motion/clip.h"
 #include "motion/contacts.h"
 #include "motion/dataset.h"
 #include "motion/error.h"
 #include "motion/foot_lock.h"
+#include "motion/placement.h"
+#include "motion/segment.h"
 
 namespace ainb::ml {
 
@@ -55,10 +59,9 @@ struct PredictOptions {
 // The one typed cancellation (motion/error.h), under the predictor's name.
 using PredictionCancelled = motion::Cancelled;
 
-struct PredictedSegment {
-  std::string name;  // "history", "transition", "target"
-  int first = 0, count = 0;
-};
+// A prediction's segments: history, transition, target (chains repeat
+// transition / target); motion's one segment type.
+using PredictedSegment = motion::Segment;
 
 struct PredictedSample {
   motion::Clip clip;                 // history + transition + target, world frame, 30 fps
@@ -74,6 +77,11 @@ struct PredictedSample {
   // kNoContactEstimate elsewhere (the history, frames of a model without
   // one); empty when no model estimated any.
   std::vector<uint8_t> model_contact;
+  // The last target as the model made it, before its placement (frame 0
+  // about canonical): WithTargetPlaced places this anew, so that a moved
+  // target is bit for bit the one a prediction at the new placement makes.
+  // Empty: the placed frames are moved instead.
+  std::optional<motion::Clip> target_as_made;
 };
 inline constexpr uint8_t kNoContactEstimate = 255;
 
@@ -103,6 +111,19 @@ std::vector<uint8_t> LockContactsWith(const motion::Clip& clip, const std::vecto
 motion::FootLockResult LockSample(const PredictedSample& sample, const motion::FootLockParams& params = {},
                                   LockContactSource source = kDefaultLockContacts);
 
+// Whether every sample has the same frames before its last transition
+// (a one-stage prediction's samples do; a chain's do not).
+bool SharedHistory(const std::vector<PredictedSample>& samples);
+// The sample's last transition segment (index into segments) when a target
+// follows it, else -1.
+int LastTransitionSegment(const PredictedSample& sample);
+// The sample with its last target moved to `placement`, relative to the
+// frame before its last transition (motion::PlaceTarget: the target's own
+// motion kept, only its root placed anew); the transition's frames are left
+// as they were, for Predictor::Retransition to regenerate. Throws
+// motion::Error when the sample has no transition followed by a target.
+PredictedSample WithTargetPlaced(const PredictedSample& sample, const motion::TargetPlacement& placement);
+
 struct Prediction {
   std::vector<PredictedSample> samples;
   double mdm_ms = 0.0, vae_ms = 0.0, total_ms = 0.0;
@@ -110,10 +131,6 @@ struct Prediction {
   std::string future_action;
   motion::Gait transition_gait = motion::Gait::kWalk;
 };
-
-// Typical ground speed of a gait (m/s), measured on the shared mocap's
-// gait clips: Walk 1.2, Jog 2.4, Run 3.6, Step 0.6.
-float GaitSpeedMS(motion::Gait gait);
 
 class Predictor {
  public:
@@ -152,6 +169,13 @@ class Predictor {
   // kept. Throws motion::Error when the sample has no transition + target.
   virtual PredictedSample Retransition(const PredictedSample& sample, motion::Gait gait, uint64_t seed,
                                        const PredictOptions& options) = 0;
+  // New transitions for every sample (as Retransition), targets kept: one
+  // batch through the transition model when the samples share their history
+  // (a one-stage prediction; the noise is `seed`'s and the diversity
+  // sampler's latents are spread over the samples as in Predict), else
+  // Retransition(sample i, gait, seed + i). Deterministic for the same input.
+  virtual std::vector<PredictedSample> RetransitionAll(const std::vector<PredictedSample>& samples, motion::Gait gait,
+                                                       uint64_t seed, const PredictOptions& options);
   // One more stage after a sample: options.samples continuations of it, with
   // its segments followed by the new transition and target.
   Prediction Continue(const PredictedSample& from, const std::string& future_action, motion::Gait gait,
@@ -161,12 +185,6 @@ class Predictor {
   Prediction PredictChain(const motion::Clip& history,
                           const std::vector<std::pair<std::string, motion::Gait>>& stages, const PredictOptions& options);
 };
-
-// The shipped models' file names in a model folder, one place for every
-// command and the studio.
-inline constexpr const char* kMdmFile = "mdm.safetensors";
-inline constexpr const char* kVaeT40File = "ainb_vae_t40.safetensors";
-inline constexpr const char* kSamplerFile = "ainb_sampler.safetensors";
 
 // The model folder: $AINB_MODEL_DIR, else the repository's assets/models.
 std::string DefaultModelDir();

@@ -6,6 +6,7 @@
 // 4 gait labels (transitions). Torch-free header.
 #pragma once
 
+#include "ml/train_options.h"
 #include <cstdint>
 #include <functional>
 #include <memory>
@@ -18,20 +19,10 @@ namespace ainb::ml {
 
 enum class RecognizerKind { kAction, kGait };
 
-struct RecognizerTrainOptions {
-  std::string data_dir;   // "" = motion::DefaultDataRoot()
-  std::string out;        // weights (.safetensors); a model card OUT.md beside it
+struct RecognizerTrainOptions : TrainRunOptions {  // the shared fields: ml/train_options.h
+  RecognizerTrainOptions() { epochs = 20; }
   RecognizerKind kind = RecognizerKind::kAction;
   int hidden = 128, layers = 2, feature_dim = 64;
-  int epochs = 20, batch = 64;
-  double lr = 1e-3;
-  int threads = 0;
-  uint64_t seed = 1;
-  int stride = 10;        // frames between windows
-  double max_minutes = 0.0;
-  int max_windows = 0;    // > 0: at most this many training windows (tests)
-  std::string command_line;
-  std::function<void(const std::string&)> progress;
 };
 
 struct RecognizerTrainReport {

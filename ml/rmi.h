@@ -13,6 +13,7 @@
 // Torch-free header.
 #pragma once
 
+#include "ml/train_options.h"
 #include <cstdint>
 #include <functional>
 #include <memory>
@@ -24,25 +25,15 @@
 
 namespace ainb::ml {
 
-struct RmiTrainOptions {
-  std::string data_dir;           // "" = motion::DefaultDataRoot()
-  std::string out;                // weights (.safetensors); model card OUT.md beside it
+struct RmiTrainOptions : TrainRunOptions {  // the shared fields: ml/train_options.h
+  RmiTrainOptions() { epochs = 6; stride = 5; }
   int transition_frames = 40;     // T_b
   int context_frames = 5;         // T_s (the start context fed from the data)
   int hidden = 256;               // LSTM size; the encoders give hidden/2 + hidden/4 + hidden/4
-  int epochs = 6, batch = 64;
-  double lr = 1e-3;
   double w_root = 10.0;           // weight of the root-translation features in the L1 loss
   double w_velocity = 1.0;        // weight of the L1 loss on frame-to-frame differences
   double target_noise = 0.5;      // std of the scheduled target noise (normalised units)
-  int threads = 0;
-  uint64_t seed = 1;
-  int stride = 5;
-  double max_minutes = 0.0;
-  int max_windows = 0;
   bool mirror = true;              // add left-right mirrored copies of the train clips (motion/mirror.h)
-  std::string command_line;
-  std::function<void(const std::string&)> progress;
 };
 
 struct RmiTrainReport {

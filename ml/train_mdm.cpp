@@ -1,3 +1,4 @@
+#include "ml/model_loader.h"
 #include "ml/train_mdm.h"
 
 #include <chrono>
@@ -64,14 +65,14 @@ MdmStepLoss MdmTrainingLoss(const MdmDenoise& model, const MdmConfig& c, const D
 MdmTrainReport TrainMdm(const MdmTrainOptions& options) {
   CheckContactOptions("train mdm", options.w_contact, options.init, options.only_contact_head);
   MdmTrainOptions o = options;
-  SafetensorsFile init;
+  std::optional<ModelFile<MdmConfig>> init;  // ml/model_loader.h
   std::optional<MdmConfig> init_config;
   std::optional<motion::FeatureStats> init_stats;
   if (!o.init.empty()) {
     // The architecture, vocabulary and normalisation are the file's.
-    init = ReadModelFile(o.init, "mdm", "an MDM model file");
-    init_config = MdmConfig::FromJson(RequiredMetadata(init, "config", o.init), o.init);
-    init_stats = motion::FeatureStats::FromJson(RequiredMetadata(init, "feature_stats", o.init), o.init);
+    init = ReadModel<MdmConfig>(o.init);
+    init_config = init->config;
+    init_stats = init->stats;
     o.frames = static_cast<int>(init_config->frames);
   }
   TrainingRun run = StartTraining("train mdm", o.out, o.threads, o.seed, o.data_dir, o.progress, o.mirror, o.device);
@@ -115,7 +116,7 @@ MdmTrainReport TrainMdm(const MdmTrainOptions& options) {
 
   const DiffusionSchedule sched = DiffusionSchedule::Cosine(c.diffusion_steps);
   MdmDenoiser model(c);
-  if (!o.init.empty()) LoadModuleTensors(*model, init, o.init, kContactHeadName);
+  if (init) LoadModuleTensors(*model, init->file, o.init, kContactHeadName);
   model->to(device);
   torch::optim::AdamW opt(TrainableParameters(*model, o.only_contact_head), torch::optim::AdamWOptions(o.lr).weight_decay(0.0));
   const int64_t N = x.size(0), steps_per_epoch = (N + o.batch - 1) / o.batch;

@@ -1,6 +1,7 @@
 // Training the action-conditioned MDM. Torch-free header.
 #pragma once
 
+#include "ml/train_options.h"
 #include <cstdint>
 #include <functional>
 #include <string>
@@ -10,18 +11,11 @@
 
 namespace ainb::ml {
 
-struct MdmTrainOptions {
-  std::string data_dir;   // "" = motion::DefaultDataRoot()
-  std::string out;        // weights (.safetensors); card OUT.md beside it
+struct MdmTrainOptions : CheckpointedTrainOptions {  // the shared fields: ml/train_options.h
+  MdmTrainOptions() { lr = 2e-4; }
   int frames = 60;        // window length at 30 fps
   int64_t dim = 128, heads = 4, layers = 4, ffn = 256;
-  int epochs = 10;
-  int batch = 64;
-  double lr = 2e-4;
-  int threads = 0;
   std::string device = kDefaultDevice;  // "cpu", "cuda" or "cuda:N" (ml::CheckDevice)
-  uint64_t seed = 1;
-  int stride = 10;
   // Classifier-free guidance training: each window's action is replaced by
   // the null action with this probability (0 = no null action, no guidance).
   double cfg_dropout = 0.1;
@@ -41,14 +35,7 @@ struct MdmTrainOptions {
   double w_contact = 0.0;
   std::string init;
   bool only_contact_head = false;
-  double max_minutes = 0.0;
-  int64_t max_steps = 0;             // > 0: stop after this many steps (OUT.ckpt continues it)
-  double checkpoint_minutes = 10.0;  // OUT.ckpt every so often (and at each epoch end)
-  bool resume = false;               // continue from OUT.ckpt when it exists
-  int max_windows = 0;
   bool mirror = true;              // add left-right mirrored copies of the train clips (motion/mirror.h)
-  std::string command_line;
-  std::function<void(const std::string&)> progress;
 };
 
 struct MdmTrainReport {

@@ -7,6 +7,7 @@
 #include <random>
 
 #include "ml/checkpoint.h"
+#include "ml/model_loader.h"
 #include "ml/runtime.h"
 #include "ml/train_common.h"
 #include "ml/windows.h"
@@ -25,12 +26,11 @@ SamplerTrainReport TrainSampler(const SamplerTrainOptions& o) {
   run.rng.seed(o.seed);
   run.progress = o.progress;
   std::mt19937_64& rng = run.rng;
-  const SafetensorsFile vf = ReadSafetensors(o.vae_path);
-  const VaeConfig vc = VaeConfig::FromJson(vf.metadata.at("config"), o.vae_path);
-  const motion::FeatureStats stats = motion::FeatureStats::FromJson(vf.metadata.at("feature_stats"), o.vae_path);
-  AinbVae vae(vc);
-  LoadModuleTensors(*vae, vf, o.vae_path);
-  vae->eval();
+  const ModelFile<VaeConfig> vae_file = ReadModel<VaeConfig>(o.vae_path);
+  const SafetensorsFile& vf = vae_file.file;
+  const VaeConfig& vc = vae_file.config;
+  const motion::FeatureStats& stats = vae_file.stats;
+  AinbVae vae = BuildModel<AinbVae>(vae_file);
   for (auto& p : vae->parameters()) p.set_requires_grad(false);
 
   motion::Dataset data = LoadTrainingData(o.data_dir);

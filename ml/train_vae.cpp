@@ -1,3 +1,4 @@
+#include "ml/model_loader.h"
 #include "ml/train_vae.h"
 
 #include <algorithm>
@@ -74,12 +75,12 @@ VaeTrainReport TrainVae(const VaeTrainOptions& options) {
   CheckContactOptions("train vae", options.w_contact, options.init, options.only_contact_head);
   // With --init the architecture and the normalisation are the file's.
   VaeTrainOptions o = options;
-  SafetensorsFile init;
+  std::optional<ModelFile<VaeConfig>> init;  // ml/model_loader.h
   std::optional<motion::FeatureStats> init_stats;
   if (!o.init.empty()) {
-    init = ReadModelFile(o.init, "ainb_vae", "an AinB-VAE model file");
-    o.config = VaeConfig::FromJson(RequiredMetadata(init, "config", o.init), o.init);
-    init_stats = motion::FeatureStats::FromJson(RequiredMetadata(init, "feature_stats", o.init), o.init);
+    init = ReadModel<VaeConfig>(o.init);
+    o.config = init->config;
+    init_stats = init->stats;
   }
   if (o.w_contact > 0.0) o.config.contact_head = true;
   TrainingRun run = StartTraining("train vae", o.out, o.threads, o.seed, o.data_dir, o.progress, o.mirror, o.device);
@@ -130,7 +131,7 @@ VaeTrainReport TrainVae(const VaeTrainOptions& options) {
       " train windows, " + std::to_string(test.size()) + " validation windows from " + std::to_string(data.clips.size()) + " clips");
 
   AinbVae model(c);
-  if (!o.init.empty()) LoadModuleTensors(*model, init, o.init, kContactHeadName);
+  if (init) LoadModuleTensors(*model, init->file, o.init, kContactHeadName);
   model->to(device);
   torch::optim::Adam opt(TrainableParameters(*model, o.only_contact_head), torch::optim::AdamOptions(o.lr));
   const int64_t N = tw.x.size(0), steps_per_epoch = (N + o.batch - 1) / o.batch;

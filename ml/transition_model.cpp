@@ -1,5 +1,7 @@
 #include "ml/transition_model.h"
 
+#include "ml/model_loader.h"
+
 #include <cmath>
 
 #include <torch/torch.h>
@@ -28,12 +30,11 @@ TransitionModel::~TransitionModel() = default;
 std::unique_ptr<TransitionModel> TransitionModel::Load(const std::string& vae_path, const std::string& sampler_path) {
   std::unique_ptr<TransitionModel> m(new TransitionModel());
   Impl& d = *m->impl_;
-  const SafetensorsFile vf = ReadModelFile(vae_path, "ainb_vae", "an AinB-VAE model file");
-  d.config = VaeConfig::FromJson(RequiredMetadata(vf, "config", vae_path), vae_path);
-  d.stats = motion::FeatureStats::FromJson(RequiredMetadata(vf, "feature_stats", vae_path), vae_path);
-  d.vae = AinbVae(d.config);
-  LoadModuleTensors(*d.vae, vf, vae_path);
-  d.vae->eval();
+  const ModelFile<VaeConfig> model = ReadModel<VaeConfig>(vae_path);
+  const SafetensorsFile& vf = model.file;
+  d.config = model.config;
+  d.stats = model.stats;
+  d.vae = BuildModel<AinbVae>(model);
   if (auto it = vf.metadata.find("turn_range_deg"); it != vf.metadata.end()) d.turn_range_deg = std::stof(it->second);
   if (!sampler_path.empty()) {
     const SafetensorsFile sf = ReadModelFile(sampler_path, "ainb_sampler", "a diversity sampler file");

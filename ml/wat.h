@@ -11,6 +11,7 @@
 // Torch-free header.
 #pragma once
 
+#include "ml/train_options.h"
 #include <cstdint>
 #include <functional>
 #include <memory>
@@ -21,26 +22,16 @@
 
 namespace ainb::ml {
 
-struct WatTrainOptions {
-  std::string data_dir;     // "" = motion::DefaultDataRoot()
-  std::string out;          // weights (.safetensors); model card OUT.md beside it
+struct WatTrainOptions : TrainRunOptions {  // the shared fields: ml/train_options.h
+  WatTrainOptions() { epochs = 20; }
   int history_frames = 10;  // T_h
   int transition_frames = 40;  // frames after the seam without supervision in re-paired windows
   int target_frames = 60;   // supervised future frames after the transition
   int hidden = 256, latent = 32;
-  int epochs = 20, batch = 64;
-  double lr = 1e-3;
   double w_rec = 100.0, w_kl = 0.01, w_dct = 10.0, w_last = 100.0;
   int dct_keep = 12;        // DCT coefficients kept free of the smoothness prior (of T_b + T_tar)
   double repair_fraction = 0.5;  // share of re-paired windows per batch
-  int threads = 0;
-  uint64_t seed = 1;
-  int stride = 10;
-  double max_minutes = 0.0;
-  int max_windows = 0;
   bool mirror = true;              // add left-right mirrored copies of the train clips (motion/mirror.h)
-  std::string command_line;
-  std::function<void(const std::string&)> progress;
 };
 
 struct WatTrainReport {

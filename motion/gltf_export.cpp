@@ -223,7 +223,7 @@ std::string WriteGlb(const std::vector<GltfAnimation>& animations, const GltfExp
       tinygltf::Value::Array segs;
       for (const auto& s : a.segments) {
         tinygltf::Value::Object o;
-        o["name"] = tinygltf::Value(s.name);
+        o["name"] = tinygltf::Value(std::string(SegmentName(s.kind)));
         o["first"] = tinygltf::Value(s.first);
         o["count"] = tinygltf::Value(s.count);
         segs.emplace_back(o);

@@ -8,6 +8,7 @@
 #include <vector>
 
 #include "motion/clip.h"
+#include "motion/segment.h"
 
 namespace ainb::motion {
 
@@ -17,12 +18,8 @@ struct GltfAnimation {
   std::string name;  // e.g. "sample_0"
   const Clip* clip = nullptr;
   // Frame ranges to record in the animation's extras as
-  // {"segments": [{"name":..., "first":..., "count":...}, ...]}.
-  struct Segment {
-    std::string name;
-    int first = 0;
-    int count = 0;
-  };
+  // {"segments": [{"name": SegmentName(kind), "first":..., "count":...}, ...]}.
+  using Segment = motion::Segment;
   std::vector<Segment> segments;
 };
 

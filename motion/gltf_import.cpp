@@ -147,7 +147,7 @@ std::vector<ImportedAnimation> ParseGltfAnimations(const std::string& bytes, con
         for (size_t i = 0; i < arr.ArrayLen(); ++i) {
           const auto& s = arr.Get(static_cast<int>(i));
           if (!s.IsObject() || !s.Get("name").IsString()) continue;
-          segments.push_back({s.Get("name").Get<std::string>(), s.Get("first").GetNumberAsInt(), s.Get("count").GetNumberAsInt()});
+          segments.push_back({SegmentKindNamed(s.Get("name").Get<std::string>()), s.Get("first").GetNumberAsInt(), s.Get("count").GetNumberAsInt()});
         }
       }
     }

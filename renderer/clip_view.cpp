@@ -128,21 +128,6 @@ void AddOverlays(Scene& s, const PreparedClip& pc, int frame, const OverlayOptio
 
 }  // namespace
 
-const char* SegmentName(SegmentKind k) {
-  switch (k) {
-    case SegmentKind::kHistory: return "history";
-    case SegmentKind::kTransition: return "transition";
-    case SegmentKind::kTarget: return "target";
-    default: return "clip";
-  }
-}
-
-SegmentKind SegmentKindNamed(const std::string& name) {
-  for (SegmentKind k : {SegmentKind::kHistory, SegmentKind::kTransition, SegmentKind::kTarget})
-    if (name == SegmentName(k)) return k;
-  return SegmentKind::kPlain;
-}
-
 glm::vec4 SegmentColor(SegmentKind k) {
   switch (k) {
     case SegmentKind::kHistory: return {0.22f, 0.42f, 0.78f, 1.0f};
@@ -248,18 +233,61 @@ void AddFrame(Scene& scene, const PreparedClip& pc, int frame, const OverlayOpti
   scene.captions.push_back(buf);
 }
 
-float AutoFilmstripSpread(const PreparedClip& pc, int every_k) {
+float FilmstripPathLengthM(const PreparedClip& pc, int every_k) {
   every_k = std::max(every_k, 1);
   const int last = pc.clip->FrameCount() - 1;
-  const int poses = last / every_k + 1;
-  // The extent of the root's ground path (not its length: sway adds length).
-  glm::vec2 lo(1e9f), hi(-1e9f);
-  for (int f = 0; f <= last; ++f) {
+  // The root's ground path through the poses drawn (sampled at the poses,
+  // so the pelvis' sway between them adds little).
+  float length = 0.0f;
+  glm::vec3 prev = JointAt(pc, 0, 0);
+  for (int f = every_k; f <= last; f += every_k) {
     const glm::vec3 p = JointAt(pc, f, 0);
-    lo = glm::min(lo, glm::vec2(p.x, p.z));
-    hi = glm::max(hi, glm::vec2(p.x, p.z));
+    length += glm::length(glm::vec2(p.x - prev.x, p.z - prev.z));
+    prev = p;
   }
-  return glm::length(hi - lo) < 0.3f * std::max(poses - 1, 1) ? 0.55f : 0.0f;
+  return length;
+}
+
+std::vector<glm::vec3> FilmstripRowOffsets(const std::vector<const motion::Clip*>& clips, int every_k) {
+  std::vector<glm::vec3> offsets(clips.size(), glm::vec3(0.0f));
+  if (clips.size() < 2) return offsets;
+  const motion::Clip& first = *clips[0];
+  const glm::vec3 a = first.RootTranslation(0), b = first.RootTranslation(first.FrameCount() - 1);
+  const glm::vec2 d(b.x - a.x, b.z - a.z);
+  glm::vec3 across;
+  float length = 0.0f;
+  for (int f = std::max(every_k, 1); f < first.FrameCount(); f += std::max(every_k, 1))
+    length += glm::length(glm::vec2(first.RootTranslation(f).x - first.RootTranslation(f - std::max(every_k, 1)).x,
+                                    first.RootTranslation(f).z - first.RootTranslation(f - std::max(every_k, 1)).z));
+  if (glm::length(d) > 0.5f && length >= 1.0f) {
+    const glm::vec2 u = glm::normalize(d);
+    across = glm::vec3(-u.y, 0.0f, u.x);  // the path's right
+  } else {
+    const float yaw = motion::RootHeadingRad(first, 0);
+    across = glm::vec3(std::sin(yaw), 0.0f, std::cos(yaw));  // in place: rows one behind the other
+  }
+  float widest = 0.0f;
+  for (const motion::Clip* c : clips) {
+    float lo = 1e9f, hi = -1e9f;
+    for (int f = 0; f < c->FrameCount(); ++f) {
+      const float t = glm::dot(c->RootTranslation(f), across);
+      lo = std::min(lo, t);
+      hi = std::max(hi, t);
+    }
+    widest = std::max(widest, hi - lo);
+  }
+  const float spacing = widest + 1.0f;
+  for (size_t i = 0; i < clips.size(); ++i) offsets[i] = across * (spacing * static_cast<float>(i));
+  return offsets;
+}
+
+float AutoFilmstripSpread(const PreparedClip& pc, int every_k) {
+  every_k = std::max(every_k, 1);
+  const int poses = (pc.clip->FrameCount() - 1) / every_k + 1;
+  // In place: the poses crowd (< 0.3 m apart on average) and the whole path
+  // is shorter than a stride (1 m). A long walk of many poses is not in place.
+  const float length = FilmstripPathLengthM(pc, every_k);
+  return length < 0.3f * std::max(poses - 1, 1) && length < 1.0f ? 0.55f : 0.0f;
 }
 
 float AddFilmstrip(Scene& scene, const PreparedClip& pc, int every_k, const OverlayOptions& o, BodyLibrary& lib,

@@ -10,25 +10,21 @@
 
 #include "motion/clip.h"
 #include "motion/contacts.h"
+#include "motion/segment.h"
 #include "renderer/body.h"
 #include "renderer/scene.h"
 
 namespace ainb::renderer {
 
-enum class SegmentKind { kPlain, kHistory, kTransition, kTarget };
-const char* SegmentName(SegmentKind kind);
-// The inverse of SegmentName: "history", "transition", "target" (the names
-// predictions and glTF extras use); anything else is kPlain.
-SegmentKind SegmentKindNamed(const std::string& name);
+// The segment type is motion's (motion/segment.h); a clip's segments tint
+// its bodies.
+using motion::SegmentKind;
+using motion::SegmentKindNamed;
+using motion::SegmentName;
+using ClipSegment = motion::Segment;
 // Body tints (linear RGB) as in the paper's figures: history blue,
 // transition grey, target orange; plain clips a neutral clay.
 glm::vec4 SegmentColor(SegmentKind kind);
-
-struct ClipSegment {
-  SegmentKind kind = SegmentKind::kPlain;
-  int first = 0;
-  int count = 0;
-};
 
 // What to draw besides the bodies.
 struct OverlayOptions {
@@ -97,12 +93,20 @@ void AddFrame(Scene& scene, const PreparedClip& clip, int frame, const OverlayOp
 // Adds every k-th pose (k >= 1) along the clip's path, like the paper's
 // figures. spread_m > 0 also moves pose i by i * spread_m to the body's
 // initial right, for motions that stay in place (overlays are then left
-// out: they would not line up); spread_m < 0 chooses: 0.55 m when the root's
-// ground path spans less than 0.3 m per pose, else 0. Returns the spread used.
+// out: they would not line up); spread_m < 0 chooses (AutoFilmstripSpread):
+// 0.55 m when the root's ground path through the poses is under 0.3 m per
+// pose and under 1 m in all, else 0. Returns the spread used.
 float AddFilmstrip(Scene& scene, const PreparedClip& clip, int every_k, const OverlayOptions& overlays,
                    BodyLibrary& bodies, float spread_m = -1.0f);
 // The spread AddFilmstrip(..., -1) picks for this clip.
 float AutoFilmstripSpread(const PreparedClip& clip, int every_k);
+// The length (m) of the root's ground path through every k-th pose.
+float FilmstripPathLengthM(const PreparedClip& clip, int every_k);
+// Where the rows of a filmstrip of several clips go: clip i moved by
+// offsets[i] so that the rows lie side by side across the first clip's
+// path (or, for motions in place, one behind the other), apart by the
+// widest row's extent across that direction plus 1 m; clip 0 stays.
+std::vector<glm::vec3> FilmstripRowOffsets(const std::vector<const motion::Clip*>& clips, int every_k);
 // Fills the legend (segments present) and bounds.
 void FinishScene(Scene& scene, const std::vector<const PreparedClip*>& clips, const OverlayOptions& overlays);
 

@@ -37,7 +37,7 @@ Camera FollowCamera(const PreparedClip& pc, int frame) {
   return c;
 }
 
-Camera FilmstripCamera(const Scene& scene, const PreparedClip& pc, float aspect, float spread_m) {
+Camera FilmstripCamera(const Scene& scene, const PreparedClip& pc, float aspect, float spread_m, int rows) {
   Camera c;
   const int last = pc.clip->FrameCount() - 1;
   const glm::vec3 d = pc.positions_m[static_cast<size_t>(last) * pc.clip->JointCount()] - pc.positions_m[0];
@@ -45,7 +45,7 @@ Camera FilmstripCamera(const Scene& scene, const PreparedClip& pc, float aspect,
   // a spread row of in-place poses is seen from the front, a little turned.
   if (spread_m > 0.0f) c.yaw_rad = motion::HeadingOfRotation(pc.rotations[0]) + 0.35f;
   else c.yaw_rad = (d.x * d.x + d.z * d.z > 0.01f ? std::atan2(d.x, d.z) : 0.0f) - 1.5707963f;
-  c.pitch_rad = 0.3f;
+  c.pitch_rad = rows > 1 ? 0.75f : 0.3f;  // rows one behind the other: from higher up, so they part
   c.Frame(scene.bounds_lo, scene.bounds_hi, aspect);
   c.distance_m *= 0.8f;  // bounds are generous (a sphere): come in a little
   return c;
@@ -81,22 +81,37 @@ std::vector<uint8_t> OffscreenRenderer::Render(const RenderRequest& r) {
         return false;
     return true;
   };
+  // A filmstrip of several clips: each on its own row.
+  std::vector<RenderClip> clips = r.clips;
+  if (r.filmstrip_every > 0 && clips.size() > 1) {
+    std::vector<const motion::Clip*> ptrs;
+    for (const RenderClip& c : clips) ptrs.push_back(c.clip);
+    const std::vector<glm::vec3> rows = FilmstripRowOffsets(ptrs, r.filmstrip_every);
+    for (size_t i = 0; i < clips.size(); ++i) clips[i].offset_m = rows[i];
+  }
   std::vector<uint64_t> prints;
-  for (const RenderClip& c : r.clips) prints.push_back(Fingerprint(*c.clip));
-  bool reuse = prepared_for_.size() == r.clips.size() && prints == prepared_fingerprints_;
-  for (size_t i = 0; reuse && i < r.clips.size(); ++i) reuse = same(prepared_for_[i], r.clips[i]);
+  for (const RenderClip& c : clips) prints.push_back(Fingerprint(*c.clip));
+  bool reuse = prepared_for_.size() == clips.size() && prints == prepared_fingerprints_;
+  for (size_t i = 0; reuse && i < clips.size(); ++i) reuse = same(prepared_for_[i], clips[i]);
   if (!reuse) {
     prepared_.clear();
-    prepared_.reserve(r.clips.size());
-    for (const RenderClip& c : r.clips) prepared_.push_back(PreparedClip::Make(*c.clip, c.segments, c.offset_m, c.opacity, c.contact_params));
-    prepared_for_ = r.clips;
+    prepared_.reserve(clips.size());
+    for (const RenderClip& c : clips) prepared_.push_back(PreparedClip::Make(*c.clip, c.segments, c.offset_m, c.opacity, c.contact_params));
+    prepared_for_ = clips;
     prepared_fingerprints_ = prints;
   }
   const std::vector<PreparedClip>& prepared = prepared_;
   Scene scene;
   float spread = 0.0f;
   for (const PreparedClip& p : prepared) {
-    if (r.filmstrip_every > 0) spread = AddFilmstrip(scene, p, r.filmstrip_every, r.overlays, *bodies_, r.filmstrip_spread_m);
+    if (r.filmstrip_every > 0) {
+      const size_t captions = scene.captions.size();
+      const float used = AddFilmstrip(scene, p, r.filmstrip_every, r.overlays, *bodies_, r.filmstrip_spread_m);
+      if (prepared.size() > 1)  // say which row is which
+        for (size_t i = captions; i < scene.captions.size(); ++i)
+          scene.captions[i] = "row " + std::to_string(&p - &prepared.front() + 1) + ": " + scene.captions[i];
+      if (&p == &prepared.front()) spread = used;  // the camera follows the first row
+    }
     else AddFrame(scene, p, r.frame, r.overlays, *bodies_);
   }
   std::vector<const PreparedClip*> ptrs;
@@ -108,7 +123,8 @@ std::vector<uint8_t> OffscreenRenderer::Render(const RenderRequest& r) {
     scene.color_bar.visible = false;
   }
   const float aspect = static_cast<float>(width_) / height_;
-  camera_ = r.filmstrip_every > 0 ? FilmstripCamera(scene, prepared[0], aspect, spread) : FollowCamera(prepared[0], r.frame);
+  camera_ = r.filmstrip_every > 0 ? FilmstripCamera(scene, prepared[0], aspect, spread, static_cast<int>(prepared.size()))
+                                  : FollowCamera(prepared[0], r.frame);
   if (r.filmstrip_every <= 0 && prepared.size() > 1) {
     // Several samples: frame them all.
     glm::vec3 lo = scene.bounds_lo, hi = scene.bounds_hi;

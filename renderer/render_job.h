@@ -74,6 +74,7 @@ class OffscreenRenderer {
 Camera FollowCamera(const PreparedClip& clip, int frame);
 // spread_m: the filmstrip's pose spread (then the camera looks at the row
 // from the front instead of across the path).
-Camera FilmstripCamera(const Scene& scene, const PreparedClip& clip, float aspect, float spread_m = 0.0f);
+// rows: how many clips lie in rows side by side (FilmstripRowOffsets).
+Camera FilmstripCamera(const Scene& scene, const PreparedClip& clip, float aspect, float spread_m = 0.0f, int rows = 1);
 
 }  // namespace ainb::renderer

@@ -1,6 +1,6 @@
 #!/usr/bin/env bash
 # Runs the scripted studio smoke (load -> predict -> restart -> cancel ->
-# retransition -> chain -> export) under ThreadSanitizer. The studio's own
+# retransition -> chain -> live target moves -> export) under ThreadSanitizer. The studio's own
 # code (app/studio: the UI thread, the worker and their hand-over) and
 # motion/ (which both threads call) are compiled with -fsanitize=thread and
 # linked against an existing build's other libraries (ml/, renderer/,
@@ -19,11 +19,13 @@ FLAGS=(-std=gnu++17 -O1 -g -fsanitize=thread -DIMGUI_IMPL_OPENGL_LOADER_CUSTOM -
 FLAGS+=(-DAINB_DEFAULT_SOURCE_DIR=\"$ROOT\")
 export OUT
 export FLAGS_STR="${FLAGS[*]}"
-ls "$ROOT"/app/studio/{main,studio_app,session,script,playback}.cpp "$ROOT"/motion/*.cpp |
+# Every studio source (shell, panels, document, jobs, script runner, session,
+# playback) and motion/.
+ls "$ROOT"/app/studio/*.cpp "$ROOT"/motion/*.cpp |
   xargs -P 2 -I{} bash -c 'c++ $FLAGS_STR -c "{}" -o "$OUT/$(basename {} .cpp).o"'
-MOTION_OBJS=$(ls "$ROOT"/motion/*.cpp | xargs -n1 basename | sed "s#\.cpp\$#.o#; s#^#$OUT/#")
+OBJS=$(ls "$ROOT"/app/studio/*.cpp "$ROOT"/motion/*.cpp | xargs -n1 basename | sed "s#\.cpp\$#.o#; s#^#$OUT/#")
 LINK=$(sed -e 's#^.*-o ../bin/ainb-studio ##' "$B/app/CMakeFiles/ainb-studio.dir/link.txt")
-(cd "$B/app" && eval c++ -fsanitize=thread "$OUT"/{main,studio_app,session,script,playback}.o $MOTION_OBJS -o "$OUT/ainb-studio" "$LINK")
+(cd "$B/app" && eval c++ -fsanitize=thread $OBJS -o "$OUT/ainb-studio" "$LINK")
 cat > "$OUT/script.txt" <<SCRIPT
 load builtin
 set samples 4
@@ -44,6 +46,15 @@ retransition Jog
 wait
 chain bow Step
 frames 2
+wait
+load builtin
+set samples 4
+predict
+wait
+place 1.0 2.0
+place 1.5 2.5
+frames 1
+place 2.0 2.5
 wait
 seek 90
 export_glb $OUT/tsan.glb

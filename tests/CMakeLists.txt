@@ -5,18 +5,21 @@ add_executable(motion_tests
   motion/test_rotation.cpp motion/test_clip_kinematics.cpp motion/test_contacts.cpp
   motion/test_bvh.cpp motion/test_retarget.cpp motion/test_npz.cpp motion/test_dataset.cpp
   motion/test_fuzz_regressions.cpp motion/test_transitions.cpp motion/test_gltf_import.cpp motion/test_foot_lock.cpp
-  motion/test_mirror.cpp motion/test_file_util.cpp motion/test_training_data.cpp motion/test_contact_heights.cpp)
+  motion/test_mirror.cpp motion/test_file_util.cpp motion/test_training_data.cpp motion/test_contact_heights.cpp
+  motion/test_placement.cpp)
 target_link_libraries(motion_tests PRIVATE ainb_motion GTest::gtest_main)
 
-add_executable(renderer_tests renderer/test_body_camera.cpp renderer/test_golden.cpp)
+add_executable(renderer_tests renderer/test_body_camera.cpp renderer/test_golden.cpp renderer/test_filmstrip.cpp)
 target_link_libraries(renderer_tests PRIVATE ainb_renderer ainb_motion GTest::gtest_main)
 
-add_executable(ml_tests ml/test_models.cpp ml/test_kernels.cpp ml/test_device.cpp ml/test_windows.cpp ml/test_metrics.cpp ml/test_baselines.cpp ml/test_stats.cpp ml/test_eval_cell.cpp ml/test_contact_head.cpp)
+add_executable(ml_tests ml/test_vae.cpp ml/test_safetensors.cpp ml/test_mdm.cpp ml/test_predictor.cpp ml/test_torch_fk.cpp
+  ml/test_kernels.cpp ml/test_device.cpp ml/test_windows.cpp ml/test_metrics.cpp ml/test_baselines.cpp ml/test_stats.cpp ml/test_eval_cell.cpp ml/test_contact_head.cpp)
 find_package(Torch REQUIRED)
 target_include_directories(ml_tests SYSTEM PRIVATE ${TORCH_INCLUDE_DIRS})
 target_link_libraries(ml_tests PRIVATE ainb_ml ${TORCH_LIBRARIES} GTest::gtest_main)
 
-add_executable(app_tests app/test_playback.cpp app/test_worker.cpp app/test_session.cpp)
+add_executable(app_tests app/test_playback.cpp app/test_worker.cpp app/test_session.cpp app/test_document.cpp
+  app/test_prediction_jobs.cpp app/test_script_runner.cpp)
 target_link_libraries(app_tests PRIVATE ainb_studio_core GTest::gtest_main)
 
 add_executable(cli_tests cli/test_cli.cpp)

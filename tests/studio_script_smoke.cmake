@@ -91,6 +91,30 @@ if(NOT h1 STREQUAL h2)
   message(FATAL_ERROR "the reopened session's sample differs from the saved one (not deterministic)")
 endif()
 
+# A live target move (Ctrl+drag, here `place`): a sequence of ground points,
+# each superseding the last job; only the transitions are regenerated with
+# the real models, and the session it saves reopens to the same frames.
+file(WRITE ${OUT}/move.txt "wait\nexpect_samples 3\nplace 1.5 4.0\nplace 1.8 4.2\nplace 2.0 4.5\nwait\nexpect_state done\nexport_glb ${OUT}/moved.glb\nsave ${OUT}/moved.json\n")
+execute_process(COMMAND ${run} --session ${OUT}/session.json --script ${OUT}/move.txt
+                RESULT_VARIABLE rc OUTPUT_VARIABLE out ERROR_VARIABLE err TIMEOUT 300)
+if(NOT rc EQUAL 0)
+  message(FATAL_ERROR "moving the target failed (${rc}): ${out} ${err}\nreproduce: ${STUDIO} --headless --session ${OUT}/session.json --script ${OUT}/move.txt")
+endif()
+file(READ ${OUT}/moved.json moved)
+string(JSON moved_auto GET "${moved}" auto_distance)
+string(JSON moved_seed GET "${moved}" transition_seed)
+file(SHA256 ${OUT}/moved.glb hm)
+if(moved_auto OR moved_seed EQUAL 0 OR hm STREQUAL h1)
+  message(FATAL_ERROR "the move did not change the placement and transitions: ${moved}")
+endif()
+file(WRITE ${OUT}/moved_reopen.txt "wait\nexpect_state done\nexport_glb ${OUT}/moved_reopened.glb\n")
+execute_process(COMMAND ${run} --session ${OUT}/moved.json --script ${OUT}/moved_reopen.txt
+                RESULT_VARIABLE rc OUTPUT_VARIABLE out ERROR_VARIABLE err TIMEOUT 300)
+file(SHA256 ${OUT}/moved_reopened.glb hm2)
+if(NOT rc EQUAL 0 OR NOT hm STREQUAL hm2)
+  message(FATAL_ERROR "the moved session does not reopen to the same frames (${rc}): ${out} ${err}")
+endif()
+
 # The foot lock (on by default) changes what is shown and exported; off, the
 # export is the models' raw frames, and the session records the choice.
 file(WRITE ${OUT}/raw.txt "wait\nexpect_samples 3\nset foot_lock off\nexport_glb ${OUT}/raw.glb\nsave ${OUT}/raw_session.json\n")

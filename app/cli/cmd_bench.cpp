@@ -32,7 +32,7 @@ const std::vector<std::string>& ModelBenchKeys() {
     std::vector<std::string> all = {"vae_decode_10_ms"};
     for (const int n : ml::kMdmBenchSamples) all.push_back(ml::MdmBenchKey(n));
     for (const char* key : {"mdm_1000steps_1sample_ms", "train_mdm_steps_per_s", "predict_end_to_end_ms", "denoiser_gflops",
-                            "machine_gemm_gflops"})
+                            "machine_gemm_gflops", "retransition_10_ms"})
       all.push_back(key);
     return all;
   }();

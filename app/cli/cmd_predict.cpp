@@ -116,28 +116,28 @@ void RunPredict(const PredictArgs& a) {
     motion::SlidingStats transition_raw, target_raw, transition, target;
     int unreachable_frames = 0;
   };
-  auto part = [](const motion::Clip& c, const ml::PredictedSample& s, const char* name) {
+  auto part = [](const motion::Clip& c, const ml::PredictedSample& s, motion::SegmentKind kind) {
     for (const auto& seg : s.segments)
-      if (seg.name == name) return motion::AnalyzeContacts(c.Slice(seg.first, seg.count)).stats;
+      if (seg.kind == kind) return motion::AnalyzeContacts(c.Slice(seg.first, seg.count)).stats;
     return motion::SlidingStats{};
   };
   std::vector<Feet> feet(p.samples.size());
   for (size_t i = 0; i < p.samples.size(); ++i) {
     ml::PredictedSample& s = p.samples[i];
-    feet[i].transition_raw = feet[i].transition = part(s.clip, s, "transition");
-    feet[i].target_raw = feet[i].target = part(s.clip, s, "target");
+    feet[i].transition_raw = feet[i].transition = part(s.clip, s, motion::SegmentKind::kTransition);
+    feet[i].target_raw = feet[i].target = part(s.clip, s, motion::SegmentKind::kTarget);
     if (a.no_foot_lock) continue;
     motion::FootLockResult locked = ml::LockSample(s, {}, ml::ParseLockContactSource(a.lock_contacts));
     s.clip = std::move(locked.clip);
     feet[i].unreachable_frames = locked.unreachable_frames;
-    feet[i].transition = part(s.clip, s, "transition");
-    feet[i].target = part(s.clip, s, "target");
+    feet[i].transition = part(s.clip, s, motion::SegmentKind::kTransition);
+    feet[i].target = part(s.clip, s, motion::SegmentKind::kTarget);
   }
 
   std::vector<motion::GltfAnimation> anims;
   for (size_t i = 0; i < p.samples.size(); ++i) {
     motion::GltfAnimation an{"sample_" + std::to_string(i), &p.samples[i].clip, {}};
-    for (const auto& s : p.samples[i].segments) an.segments.push_back({s.name, s.first, s.count});
+    an.segments = p.samples[i].segments;
     anims.push_back(an);
   }
   // With the built-in body, skinned, so the file shows a person in any viewer.
@@ -154,7 +154,7 @@ void RunPredict(const PredictArgs& a) {
     renderer::OffscreenRenderer r(1280, 720, "", 4);
     renderer::RenderRequest req;
     std::vector<renderer::ClipSegment> segs;
-    for (const auto& s : p.samples[0].segments) segs.push_back({renderer::SegmentKindNamed(s.name), s.first, s.count});
+    segs = p.samples[0].segments;
     req.clips.push_back({&p.samples[0].clip, segs, glm::vec3(0.0f), 1.0f});
     req.filmstrip_every = 8;
     req.filmstrip_spread_m = 0.0f;
@@ -183,7 +183,7 @@ void RunPredict(const PredictArgs& a) {
     j["timings_ms"] = {{"target_mdm", p.mdm_ms}, {"transition_vae", p.vae_ms}, {"total", p.total_ms}};
     for (const auto& s : p.samples) {
       nlohmann::ordered_json js;
-      for (const auto& seg : s.segments) js["segments"].push_back({{"name", seg.name}, {"first", seg.first}, {"count", seg.count}});
+      for (const auto& seg : s.segments) js["segments"].push_back({{"name", motion::SegmentName(seg.kind)}, {"first", seg.first}, {"count", seg.count}});
       js["placement"] = {{"turn_deg", s.turn_deg}, {"distance_m", s.distance_m}};
       js["transition_heading_change_deg"] = s.transition_heading_change_deg;
       js["raw_join_gap_m"] = {{"start", s.raw_start_gap_m}, {"end", s.raw_end_gap_m}};

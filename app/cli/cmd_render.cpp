@@ -58,10 +58,8 @@ void RunRender(const RenderArgs& a) {
     if (motion::FileExtension(glb) != ".glb" && motion::FileExtension(glb) != ".gltf")
       throw motion::FileError(a.prediction, "--prediction takes the .glb or the .json report that `ainb predict` writes");
     for (auto& anim : motion::ReadGltfAnimations(glb)) {
-      std::vector<renderer::ClipSegment> segs;
-      for (const auto& s : anim.segments) segs.push_back({renderer::SegmentKindNamed(s.name), s.first, s.count});
       clips.push_back(std::move(anim.clip));
-      segments.push_back(std::move(segs));
+      segments.push_back(std::move(anim.segments));
     }
   }
   renderer::RenderRequest req;

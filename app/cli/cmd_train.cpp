@@ -38,10 +38,8 @@ struct TrainArgs {
   std::string command_line;
 };
 
-// The options every training command shares (the option structs have the
-// same field names).
-template <typename Options>
-void FillCommon(Options& o, const TrainArgs& a) {
+// The options every training command shares (ml/train_options.h).
+void FillCommon(ml::TrainRunOptions& o, const TrainArgs& a) {
   o.data_dir = a.data;
   o.out = a.out;
   o.epochs = a.epochs;
@@ -57,8 +55,7 @@ void FillCommon(Options& o, const TrainArgs& a) {
 }
 
 // The checkpointed commands (vae, mdm, sampler).
-template <typename Options>
-void FillCheckpointing(Options& o, const TrainArgs& a) {
+void FillCheckpointing(ml::CheckpointedTrainOptions& o, const TrainArgs& a) {
   o.checkpoint_minutes = a.checkpoint_minutes;
   o.resume = a.resume;
   o.max_steps = a.max_steps;

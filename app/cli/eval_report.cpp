@@ -151,8 +151,8 @@ std::string Departures(const json& meta) {
        "FID and AF are on their feature scale, not WAT's. In-betweening AF is close to saturated (real motion and "
        "the smoothest baselines both score above 90%): it separates only broken transitions.\n"
        "- **Training budget** (each model's card):\n";
-  for (const auto& [name, file] : {std::pair<const char*, const char*>{"AinB-VAE T40", ml::kVaeT40File},
-                                   {"AinB-VAE T20", "ainb_vae_t20.safetensors"},
+  for (const auto& [name, file] : {std::pair<std::string, std::string>{"AinB-VAE T40", ml::AinbVaeFile(40)},
+                                   {"AinB-VAE T20", ml::AinbVaeFile(20)},
                                    {"MDM", ml::kMdmFile},
                                    {"diversity sampler", ml::kSamplerFile}}) {
     const std::string t = CardLine(dir, file, "Training");
@@ -162,13 +162,11 @@ std::string Departures(const json& meta) {
   // Which generative models saw mirrored / turn-balanced data (their cards'
   // Data lines), so a comparison across the two recipes is read as such.
   std::string augmented, plain;
-  for (const char* file : {ml::kVaeT40File, "ainb_vae_t20.safetensors", "ainb_vae_t40_mhsa.safetensors",
-                           "ainb_vae_t40_no_ofe.safetensors", ml::kMdmFile, ml::kSamplerFile, "wat.safetensors",
-                           "rmi_t40.safetensors", "rmi_t20.safetensors"}) {
+  for (const std::string& file : ml::GenerativeModelFiles()) {
     const std::string data = CardLine(dir, file, "Data");
     if (data.empty()) continue;
     std::string& list = data.find("mirrored") != std::string::npos ? augmented : plain;
-    list += (list.empty() ? "`" : ", `") + std::string(file) + "`";
+    list += (list.empty() ? "`" : ", `") + file + "`";
   }
   if (!augmented.empty())
     s << "- **Training data augmentation**: left-right mirrored train clips (and, for the AinB-VAE, turn-balanced "
@@ -248,7 +246,7 @@ std::string EvalReport(const json& r, const ReportInfo& info) {
                   : "")
     << "\n- Models (`" << meta["model_dir"].get<std::string>() << "`):";
   for (const auto& [k, v] : meta["models"].items()) s << " " << k << " = `" << v.get<std::string>() << "`;";
-  s << "\n- Recognisers: `recognizer_gait.safetensors` (transitions), `recognizer_action.safetensors` (targets); "
+  s << "\n- Recognisers: `" << ml::kGaitRecognizerFile << "` (transitions), `" << ml::kActionRecognizerFile << "` (targets); "
        "their test accuracy on real clips is in their model cards.\n\n"
        "**Intervals.** Each figure is followed by its 95% percentile-bootstrap interval [low, high] over conditions "
     << "(and seeds: each resampled condition draws one of its seeds), " << ml::kBootstrapResamples

@@ -21,7 +21,7 @@ const std::map<std::string, Arity>& Verbs() {
       {"seek", {1, 1}},         {"play", {0, 0}},         {"pause", {0, 0}},      {"frames", {1, 1}},
       {"export_glb", {1, 2}},   {"export_bvh", {1, 1}},   {"screenshot", {1, 1}}, {"filmstrip", {1, 1}},
       {"save", {1, 1}},         {"open", {1, 1}},         {"expect_samples", {1, 1}},
-      {"expect_state", {1, 1}}, {"quit", {0, 0}}};
+      {"expect_state", {1, 1}}, {"quit", {0, 0}},   {"place", {2, 2}}};
   return v;
 }
 

@@ -9,6 +9,9 @@
 //                             foot_lock on|off)
 //   predict                  wait                    cancel
 //   retransition [GAIT]      chain ACTION GAIT
+//   place X Z                (the target's start moved to this ground point, metres,
+//                             as Ctrl+drag does: with a prediction, only the
+//                             transitions are regenerated; repeated = a live drag)
 //   select SAMPLE            show_all on|off         compare none|interp|inertialization
 //   seek FRAME               play                    pause
 //   frames N                 (let N UI frames pass)

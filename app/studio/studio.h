@@ -1,8 +1,9 @@
-// The studio's application class, private to app/studio: its state and
-// methods, defined by responsibility in studio_document.cpp (sources,
-// sessions, predictions, jobs, exports), studio_panels.cpp (ImGui panels,
-// timeline, shortcuts, viewport, scene) and studio_app.cpp (the script
-// interpreter and the frame loop). The public entry point is studio_app.h.
+// The studio's shell, private to app/studio: the window, ImGui and the
+// frame loop (studio_app.cpp), and the panels, timeline, prompts, viewport
+// and scene (studio_panels.cpp, studio_view.cpp) as thin views over the
+// UI-free StudioDocument (document.h) and PredictionJobs
+// (prediction_jobs.h); scripts run through ScriptRunner (script_runner.h).
+// The public entry point is studio_app.h.
 #pragma once
 
 #include "app/studio/studio_app.h"
@@ -29,8 +30,11 @@
 #include <imgui_impl_glfw.h>
 #include <imgui_impl_opengl3.h>
 
+#include "app/studio/document.h"
 #include "app/studio/playback.h"
+#include "app/studio/prediction_jobs.h"
 #include "app/studio/script.h"
+#include "app/studio/script_runner.h"
 #include "app/studio/session.h"
 #include "app/studio/worker.h"
 #include "ml/predictor.h"
@@ -66,36 +70,6 @@ inline ImU32 ToImColor(const glm::vec4& linear, float alpha = 1.0f) {
   return ImGui::ColorConvertFloat4ToU32(ImVec4(srgb(linear.r), srgb(linear.g), srgb(linear.b), alpha));
 }
 
-inline motion::Gait GaitOrThrow(const std::string& name) {
-  const auto g = motion::ParseGait(name);
-  if (!g) throw motion::Error("unknown gait '" + name + "' (valid: Walk, Jog, Run, Step)");
-  return *g;
-}
-
-// What the worker hands back: the prediction and what was asked for.
-struct JobOutput {
-  enum class Kind { kPredict, kRetransition, kChain } kind = Kind::kPredict;
-  ml::Prediction prediction;
-  StudioSession request;
-  int prefix_frames = 0;  // kPredict: source frames before the history window
-};
-
-// A sample as the UI shows it: the source before the history window, then
-// the prediction (history window + transition + target [+ more stages]).
-struct DisplaySample {
-  std::unique_ptr<motion::Clip> clip;
-  std::vector<renderer::ClipSegment> segments;
-  std::unique_ptr<renderer::PreparedClip> prepared;  // opaque (chosen)
-  std::unique_ptr<renderer::PreparedClip> ghost;     // translucent (show all)
-};
-
-struct CompareView {
-  std::string method;  // "" = off
-  std::unique_ptr<motion::Clip> clip;
-  std::unique_ptr<renderer::PreparedClip> prepared;
-  motion::SlidingStats sliding;
-};
-
 // Text prompt for paths (ImGui has no file dialog; paths are typed).
 struct PathPrompt {
   enum class Purpose { kNone, kOpenClip, kOpenSession, kSaveSession, kExportGlb, kExportBvh, kScreenshot, kFilmstrip };
@@ -105,45 +79,44 @@ struct PathPrompt {
   bool open_requested = false;
 };
 
-class Studio {
+class Studio : public ScriptHost {
  public:
   explicit Studio(const StudioOptions& o) : opt_(o) {}
   int Run();
 
+  // ScriptHost
+  void Screenshot(const std::string& path) override { pending_screenshot_ = path; }
+  void Filmstrip(const std::string& path) override { WriteFilmstrip(path); }
+  renderer::BodyLibrary& Bodies() override { return bodies_; }
+
  private:
-  // ---- documents ----
-  void LoadSource(const std::string& path);
-  void OpenSession(const std::string& path);
-  void SaveSessionTo(const std::string& path);
-  std::pair<int, int> HistoryRange() const;  // first frame, count
-  motion::Clip HistoryClip() const;
-  void ClearPrediction();
-  void RebuildDisplay();
-  void RebuildCompare();
-  // prediction_ from raw_prediction_ (locked or not), then the display.
-  void ApplyFootLock();
-  void MarkDirty() { dirty_ = true; }
-
-  // ---- prediction ----
-  void LoadModels();
-  ml::PredictOptions MakePredictOptions(const StudioSession& s) const;
-  void StartPredict();
-  void StartRetransition(const std::string& gait);
-  void StartChain(const std::string& action, const std::string& gait);
-  void PollWorker();
-  void ApplyResult(JobOutput out);
-
-  // ---- exports ----
-  void ExportGlb(const std::string& path, bool per_segment);
-  void ExportBvh(const std::string& path);
+  // ---- shell ----
+  void Init();
+  // One UI frame; false once the studio should close.
+  bool Frame(int tick, int frames_to_run);
+  void Shutdown();
   void WriteFilmstrip(const std::string& path);
+  void Autosave();
+  // Runs `action`, showing a failure in the error window (the state stays).
+  template <typename F>
+  void Try(F&& action) {
+    try {
+      action();
+    } catch (const std::exception& e) {
+      ShowError(e.what());
+    }
+  }
+  // A live edit of the target's placement: with a one-stage prediction, only
+  // its transitions are regenerated (superseding a running job).
+  void PlacementChanged();
 
-  // ---- UI ----
+  // ---- UI (studio_panels.cpp, studio_view.cpp) ----
   void DrawMenu();
   // Records the current ImGui window's rectangle (inside its rounding) as
   // covering the viewport this frame, so the 3D pass skips it.
   void MarkWindowOpaque();
   void DrawPredictPanel();
+  void DrawJobControls();
   void DrawInspectPanel();
   void DrawTimeline();
   void DrawPrompts();
@@ -153,39 +126,13 @@ class Studio {
   void BuildScene(renderer::Scene& scene);
   void AddPlacementArrow(renderer::Scene& scene) const;
   void ShowError(const std::string& message) { errors_.push_back(message); }
-
-  // ---- scripted mode ----
-  // Runs script commands until one needs frames to pass; false when the
-  // script is finished.
-  bool StepScript();
-  void RunCommand(const ScriptCommand& c);
-
-  const motion::Clip& Displayed() const;
-  const renderer::PreparedClip& DisplayedPrepared() const;
+  void Ask(PathPrompt::Purpose purpose, const char* default_path);
 
   StudioOptions opt_;
-  // Source clip (the loaded history file) and its prepared view.
-  std::unique_ptr<motion::Clip> source_;
-  std::unique_ptr<renderer::PreparedClip> source_prepared_;
-  std::string source_name_ = "built-in walk";
-  StudioSession session_;
-  bool dirty_ = false;
-  std::string session_path_;
+  StudioDocument doc_;
+  std::unique_ptr<PredictionJobs> jobs_;
+  std::unique_ptr<ScriptRunner> script_;
 
-  std::unique_ptr<ml::Predictor> predictor_;  // before worker_: outlives the worker thread
-  std::string model_status_;
-  std::vector<std::string> actions_;
-  std::unique_ptr<JobWorker<JobOutput>> worker_;
-
-  // The models' own output, and what is shown and exported: the same through
-  // the foot lock (motion/foot_lock.h) when session_.foot_lock is on.
-  std::optional<ml::Prediction> raw_prediction_;
-  std::optional<ml::Prediction> prediction_;
-  int prefix_frames_ = 0;  // source frames before the prediction's history window
-  std::vector<DisplaySample> display_;
-  CompareView compare_;
-
-  Playback playback_{1, 30.0f};
   renderer::OverlayOptions overlays_;
   renderer::Camera camera_;
   bool follow_ = true;
@@ -207,14 +154,8 @@ class Studio {
   bool offscreen_ = false;
   std::string pending_screenshot_;
   std::string pending_filmstrip_;
-
-  std::vector<ScriptCommand> script_;
-  size_t script_pos_ = 0;
-  int script_wait_frames_ = 0;
-  bool script_waiting_ = false;
-  // The last job's failure (its message) until a script has seen it: a
-  // script fails on it unless its next command is `expect_state failed`.
-  std::optional<std::string> job_failure_;
+  bool script_done_ = true;
+  double last_time_ = 0.0;
   int exit_code_ = 0;
 
   std::vector<double> frame_ms_, frame_ms_busy_;

@@ -1,5 +1,5 @@
-// Studio: the ImGui panels, timeline, prompts, messages, shortcuts, the
-// viewport and the scene (see studio.h).
+// Studio: the ImGui panels, timeline, prompts and messages: views over the
+// document and the jobs (see studio.h).
 #include "app/studio/studio.h"
 
 namespace ainb::studio::detail {
@@ -7,38 +7,29 @@ namespace ainb::studio::detail {
 void Studio::DrawMenu() {
   if (!ImGui::BeginMainMenuBar()) return;
   if (ImGui::BeginMenu("File")) {
-    auto ask = [&](PathPrompt::Purpose p, const char* def) {
-      prompt_.purpose = p;
-      std::snprintf(prompt_.path, sizeof prompt_.path, "%s", def);
-      prompt_.open_requested = true;
-    };
-    if (ImGui::MenuItem("Open clip...", "Ctrl+O")) ask(PathPrompt::Purpose::kOpenClip, "");
+    if (ImGui::MenuItem("Open clip...", "Ctrl+O")) Ask(PathPrompt::Purpose::kOpenClip, "");
     if (ImGui::BeginMenu("Open recent", !recent_.empty())) {
       for (const std::string& r : recent_)
         if (ImGui::MenuItem(r.c_str())) {
-          try {
-            LoadSource(r);
-          } catch (const std::exception& e) {
-            ShowError(e.what());
-          }
+          Try([&] { jobs_->Load(doc_, r); });
         }
       ImGui::EndMenu();
     }
-    if (ImGui::MenuItem("Built-in walk")) LoadSource("builtin");
+    if (ImGui::MenuItem("Built-in walk")) jobs_->Load(doc_, "builtin");
     ImGui::Separator();
-    if (ImGui::MenuItem("Open session...")) ask(PathPrompt::Purpose::kOpenSession, "session.json");
+    if (ImGui::MenuItem("Open session...")) Ask(PathPrompt::Purpose::kOpenSession, "session.json");
     if (ImGui::MenuItem("Save session", "Ctrl+S")) {
-      if (session_path_.empty()) ask(PathPrompt::Purpose::kSaveSession, "session.json");
-      else SaveSessionTo(session_path_);
+      if (doc_.SessionPath().empty()) Ask(PathPrompt::Purpose::kSaveSession, "session.json");
+      else Try([&] { doc_.SaveSessionTo(doc_.SessionPath()); });
     }
-    if (ImGui::MenuItem("Save session as...")) ask(PathPrompt::Purpose::kSaveSession, "session.json");
+    if (ImGui::MenuItem("Save session as...")) Ask(PathPrompt::Purpose::kSaveSession, "session.json");
     ImGui::Separator();
-    if (ImGui::MenuItem("Export glTF (.glb)...", "Ctrl+E")) ask(PathPrompt::Purpose::kExportGlb, "prediction.glb");
-    if (ImGui::MenuItem("Export BVH...")) ask(PathPrompt::Purpose::kExportBvh, "prediction.bvh");
-    if (ImGui::MenuItem("Screenshot...")) ask(PathPrompt::Purpose::kScreenshot, "screenshot.png");
-    if (ImGui::MenuItem("Filmstrip PNG...")) ask(PathPrompt::Purpose::kFilmstrip, "filmstrip.png");
+    if (ImGui::MenuItem("Export glTF (.glb)...", "Ctrl+E")) Ask(PathPrompt::Purpose::kExportGlb, "prediction.glb");
+    if (ImGui::MenuItem("Export BVH...")) Ask(PathPrompt::Purpose::kExportBvh, "prediction.bvh");
+    if (ImGui::MenuItem("Screenshot...")) Ask(PathPrompt::Purpose::kScreenshot, "screenshot.png");
+    if (ImGui::MenuItem("Filmstrip PNG...")) Ask(PathPrompt::Purpose::kFilmstrip, "filmstrip.png");
     ImGui::Separator();
-    if (ImGui::MenuItem("Quit")) quit_prompt_ = dirty_ && !offscreen_, quit_ = !quit_prompt_;
+    if (ImGui::MenuItem("Quit")) quit_prompt_ = doc_.Dirty() && !offscreen_, quit_ = !quit_prompt_;
     ImGui::EndMenu();
   }
   if (ImGui::BeginMenu("View")) {
@@ -54,9 +45,15 @@ void Studio::DrawMenu() {
     ImGui::MenuItem("Shortcuts", "F1", &show_help_);
     ImGui::EndMenu();
   }
-  ImGui::TextDisabled("   %s", model_status_.c_str());
+  ImGui::TextDisabled("   %s", jobs_->Status().c_str());
   MarkWindowOpaque();
   ImGui::EndMainMenuBar();
+}
+
+void Studio::Ask(PathPrompt::Purpose purpose, const char* default_path) {
+  prompt_.purpose = purpose;
+  std::snprintf(prompt_.path, sizeof prompt_.path, "%s", default_path);
+  prompt_.open_requested = true;
 }
 
 void Studio::MarkWindowOpaque() {
@@ -71,84 +68,79 @@ void Studio::DrawPredictPanel() {
   ImGui::SetNextWindowPos(ImVec2(8, 28), ImGuiCond_FirstUseEver);
   ImGui::SetNextWindowSizeConstraints(ImVec2(330, 0), ImVec2(330, 10000));
   ImGui::Begin("Predict", nullptr, ImGuiWindowFlags_AlwaysAutoResize);
-  ImGui::TextWrapped("History: %s", source_name_.c_str());
-  const auto [h_first, h_count] = HistoryRange();
-  ImGui::Text("%d frames; now = frame %d, history %d..%d", source_->FrameCount(), h_first + h_count - 1, h_first, h_first + h_count - 1);
-  if (ImGui::Button("Now = playhead") && display_.empty()) {
-    session_.history_end_frame = std::max(playback_.Frame(), 4);
-    MarkDirty();
-  }
+  StudioSession& session = doc_.EditSession();
+  ImGui::TextWrapped("History: %s", doc_.SourceName().c_str());
+  const auto [h_first, h_count] = doc_.HistoryRange();
+  ImGui::Text("%d frames; now = frame %d, history %d..%d", doc_.Source().FrameCount(), h_first + h_count - 1, h_first, h_first + h_count - 1);
+  if (ImGui::Button("Now = playhead") && doc_.Display().empty()) doc_.SetNow(doc_.GetPlayback().Frame());
   ImGui::SameLine();
-  if (ImGui::Button("Now = end")) {
-    session_.history_end_frame = -1;
-    MarkDirty();
-  }
-  if (ImGui::SliderInt("History", &session_.history_frames, kHistoryFramesRange.lo, kHistoryFramesRange.hi, "%d frames",
-                       ImGuiSliderFlags_Logarithmic)) MarkDirty();
+  if (ImGui::Button("Now = end")) doc_.SetNow(-1);
+  if (ImGui::SliderInt("History", &session.history_frames, kHistoryFramesRange.lo, kHistoryFramesRange.hi, "%d frames",
+                       ImGuiSliderFlags_Logarithmic)) doc_.MarkDirty();
   ImGui::Separator();
   // Future action.
-  const char* current = session_.action.empty() ? (actions_.empty() ? "(no model)" : actions_[0].c_str()) : session_.action.c_str();
+  const char* current = session.action.empty() ? (jobs_->Actions().empty() ? "(no model)" : jobs_->Actions()[0].c_str()) : session.action.c_str();
   if (ImGui::BeginCombo("Action", current)) {
-    for (const std::string& a : actions_)
-      if (ImGui::Selectable(a.c_str(), a == session_.action)) {
-        session_.action = a;
-        MarkDirty();
+    for (const std::string& a : jobs_->Actions())
+      if (ImGui::Selectable(a.c_str(), a == session.action)) {
+        session.action = a;
+        doc_.MarkDirty();
       }
     ImGui::EndCombo();
   }
   ImGui::TextUnformatted("Transition");
   for (const std::string& g : motion::GaitNames()) {
     ImGui::SameLine();
-    if (ImGui::RadioButton(g.c_str(), session_.gait == g)) {
-      session_.gait = g;
-      MarkDirty();
+    if (ImGui::RadioButton(g.c_str(), session.gait == g)) {
+      session.gait = g;
+      doc_.MarkDirty();
     }
   }
-  if (ImGui::SliderInt("Samples", &session_.samples, kSamplesRange.lo, kSamplesRange.hi)) MarkDirty();
-  int seed = static_cast<int>(session_.seed);
+  if (ImGui::SliderInt("Samples", &session.samples, kSamplesRange.lo, kSamplesRange.hi)) doc_.MarkDirty();
+  int seed = static_cast<int>(session.seed);
   if (ImGui::InputInt("Seed", &seed)) {
-    session_.seed = static_cast<uint64_t>(std::max(seed, 0));
-    MarkDirty();
+    session.seed = static_cast<uint64_t>(std::max(seed, 0));
+    doc_.MarkDirty();
   }
-  if (ImGui::SliderInt("Steps", &session_.diffusion_steps, kStepsRange.lo, kStepsRange.hi, "%d DDIM", ImGuiSliderFlags_Logarithmic)) MarkDirty();
-  if (predictor_ && predictor_->SupportsGuidance()) {
-    if (ImGui::Checkbox("Default guidance", &session_.auto_guidance)) MarkDirty();
+  if (ImGui::SliderInt("Steps", &session.diffusion_steps, kStepsRange.lo, kStepsRange.hi, "%d DDIM", ImGuiSliderFlags_Logarithmic)) doc_.MarkDirty();
+  if (jobs_->HasModels() && jobs_->Model()->SupportsGuidance()) {
+    if (ImGui::Checkbox("Default guidance", &session.auto_guidance)) doc_.MarkDirty();
     if (ImGui::IsItemHovered())
       ImGui::SetTooltip("Classifier-free guidance: higher follows the action more closely, lower varies more (1 = none).");
-    if (!session_.auto_guidance && ImGui::SliderFloat("Guidance", &session_.guidance, kGuidanceRange.lo, kGuidanceRange.hi, "%.1f")) MarkDirty();
+    if (!session.auto_guidance && ImGui::SliderFloat("Guidance", &session.guidance, kGuidanceRange.lo, kGuidanceRange.hi, "%.1f")) doc_.MarkDirty();
   }
-  if (ImGui::Checkbox("Random heading change", &session_.random_turn)) MarkDirty();
-  if (!session_.random_turn && ImGui::SliderFloat("Turn", &session_.turn_deg, kTurnRange.lo, kTurnRange.hi, "%.0f deg")) MarkDirty();
-  if (ImGui::Checkbox("Auto distance", &session_.auto_distance)) MarkDirty();
-  if (!session_.auto_distance && ImGui::SliderFloat("Distance", &session_.distance_m, kDistanceRange.lo, kDistanceRange.hi, "%.2f m")) MarkDirty();
-  ImGui::TextDisabled("Ctrl+drag on the ground places the target.");
-  if (predictor_ && predictor_->HasSampler() && ImGui::Checkbox("Diversity sampler", &session_.use_sampler)) MarkDirty();
+  if (ImGui::Checkbox("Random heading change", &session.random_turn)) doc_.MarkDirty();
+  // With a prediction, moving the target regenerates only its transitions, live.
+  bool placed = false;
+  if (!session.random_turn && ImGui::SliderFloat("Turn", &session.turn_deg, kTurnRange.lo, kTurnRange.hi, "%.0f deg")) placed = true;
+  if (ImGui::Checkbox("Auto distance", &session.auto_distance)) placed = true;
+  if (!session.auto_distance && ImGui::SliderFloat("Distance", &session.distance_m, kDistanceRange.lo, kDistanceRange.hi, "%.2f m")) placed = true;
+  if (placed) {
+    doc_.MarkDirty();
+    PlacementChanged();
+  }
+  ImGui::TextDisabled(doc_.CanPlaceTarget() ? "Ctrl+drag on the ground moves the targets." : "Ctrl+drag on the ground places the target.");
+  if (jobs_->HasModels() && jobs_->Model()->HasSampler() && ImGui::Checkbox("Diversity sampler", &session.use_sampler)) doc_.MarkDirty();
   ImGui::Separator();
-  const JobState st = worker_->State();
-  ImGui::BeginDisabled(!predictor_);
-  if (ImGui::Button(worker_->Busy() ? "Restart (P)" : "Predict (P)", ImVec2(140, 0))) {
-    try {
-      StartPredict();
-    } catch (const std::exception& e) {
-      ShowError(e.what());
-    }
-  }
+  const JobState st = jobs_->State();
+  ImGui::BeginDisabled(!jobs_->HasModels());
+  if (ImGui::Button(jobs_->Busy() ? "Restart (P)" : "Predict (P)", ImVec2(140, 0))) Try([&] { jobs_->StartPredict(doc_); });
   ImGui::EndDisabled();
   ImGui::SameLine();
-  ImGui::BeginDisabled(!worker_->Busy());
-  if (ImGui::Button("Cancel (Esc)", ImVec2(140, 0))) worker_->Cancel();
+  ImGui::BeginDisabled(!jobs_->Busy());
+  if (ImGui::Button("Cancel (Esc)", ImVec2(140, 0))) jobs_->Cancel();
   ImGui::EndDisabled();
-  if (worker_->Busy()) {
-    const JobProgress p = worker_->Progress();
+  if (jobs_->Busy()) {
+    const JobProgress p = jobs_->Progress();
     const float frac = p.steps > 0 ? static_cast<float>(p.step) / p.steps : 0.0f;
     const float overall = p.stage == "target" ? 0.9f * frac : p.stage == "transition" ? 0.9f + 0.1f * frac : 0.0f;
     char label[96];
     std::snprintf(label, sizeof label, "%s %s %d/%d", JobStateName(st), p.stage.c_str(), p.step, p.steps);
     ImGui::ProgressBar(overall, ImVec2(-1, 0), label);
   } else {
-    ImGui::TextDisabled("last job %.0f ms", worker_->LastJobMs());
+    ImGui::TextDisabled("last job %.0f ms", jobs_->LastJobMs());
   }
-  if (prediction_) {
+  if (doc_.HasPrediction()) {
     ImGui::Separator();
     ImGui::TextUnformatted("Keep the targets:");
     const char* gnames[] = {"same gait", "Walk", "Jog", "Run", "Step"};
@@ -157,12 +149,12 @@ void Studio::DrawPredictPanel() {
     if (ImGui::Combo("##regait", &gi, gnames, 5)) retransition_gait_ = gi - 1;
     ImGui::SameLine();
     if (ImGui::Button("New transition (T)"))
-      StartRetransition(retransition_gait_ < 0 ? "" : motion::GaitNames()[retransition_gait_]);
+      Try([&] { jobs_->StartRetransition(doc_, retransition_gait_ < 0 ? "" : motion::GaitNames()[retransition_gait_]); });
     ImGui::TextUnformatted("Then:");
     ImGui::SameLine();
     ImGui::SetNextItemWidth(100);
     if (ImGui::BeginCombo("##chainact", chain_action_[0] ? chain_action_ : "action")) {
-      for (const std::string& a : actions_)
+      for (const std::string& a : jobs_->Actions())
         if (ImGui::Selectable(a.c_str())) std::snprintf(chain_action_, sizeof chain_action_, "%s", a.c_str());
       ImGui::EndCombo();
     }
@@ -172,7 +164,7 @@ void Studio::DrawPredictPanel() {
     ImGui::Combo("##chaingait", &chain_gait_, gn, 4);
     ImGui::SameLine();
     ImGui::BeginDisabled(chain_action_[0] == 0);
-    if (ImGui::Button("Chain")) StartChain(chain_action_, gn[chain_gait_]);
+    if (ImGui::Button("Chain")) Try([&] { jobs_->StartChain(doc_, chain_action_, gn[chain_gait_]); });
     ImGui::EndDisabled();
   }
   MarkWindowOpaque();
@@ -184,35 +176,32 @@ void Studio::DrawInspectPanel() {
   ImGui::SetNextWindowPos(ImVec2(io.DisplaySize.x - 318, 28), ImGuiCond_FirstUseEver);
   ImGui::SetNextWindowSizeConstraints(ImVec2(310, 0), ImVec2(310, 10000));
   ImGui::Begin("Inspect", nullptr, ImGuiWindowFlags_AlwaysAutoResize);
-  const motion::Clip& c = Displayed();
-  const auto& stats = DisplayedPrepared().contacts.stats;
+  const StudioSession& session = doc_.Session();
+  const motion::Clip& c = doc_.Displayed();
+  const auto& stats = doc_.DisplayedPrepared().contacts.stats;
   ImGui::Text("%d frames, %.2f s; turn %.0f deg, %.2f m/s", c.FrameCount(), c.DurationS(),
               motion::TotalHeadingChangeRad(c) * kRadToDeg, motion::MeanRootSpeedMS(c));
   ImGui::Text("whole clip: slide %.1f cm/s, skating %.0f%%", stats.mean_sliding_cm_s, 100.0f * stats.skating_ratio);
-  if (prediction_) {
+  if (doc_.HasPrediction()) {
     ImGui::Separator();
-    ImGui::Text("%s after a %s transition: %zu samples", prediction_->future_action.c_str(),
-                motion::GaitNames()[static_cast<int>(prediction_->transition_gait)].c_str(), prediction_->samples.size());
-    ImGui::Text("MDM %.0f ms, AinB-VAE %.0f ms, total %.0f ms", prediction_->mdm_ms, prediction_->vae_ms, prediction_->total_ms);
+    ImGui::Text("%s after a %s transition: %zu samples", doc_.Prediction().future_action.c_str(),
+                motion::GaitNames()[static_cast<int>(doc_.Prediction().transition_gait)].c_str(), doc_.Prediction().samples.size());
+    ImGui::Text("MDM %.0f ms, AinB-VAE %.0f ms, total %.0f ms", doc_.Prediction().mdm_ms, doc_.Prediction().vae_ms, doc_.Prediction().total_ms);
     // Sample strip: one button per sample, its transition sliding below.
-    for (int i = 0; i < static_cast<int>(prediction_->samples.size()); ++i) {
+    for (int i = 0; i < static_cast<int>(doc_.Prediction().samples.size()); ++i) {
       if (i % 8) ImGui::SameLine();
       char b[16];
       std::snprintf(b, sizeof b, "%d", i + 1);
-      const bool chosen = i == session_.chosen_sample;
+      const bool chosen = i == session.chosen_sample;
       if (chosen) ImGui::PushStyleColor(ImGuiCol_Button, ImGui::GetStyleColorVec4(ImGuiCol_ButtonActive));
-      if (ImGui::Button(b, ImVec2(30, 0))) {
-        session_.chosen_sample = i;
-        playback_.Reset(Displayed().FrameCount(), Displayed().Fps());
-        RebuildCompare();
-        MarkDirty();
-      }
+      if (ImGui::Button(b, ImVec2(30, 0))) doc_.Select(i);
       if (chosen) ImGui::PopStyleColor();
       if (ImGui::IsItemHovered())
-        ImGui::SetTooltip("turn %.0f deg, transition slide %.1f cm/s", prediction_->samples[i].transition_heading_change_deg,
-                          prediction_->samples[i].transition_sliding.mean_sliding_cm_s);
+        ImGui::SetTooltip("turn %.0f deg, transition slide %.1f cm/s", doc_.Prediction().samples[i].transition_heading_change_deg,
+                          doc_.Prediction().samples[i].transition_sliding.mean_sliding_cm_s);
     }
-    if (ImGui::Checkbox("Show all samples", &session_.show_all_samples)) MarkDirty();
+    bool show_all = session.show_all_samples;
+    if (ImGui::Checkbox("Show all samples", &show_all)) doc_.SetShowAll(show_all);
     if (ImGui::BeginTable("samples", 5, ImGuiTableFlags_Borders | ImGuiTableFlags_SizingFixedFit)) {
       ImGui::TableSetupColumn("#");
       ImGui::TableSetupColumn("turn");
@@ -220,11 +209,11 @@ void Studio::DrawInspectPanel() {
       ImGui::TableSetupColumn("slide cm/s");
       ImGui::TableSetupColumn("skate");
       ImGui::TableHeadersRow();
-      for (int i = 0; i < static_cast<int>(prediction_->samples.size()); ++i) {
-        const ml::PredictedSample& s = prediction_->samples[i];
+      for (int i = 0; i < static_cast<int>(doc_.Prediction().samples.size()); ++i) {
+        const ml::PredictedSample& s = doc_.Prediction().samples[i];
         ImGui::TableNextRow();
         ImGui::TableNextColumn();
-        ImGui::Text(i == session_.chosen_sample ? "%d *" : "%d", i + 1);
+        ImGui::Text(i == session.chosen_sample ? "%d *" : "%d", i + 1);
         ImGui::TableNextColumn();
         ImGui::Text("%.0f", s.turn_deg);
         ImGui::TableNextColumn();
@@ -238,28 +227,22 @@ void Studio::DrawInspectPanel() {
     }
     ImGui::Separator();
     const char* methods[] = {"none", "interp", "inertialization"};
-    int m = session_.compare == "interp" ? 1 : session_.compare == "inertialization" ? 2 : 0;
-    if (ImGui::Combo("Compare", &m, methods, 3)) {
-      session_.compare = methods[m];
-      RebuildCompare();
-      MarkDirty();
-    }
-    if (ImGui::Checkbox("Foot lock", &session_.foot_lock)) {
-      ApplyFootLock();
-      MarkDirty();
-    }
+    int m = session.compare == "interp" ? 1 : session.compare == "inertialization" ? 2 : 0;
+    if (ImGui::Combo("Compare", &m, methods, 3)) doc_.SetCompare(methods[m]);
+    bool lock = session.foot_lock;
+    if (ImGui::Checkbox("Foot lock", &lock)) doc_.SetFootLock(lock);
     if (ImGui::IsItemHovered())
       ImGui::SetTooltip("Hold planted feet where they landed (leg IK after the history; the root stays as generated)");
-    const ml::PredictedSample& s = prediction_->samples[session_.chosen_sample];
-    const motion::SlidingStats& raw = raw_prediction_->samples[session_.chosen_sample].transition_sliding;
-    if (session_.foot_lock)
+    const ml::PredictedSample& s = doc_.Prediction().samples[session.chosen_sample];
+    const motion::SlidingStats& raw = doc_.RawPrediction().samples[session.chosen_sample].transition_sliding;
+    if (session.foot_lock)
       ImGui::Text("AinB-VAE transition: %.1f cm/s, skating %.0f%% (raw %.1f cm/s, %.0f%%)", s.transition_sliding.mean_sliding_cm_s,
                   100.0f * s.transition_sliding.skating_ratio, raw.mean_sliding_cm_s, 100.0f * raw.skating_ratio);
     else
       ImGui::Text("AinB-VAE transition (raw): %.1f cm/s, skating %.0f%%", raw.mean_sliding_cm_s, 100.0f * raw.skating_ratio);
-    if (compare_.prepared)
-      ImGui::Text("%s ghost: %.1f cm/s, skating %.0f%%", compare_.method.c_str(), compare_.sliding.mean_sliding_cm_s,
-                  100.0f * compare_.sliding.skating_ratio);
+    if (doc_.Compare().prepared)
+      ImGui::Text("%s ghost: %.1f cm/s, skating %.0f%%", doc_.Compare().method.c_str(), doc_.Compare().sliding.mean_sliding_cm_s,
+                  100.0f * doc_.Compare().sliding.skating_ratio);
   }
   ImGui::Separator();
   ImGui::Checkbox("Contacts", &overlays_.contacts);
@@ -281,24 +264,24 @@ void Studio::DrawTimeline() {
   ImGui::SetNextWindowPos(ImVec2(0, io.DisplaySize.y - h), ImGuiCond_Always);
   ImGui::SetNextWindowSize(ImVec2(io.DisplaySize.x, h), ImGuiCond_Always);
   ImGui::Begin("Timeline", nullptr, ImGuiWindowFlags_NoTitleBar | ImGuiWindowFlags_NoResize | ImGuiWindowFlags_NoMove);
-  const char* play = playback_.State() == PlaybackState::kPlaying ? "Pause" : "Play";
-  if (ImGui::Button(play, ImVec2(60, 0))) playback_.TogglePlayPause();
+  const char* play = doc_.GetPlayback().State() == PlaybackState::kPlaying ? "Pause" : "Play";
+  if (ImGui::Button(play, ImVec2(60, 0))) doc_.GetPlayback().TogglePlayPause();
   ImGui::SameLine();
-  if (ImGui::Button("Stop")) playback_.Stop();
+  if (ImGui::Button("Stop")) doc_.GetPlayback().Stop();
   ImGui::SameLine();
-  if (ImGui::Button("<")) playback_.Step(-1);
+  if (ImGui::Button("<")) doc_.GetPlayback().Step(-1);
   ImGui::SameLine();
-  if (ImGui::Button(">")) playback_.Step(1);
+  if (ImGui::Button(">")) doc_.GetPlayback().Step(1);
   ImGui::SameLine();
-  bool loop = playback_.Loop();
-  if (ImGui::Checkbox("Loop", &loop)) playback_.SetLoop(loop);
+  bool loop = doc_.GetPlayback().Loop();
+  if (ImGui::Checkbox("Loop", &loop)) doc_.GetPlayback().SetLoop(loop);
   ImGui::SameLine();
-  float speed = playback_.Speed();
+  float speed = doc_.GetPlayback().Speed();
   ImGui::SetNextItemWidth(120);
-  if (ImGui::SliderFloat("Speed", &speed, 0.1f, 4.0f, "%.2fx")) playback_.SetSpeed(speed);
+  if (ImGui::SliderFloat("Speed", &speed, 0.1f, 4.0f, "%.2fx")) doc_.GetPlayback().SetSpeed(speed);
   ImGui::SameLine();
-  const motion::Clip& c = Displayed();
-  ImGui::Text("frame %d / %d   %.2f s", playback_.Frame(), c.FrameCount() - 1, playback_.Frame() / c.Fps());
+  const motion::Clip& c = doc_.Displayed();
+  ImGui::Text("frame %d / %d   %.2f s", doc_.GetPlayback().Frame(), c.FrameCount() - 1, doc_.GetPlayback().Frame() / c.Fps());
   for (const auto kind : {renderer::SegmentKind::kHistory, renderer::SegmentKind::kTransition, renderer::SegmentKind::kTarget}) {
     ImGui::SameLine();
     ImGui::TextColored(ImGui::ColorConvertU32ToFloat4(ToImColor(renderer::SegmentColor(kind))), "  %s", renderer::SegmentName(kind));
@@ -313,22 +296,22 @@ void Studio::DrawTimeline() {
   auto x_of = [&](float frame) { return p0.x + w * frame / std::max(n - 1, 1); };
   if (ImGui::IsItemActive()) {
     const int f = static_cast<int>(std::lround((io.MousePos.x - p0.x) / w * (n - 1)));
-    playback_.Seek(std::clamp(f, 0, n - 1));
+    doc_.GetPlayback().Seek(std::clamp(f, 0, n - 1));
   }
   const float y0 = p0.y + 4, y1 = y0 + bar_h;
   dl->AddRectFilled(ImVec2(p0.x, y0), ImVec2(p0.x + w, y1), ToImColor(renderer::SegmentColor(renderer::SegmentKind::kPlain)));
-  const renderer::PreparedClip& pc = DisplayedPrepared();
+  const renderer::PreparedClip& pc = doc_.DisplayedPrepared();
   std::vector<renderer::ClipSegment> segs = pc.segments;
-  if (display_.empty()) {
-    const auto [first, count] = HistoryRange();
+  if (doc_.Display().empty()) {
+    const auto [first, count] = doc_.HistoryRange();
     segs = {{renderer::SegmentKind::kHistory, first, count}};
   }
   for (const auto& s : segs)
     dl->AddRectFilled(ImVec2(x_of(s.first), y0), ImVec2(x_of(s.first + s.count - 1) + 1, y1), ToImColor(renderer::SegmentColor(s.kind)));
   // History bracket: the frames the model reads before "now".
   {
-    const int first = display_.empty() ? HistoryRange().first : prefix_frames_;
-    const int count = display_.empty() ? HistoryRange().second : prediction_->samples[0].history_frames;
+    const int first = doc_.Display().empty() ? doc_.HistoryRange().first : doc_.PrefixFrames();
+    const int count = doc_.Display().empty() ? doc_.HistoryRange().second : doc_.Prediction().samples[0].history_frames;
     const float xa = x_of(first), xb = x_of(first + count - 1);
     const ImU32 col = IM_COL32(20, 40, 110, 255);
     dl->AddLine(ImVec2(xa, y0 - 3), ImVec2(xb, y0 - 3), col, 2.0f);
@@ -350,7 +333,7 @@ void Studio::DrawTimeline() {
   }
   dl->AddText(ImVec2(p0.x + 2, y1 + 1), IM_COL32(40, 40, 40, 200), "L");
   dl->AddText(ImVec2(p0.x + 2, y1 + 1 + plant_h), IM_COL32(40, 40, 40, 200), "R");
-  const float xp = x_of(static_cast<float>(playback_.Frame()));
+  const float xp = x_of(static_cast<float>(doc_.GetPlayback().Frame()));
   dl->AddLine(ImVec2(xp, y0 - 4), ImVec2(xp, y1 + 2 * plant_h + 4), IM_COL32(200, 20, 20, 255), 2.0f);
   MarkWindowOpaque();
   ImGui::End();
@@ -370,20 +353,19 @@ void Studio::DrawPrompts() {
     if (prompt_.purpose == PathPrompt::Purpose::kExportGlb) ImGui::Checkbox("One animation per segment", &prompt_.per_segment);
     if (ImGui::Button("OK", ImVec2(100, 0)) || enter) {
       const std::string p = prompt_.path;
-      try {
+      Try([&] {
         switch (prompt_.purpose) {
-          case PathPrompt::Purpose::kOpenClip: LoadSource(p); break;
-          case PathPrompt::Purpose::kOpenSession: OpenSession(p); break;
-          case PathPrompt::Purpose::kSaveSession: SaveSessionTo(p); break;
-          case PathPrompt::Purpose::kExportGlb: ExportGlb(p, prompt_.per_segment); break;
-          case PathPrompt::Purpose::kExportBvh: ExportBvh(p); break;
+          case PathPrompt::Purpose::kOpenClip: jobs_->Load(doc_, p); break;
+          case PathPrompt::Purpose::kOpenSession: jobs_->Open(doc_, p); break;
+          case PathPrompt::Purpose::kSaveSession: doc_.SaveSessionTo(p); break;
+          case PathPrompt::Purpose::kExportGlb: doc_.ExportGlb(p, prompt_.per_segment, bodies_); break;
+          case PathPrompt::Purpose::kExportBvh: doc_.ExportBvh(p); break;
           case PathPrompt::Purpose::kScreenshot: pending_screenshot_ = p; break;
           case PathPrompt::Purpose::kFilmstrip: pending_filmstrip_ = p; break;
           case PathPrompt::Purpose::kNone: break;
         }
-      } catch (const std::exception& e) {
-        ShowError(e.what());
-      }
+      });
+      recent_ = LoadRecentFiles();
       ImGui::CloseCurrentPopup();
     }
     ImGui::SameLine();
@@ -395,7 +377,7 @@ void Studio::DrawPrompts() {
     ImGui::TextUnformatted("The session has unsaved changes.");
     if (ImGui::Button("Save and quit")) {
       try {
-        SaveSessionTo(session_path_.empty() ? "session.json" : session_path_);
+        doc_.SaveSessionTo(doc_.SessionPath().empty() ? "session.json" : doc_.SessionPath());
         quit_ = true;
       } catch (const std::exception& e) {
         ShowError(e.what());
@@ -434,13 +416,11 @@ void Studio::DrawMessages() {
     ImGui::Begin("Restore", nullptr, ImGuiWindowFlags_AlwaysAutoResize | ImGuiWindowFlags_NoCollapse);
     ImGui::TextUnformatted("The last session did not close cleanly. Restore it?");
     if (ImGui::Button("Restore")) {
-      try {
-        OpenSession(AutosavePath());
-        session_path_.clear();
-        dirty_ = true;
-      } catch (const std::exception& e) {
-        ShowError(e.what());
-      }
+      Try([&] {
+        jobs_->Open(doc_, AutosavePath());
+        doc_.ClearSessionPath();
+        doc_.MarkDirty();
+      });
       restore_prompt_ = false;
     }
     ImGui::SameLine();
@@ -467,149 +447,5 @@ void Studio::DrawMessages() {
     ImGui::End();
   }
 }
-
-void Studio::HandleShortcuts() {
-  const ImGuiIO& io = ImGui::GetIO();
-  if (io.WantTextInput) return;
-  auto pressed = [](int glfw_key) { return ImGui::IsKeyPressed(glfw_key, false); };
-  auto ask = [&](PathPrompt::Purpose p, const char* def) {
-    prompt_.purpose = p;
-    std::snprintf(prompt_.path, sizeof prompt_.path, "%s", def);
-    prompt_.open_requested = true;
-  };
-  if (io.KeyCtrl) {
-    if (pressed(GLFW_KEY_O)) ask(PathPrompt::Purpose::kOpenClip, "");
-    if (pressed(GLFW_KEY_E)) ask(PathPrompt::Purpose::kExportGlb, "prediction.glb");
-    if (pressed(GLFW_KEY_S)) {
-      if (session_path_.empty()) ask(PathPrompt::Purpose::kSaveSession, "session.json");
-      else SaveSessionTo(session_path_);
-    }
-    return;
-  }
-  if (ImGui::IsKeyPressed(GLFW_KEY_SPACE, false)) playback_.TogglePlayPause();
-  if (ImGui::IsKeyPressed(GLFW_KEY_LEFT)) playback_.Step(io.KeyShift ? -10 : -1);
-  if (ImGui::IsKeyPressed(GLFW_KEY_RIGHT)) playback_.Step(io.KeyShift ? 10 : 1);
-  if (pressed(GLFW_KEY_HOME)) playback_.Seek(0);
-  if (pressed(GLFW_KEY_END)) playback_.Seek(playback_.FrameCount() - 1);
-  if (pressed(GLFW_KEY_F1)) show_help_ = !show_help_;
-  if (pressed(GLFW_KEY_ESCAPE)) worker_->Cancel();
-  if (pressed(GLFW_KEY_P)) {
-    try {
-      StartPredict();
-    } catch (const std::exception& e) {
-      ShowError(e.what());
-    }
-  }
-  if (pressed(GLFW_KEY_T) && prediction_) StartRetransition(session_.transition_gait);
-  if (pressed(GLFW_KEY_N) && display_.empty()) session_.history_end_frame = std::max(playback_.Frame(), 4), MarkDirty();
-  for (int k = 0; k < 9; ++k)
-    if (pressed(GLFW_KEY_1 + k) && prediction_ && k < static_cast<int>(prediction_->samples.size())) {
-      session_.chosen_sample = k;
-      playback_.Reset(Displayed().FrameCount(), Displayed().Fps());
-      RebuildCompare();
-    }
-}
-
-void Studio::HandleViewport() {
-  const ImGuiIO& io = ImGui::GetIO();
-  if (io.WantCaptureMouse) return;
-  if (io.KeyCtrl && ImGui::IsMouseDown(ImGuiMouseButton_Left) && display_.empty()) {
-    // The ground point under the mouse becomes the target's start.
-    const int w = surface_->Width(), h = surface_->Height();
-    const glm::mat4 inv = glm::inverse(camera_.ViewProjection(static_cast<float>(w) / h));
-    const float x = 2.0f * io.MousePos.x / w - 1.0f, y = 1.0f - 2.0f * io.MousePos.y / h;
-    glm::vec4 a = inv * glm::vec4(x, y, -1.0f, 1.0f), b = inv * glm::vec4(x, y, 1.0f, 1.0f);
-    const glm::vec3 pa = glm::vec3(a) / a.w, pb = glm::vec3(b) / b.w;
-    if (std::fabs(pb.y - pa.y) > 1e-6f) {
-      const float t = -pa.y / (pb.y - pa.y);
-      if (t > 0.0f) {
-        const glm::vec3 g = pa + t * (pb - pa);
-        const auto [first, count] = HistoryRange();
-        const int last = first + count - 1;
-        const glm::vec3 p = source_->RootTranslation(last);
-        const float yaw = motion::RootHeadingRad(*source_, last);
-        const glm::vec2 d(g.x - p.x, g.z - p.z);
-        // Placement puts the target along yaw + turn / 2 (predictor.h).
-        const float dir = std::atan2(d.x, d.y);
-        session_.turn_deg = std::clamp(2.0f * motion::WrapAngle(dir - yaw) * kRadToDeg, kTurnRange.lo, kTurnRange.hi);
-        session_.random_turn = false;
-        session_.auto_distance = false;
-        session_.distance_m = std::min(glm::length(d), kDistanceRange.hi);
-        MarkDirty();
-      }
-    }
-    return;
-  }
-  if (ImGui::IsMouseDragging(ImGuiMouseButton_Left)) camera_.Orbit(-io.MouseDelta.x * 0.008f, io.MouseDelta.y * 0.008f);
-  if (ImGui::IsMouseDragging(ImGuiMouseButton_Right) || ImGui::IsMouseDragging(ImGuiMouseButton_Middle)) {
-    follow_ = false;
-    camera_.Pan(-io.MouseDelta.x * 0.0015f, io.MouseDelta.y * 0.0015f);
-  }
-  if (io.MouseWheel != 0.0f) camera_.Zoom(std::pow(1.1f, io.MouseWheel));
-}
-
-void Studio::AddPlacementArrow(renderer::Scene& scene) const {
-  const auto [first, count] = HistoryRange();
-  const int last = first + count - 1;
-  const glm::vec3 p = source_->RootTranslation(last);
-  const float yaw = motion::RootHeadingRad(*source_, last);
-  const float turn = (session_.random_turn ? 0.0f : session_.turn_deg) / kRadToDeg;
-  const float dist = session_.auto_distance ? ml::GaitSpeedMS(GaitOrThrow(session_.gait)) * 41.0f / 30.0f : session_.distance_m;
-  const float dir = yaw + 0.5f * turn;
-  const glm::vec3 start(p.x, 0.02f, p.z);
-  const glm::vec3 end(p.x + dist * std::sin(dir), 0.02f, p.z + dist * std::cos(dir));
-  const glm::vec4 col(0.9f, 0.35f, 0.05f, 1.0f);
-  scene.lines.push_back({start, col});
-  scene.lines.push_back({end, col});
-  // The target's heading at its start: an arrow head.
-  const float head = yaw + turn;
-  const glm::vec3 f(std::sin(head), 0.0f, std::cos(head)), r(f.z, 0.0f, -f.x);
-  const glm::vec3 tip = end + 0.35f * f;
-  scene.overlay_triangles.push_back({tip, col});
-  scene.overlay_triangles.push_back({end + 0.12f * r, col});
-  scene.overlay_triangles.push_back({end - 0.12f * r, col});
-  scene.lines.push_back({end, col});
-  scene.lines.push_back({tip, col});
-}
-
-void Studio::BuildScene(renderer::Scene& scene) {
-  const int frame = playback_.Frame();
-  std::vector<const renderer::PreparedClip*> drawn;
-  if (display_.empty()) {
-    // Before predicting: the source with its history window tinted.
-    const auto [first, count] = HistoryRange();
-    source_prepared_->segments = {{renderer::SegmentKind::kHistory, first, count}};
-    renderer::AddFrame(scene, *source_prepared_, frame, overlays_, bodies_);
-    drawn.push_back(source_prepared_.get());
-    if (show_placement_) AddPlacementArrow(scene);
-  } else {
-    const int chosen = session_.chosen_sample;
-    renderer::AddFrame(scene, *display_[chosen].prepared, frame, overlays_, bodies_);
-    drawn.push_back(display_[chosen].prepared.get());
-    if (session_.show_all_samples) {
-      renderer::OverlayOptions plain;
-      const size_t captions = scene.captions.size();
-      for (int i = 0; i < static_cast<int>(display_.size()); ++i)
-        if (i != chosen) renderer::AddFrame(scene, *display_[i].ghost, frame, plain, bodies_);
-      scene.captions.resize(captions);  // the chosen sample's caption only
-    }
-    if (compare_.prepared) {
-      renderer::OverlayOptions ov = overlays_;
-      ov.ghost_count = 0;
-      const size_t captions = scene.captions.size();
-      renderer::AddFrame(scene, *compare_.prepared, frame, ov, bodies_);
-      for (size_t i = captions; i < scene.captions.size(); ++i) scene.captions[i] = compare_.method + " (ghost): " + scene.captions[i];
-    }
-  }
-  renderer::FinishScene(scene, drawn, overlays_);
-  if (follow_) {
-    const renderer::PreparedClip& pc = DisplayedPrepared();
-    const int f = std::clamp(frame, 0, pc.clip->FrameCount() - 1);
-    const glm::vec3 root = pc.positions_m[static_cast<size_t>(f) * pc.clip->JointCount()];
-    camera_.Follow(glm::vec3(root.x, 0.85f, root.z));
-  }
-}
-
-// ------------------------------------------------------------ scripted mode
 
 }  // namespace ainb::studio::detail

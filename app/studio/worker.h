@@ -64,7 +64,9 @@ class JobWorker {
  public:
   using Job = std::function<Result(const JobContext&)>;
 
-  JobWorker() : thread_([this] { Loop(); }) {}
+  // low_priority: the thread runs below the UI (SCHED_IDLE, else nice 19);
+  // tests that must finish on a loaded machine pass false.
+  explicit JobWorker(bool low_priority = true) : low_priority_(low_priority), thread_([this] { Loop(); }) {}
   ~JobWorker() {
     {
       std::lock_guard<std::mutex> lock(mutex_);
@@ -87,7 +89,7 @@ class JobWorker {
     const uint64_t id = ++last_id_;
     result_.reset();
     error_.clear();
-    if (state_ == JobState::kRunning || state_ == JobState::kCancelling) {
+    if (executing_) {
       cancel_.store(true);
       state_ = JobState::kCancelling;
     } else {
@@ -96,13 +98,16 @@ class JobWorker {
     wake_.notify_all();
     return id;
   }
-  // Asks the running job to stop and drops a queued one.
+  // Asks the running job to stop and drops a queued one. A job the thread
+  // has not picked up yet never runs: the state is idle at once.
   void Cancel() {
     std::lock_guard<std::mutex> lock(mutex_);
     pending_ = nullptr;
-    if (state_ == JobState::kRunning || state_ == JobState::kCancelling) {
+    if (executing_) {
       cancel_.store(true);
       state_ = JobState::kCancelling;
+    } else if (state_ == JobState::kRunning || state_ == JobState::kCancelling) {
+      state_ = JobState::kIdle;
     }
   }
   JobState State() const {
@@ -169,9 +174,11 @@ class JobWorker {
     // only on otherwise idle CPU time (allowed unprivileged, per thread);
     // nice 19 is the fallback where that is refused. Failure of both just
     // leaves the default priority. See scripts/bench_studio.sh.
-    setpriority(PRIO_PROCESS, static_cast<id_t>(syscall(SYS_gettid)), 19);
-    sched_param idle_param{};
-    pthread_setschedparam(pthread_self(), SCHED_IDLE, &idle_param);
+    if (low_priority_) {
+      setpriority(PRIO_PROCESS, static_cast<id_t>(syscall(SYS_gettid)), 19);
+      sched_param idle_param{};
+      pthread_setschedparam(pthread_self(), SCHED_IDLE, &idle_param);
+    }
 #endif
     std::unique_lock<std::mutex> lock(mutex_);
     for (;;) {
@@ -182,6 +189,7 @@ class JobWorker {
       const uint64_t id = last_id_;
       cancel_.store(false);
       state_ = JobState::kRunning;
+      executing_ = true;
       progress_ = {};
       lock.unlock();
       const auto t0 = std::chrono::steady_clock::now();
@@ -199,6 +207,7 @@ class JobWorker {
         error = "unknown error";
       }
       lock.lock();
+      executing_ = false;
       last_job_ms_ = std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0).count();
       if (pending_ != nullptr) continue;  // superseded: the queued job runs next, this outcome is dropped
       if (cancelled || cancel_.load() || id != last_id_) {
@@ -218,6 +227,7 @@ class JobWorker {
   std::condition_variable wake_;
   Job pending_;
   bool quit_ = false;
+  bool executing_ = false;  // the thread is inside a job
   std::atomic<bool> cancel_{false};
   JobState state_ = JobState::kIdle;
   JobProgress progress_;
@@ -225,6 +235,7 @@ class JobWorker {
   uint64_t last_id_ = 0, result_id_ = 0;
   std::string error_;
   double last_job_ms_ = 0.0;
+  const bool low_priority_;
   std::thread thread_;  // last: starts after every member is ready
 };
 

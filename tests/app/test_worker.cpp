@@ -65,6 +65,22 @@ TEST(Worker, CancelStopsWithin100msAndYieldsNoResult) {
   EXPECT_FALSE(w.TakeResult());
 }
 
+// Start then Cancel before the thread has picked the job up (Esc right
+// after P): the job never runs and the worker is idle, not stuck
+// "cancelling" (it was, until the document tests found it).
+TEST(Worker, CancelBeforeTheJobStartsLeavesItIdle) {
+  JobWorker<int> w;
+  for (int k = 0; k < 200; ++k) {
+    w.Start(Counting(k, 1));
+    w.Cancel();
+    ASSERT_TRUE(WaitFor([&] { return !w.Busy(); })) << "round " << k << ": " << JobStateName(w.State());
+    EXPECT_FALSE(w.TakeResult());
+  }
+  w.Start(Counting(9, 2));  // and it still runs the next one
+  ASSERT_TRUE(WaitFor([&] { return w.State() == JobState::kDone; }));
+  EXPECT_EQ(*w.TakeResult(), 9);
+}
+
 TEST(Worker, RestartDropsTheSupersededResult) {
   JobWorker<int> w;
   const uint64_t a = w.Start(Counting(1, 100000));

@@ -22,21 +22,7 @@ using namespace ainb::ml;
 
 namespace {
 
-VaeConfig TinyVae(bool head) {
-  VaeConfig c;
-  c.feature_dim = 12;
-  c.t_s = 3;
-  c.t_b = 8;
-  c.t_e = 3;
-  c.dim = 32;
-  c.layers = 1;
-  c.ffn = 64;
-  c.latent = 8;
-  c.period = 4;
-  c.dropout = 0.0;
-  c.contact_head = head;
-  return c;
-}
+VaeConfig TinyVae(bool head) { return test_models::TinyVaeConfig(VaeDecoder::kOwmCrossAttention, true, head); }
 
 MdmConfig TinyMdm(bool head) {
   MdmConfig c;

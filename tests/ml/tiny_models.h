@@ -15,6 +15,27 @@
 
 namespace ainb::ml::test_models {
 
+// A tiny AinB-VAE config (12 features, 3 + 8 + 3 frames, width 32) for the
+// network and head tests.
+inline VaeConfig TinyVaeConfig(VaeDecoder decoder = VaeDecoder::kOwmCrossAttention, bool ofe = true, bool head = false) {
+  VaeConfig c;
+  c.feature_dim = 12;
+  c.t_s = 3;
+  c.t_b = 8;
+  c.t_e = 3;
+  c.dim = 32;
+  c.heads = 4;
+  c.layers = 1;
+  c.ffn = 64;
+  c.latent = 8;
+  c.period = 4;
+  c.dropout = 0.0;
+  c.decoder = decoder;
+  c.orientation_extractors = ofe;
+  c.contact_head = head;
+  return c;
+}
+
 inline std::string MakeTinyModels(const std::string& dir, bool contact_heads = false) {
   torch::manual_seed(11);
   MdmConfig mc;

@@ -24,7 +24,7 @@ std::string WalkGlb(float fps, bool segments) {
   GltfAnimation a;
   a.name = "walk";
   a.clip = &clip;
-  if (segments) a.segments = {{"history", 0, 10}};
+  if (segments) a.segments = {{SegmentKind::kHistory, 0, 10}};
   return WriteGlb({a});
 }
 

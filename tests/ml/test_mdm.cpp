@@ -1,0 +1,167 @@
+// Diffusion maths and the MDM denoiser on tiny models.
+#include <cmath>
+
+#include <gtest/gtest.h>
+#include <torch/torch.h>
+
+#include "ml/ainb_vae.h"
+#include "ml/checkpoint.h"
+#include "ml/nn.h"
+#include "ml/safetensors.h"
+#include "motion/error.h"
+#include "motion/file_util.h"
+#include "test_support.h"
+
+using namespace ainb;
+using namespace ainb::ml;
+
+#include "ml/mdm.h"
+
+namespace {
+MdmConfig TinyMdm() {
+  MdmConfig c;
+  c.feature_dim = 10;
+  c.frames = 12;
+  c.dim = 32;
+  c.heads = 4;
+  c.layers = 2;
+  c.ffn = 64;
+  c.diffusion_steps = 100;
+  c.dropout = 0.0;
+  c.actions = {"walk", "kick", "bow"};
+  return c;
+}
+}  // namespace
+
+TEST(Diffusion, CosineScheduleMatchesItsClosedForm) {
+  const DiffusionSchedule s = DiffusionSchedule::Cosine(1000);
+  ASSERT_EQ(s.alpha_bar.size(), 1000u);
+  const double pi = 3.14159265358979323846, off = 0.008;
+  auto f = [&](double t) { return std::pow(std::cos((t / 1000.0 + off) / (1 + off) * pi / 2), 2.0); };
+  for (int t : {0, 10, 250, 500, 900}) EXPECT_NEAR(s.alpha_bar[t], f(t + 1) / f(0), 1e-9) << t;
+  for (size_t t = 1; t < s.alpha_bar.size(); ++t) ASSERT_LT(s.alpha_bar[t], s.alpha_bar[t - 1]);
+  EXPECT_LE(*std::max_element(s.betas.begin(), s.betas.end()), 0.999);
+  // q(x_t | x0) with known noise.
+  const torch::Tensor x0 = torch::ones({1, 2, 3}), noise = torch::full({1, 2, 3}, 2.0);
+  const torch::Tensor xt = s.QSample(x0, torch::tensor({500}, torch::kLong), noise);
+  EXPECT_NEAR(xt[0][0][0].item<double>(), std::sqrt(s.alpha_bar[500]) + 2.0 * std::sqrt(1 - s.alpha_bar[500]), 1e-5);
+}
+
+TEST(Diffusion, RespacedStepsAreEvenAndEndAtZero) {
+  const DiffusionSchedule s = DiffusionSchedule::Cosine(1000);
+  const auto r = s.Respaced(50);
+  ASSERT_EQ(r.size(), 50u);
+  EXPECT_EQ(r.front(), 999);
+  EXPECT_EQ(r.back(), 0);
+  for (size_t i = 1; i < r.size(); ++i) EXPECT_NEAR(r[i - 1] - r[i], 999.0 / 49.0, 1.0);
+  EXPECT_EQ(s.Respaced(1000).size(), 1000u);
+  EXPECT_EQ(s.Respaced(5000).size(), 1000u);
+}
+
+TEST(Diffusion, DdimAndDdpmLandOnAPerfectPrediction) {
+  // With an exact x0 estimate, DDIM recovers the true noise, and the DDPM
+  // posterior mean equals sqrt(ab_prev) x0 + sqrt(1-beta)(1-ab_prev)/sqrt(1-ab) eps.
+  const DiffusionSchedule s = DiffusionSchedule::Cosine(100);
+  const torch::Tensor x0 = torch::randn({2, 4});
+  const torch::Tensor noise = torch::randn({2, 4});
+  const int64_t t = 60;
+  const double ab = s.alpha_bar[t], ab_prev = s.alpha_bar[t - 1], beta = s.betas[t];
+  const torch::Tensor xt = std::sqrt(ab) * x0 + std::sqrt(1 - ab) * noise;
+  // DDIM to t-1: x_{t-1} = sqrt(ab_prev) x0 + sqrt(1 - ab_prev) eps.
+  const torch::Tensor eps = (xt - std::sqrt(ab) * x0) / std::sqrt(1 - ab);
+  EXPECT_TRUE(torch::allclose(eps, noise, 1e-4, 1e-5));
+  // DDPM posterior mean coefficients sum the closed form of Ho et al.
+  const double c0 = std::sqrt(ab_prev) * beta / (1 - ab), ct = std::sqrt(1 - beta) * (1 - ab_prev) / (1 - ab);
+  const torch::Tensor mean = c0 * x0 + ct * xt;
+  const torch::Tensor expected = std::sqrt(ab_prev) * x0 + std::sqrt(1 - ab_prev) * noise * (std::sqrt(1 - beta) * std::sqrt(1 - ab) * (1 - ab_prev) / ((1 - ab) * std::sqrt(1 - ab_prev)));
+  EXPECT_TRUE(torch::allclose(mean, expected, 1e-4, 1e-5));
+}
+
+TEST(Mdm, OverfitsOneMotionPerActionAndSamplesDeterministically) {
+  torch::manual_seed(3);
+  const MdmConfig c = TinyMdm();
+  MdmDenoiser m(c);
+  const DiffusionSchedule s = DiffusionSchedule::Cosine(c.diffusion_steps);
+  const torch::Tensor x0 = torch::randn({3, c.frames, c.feature_dim});
+  const torch::Tensor a = torch::tensor({0, 1, 2}, torch::kLong);
+  torch::optim::Adam opt(m->parameters(), torch::optim::AdamOptions(2e-3));
+  double first = 0, last = 0;
+  for (int step = 0; step < 400; ++step) {
+    const torch::Tensor t = torch::randint(0, c.diffusion_steps, {3}, torch::kLong);
+    const torch::Tensor loss = torch::mse_loss(m->forward(s.QSample(x0, t, torch::randn_like(x0)), t, a), x0);
+    opt.zero_grad();
+    loss.backward();
+    opt.step();
+    if (step == 0) first = loss.item<double>();
+    last = loss.item<double>();
+  }
+  EXPECT_LT(last, 0.1 * first);
+  MdmSampleOptions o;
+  o.steps = 20;
+  o.seed = 7;
+  int calls = 0;
+  o.progress = [&](int k, int n) {
+    EXPECT_EQ(n, 20);
+    calls = k;
+    return true;
+  };
+  const torch::Tensor a1 = SampleMdm(m, s, {1, 2}, o), a2 = SampleMdm(m, s, {1, 2}, o);
+  EXPECT_EQ(calls, 20);
+  EXPECT_TRUE(torch::equal(a1, a2)) << "a seed gives the same samples";
+  // The sampled motion for action 1 approaches the memorised one.
+  EXPECT_LT(torch::mse_loss(a1[0], x0[1]).item<double>(), 0.3);
+  o.seed = 8;
+  EXPECT_FALSE(torch::equal(SampleMdm(m, s, {1, 2}, o), a1));
+  o.steps = c.diffusion_steps;  // full DDPM runs too
+  o.progress = nullptr;
+  EXPECT_EQ(SampleMdm(m, s, {0}, o).sizes(), (std::vector<int64_t>{1, c.frames, c.feature_dim}));
+  // Cancel stops within a step.
+  o.steps = 20;
+  o.progress = [](int k, int) { return k < 3; };
+  EXPECT_THROW(SampleMdm(m, s, {0}, o), std::runtime_error);
+}
+
+// Classifier-free guidance: scale 1 is plain conditional sampling, scale 0
+// is sampling with the null action, and a model without a null action
+// refuses any other scale.
+TEST(Mdm, GuidanceScalesInterpolateBetweenNullAndActionPredictions) {
+  torch::manual_seed(5);
+  MdmConfig c = TinyMdm();
+  c.null_action = true;
+  MdmDenoiser m(c);
+  const DiffusionSchedule s = DiffusionSchedule::Cosine(c.diffusion_steps);
+  const int64_t null_row = static_cast<int64_t>(c.actions.size());
+  EXPECT_EQ(m->action_embedding->weight.size(0), null_row + 1);
+  MdmSampleOptions o;
+  o.steps = 10;
+  o.seed = 3;
+  const torch::Tensor plain = SampleMdm(m, s, {1, 2}, o);
+  const torch::Tensor null_plain = SampleMdm(m, s, {null_row, null_row}, o);
+  o.guidance = 0.0;
+  EXPECT_TRUE(torch::allclose(SampleMdm(m, s, {1, 2}, o), null_plain, 1e-4, 1e-4)) << "scale 0 = the null action";
+  o.guidance = 3.0;
+  double flops = 0.0;
+  o.flops = &flops;
+  const torch::Tensor guided = SampleMdm(m, s, {1, 2}, o);
+  EXPECT_DOUBLE_EQ(flops, 10 * MdmForwardFlops(c, 4)) << "guided steps run action and null rows together";
+  EXPECT_FALSE(torch::allclose(guided, plain, 1e-3, 1e-3));
+  // One step from pure noise: the DDIM update is linear in x0, so the
+  // guided sample is the extrapolation of the two single-pass samples.
+  o.flops = nullptr;
+  o.steps = 1;
+  o.guidance = 1.0;
+  const torch::Tensor one_cond = SampleMdm(m, s, {1}, o), one_null = SampleMdm(m, s, {null_row}, o);
+  o.guidance = 3.0;
+  EXPECT_TRUE(torch::allclose(SampleMdm(m, s, {1}, o), one_null + 3.0 * (one_cond - one_null), 1e-4, 1e-4));
+  EXPECT_DOUBLE_EQ(DefaultGuidance(c), kDefaultGuidance);
+  // Round trip of the flag through the config.
+  EXPECT_TRUE(MdmConfig::FromJson(c.ToJson(), "cfg").null_action);
+  c.null_action = false;
+  EXPECT_FALSE(MdmConfig::FromJson(c.ToJson(), "cfg").null_action);
+  EXPECT_DOUBLE_EQ(DefaultGuidance(c), 1.0);
+  MdmDenoiser unguided(c);
+  o.guidance = 2.0;
+  EXPECT_THROW(SampleMdm(unguided, s, {1}, o), motion::Error);
+}
+
+// ---- Two-stage predictor on tiny random models (the pipeline, not quality) ----

@@ -1,0 +1,72 @@
+// Target placement and its inverse (motion/placement.h).
+#include <gtest/gtest.h>
+
+#include <cstring>
+
+#include "motion/builtin_clip.h"
+#include "motion/kinematics.h"
+#include "motion/placement.h"
+
+using namespace ainb::motion;
+
+TEST(Placement, DefaultDistanceIsTheGaitOverTheTransition) {
+  EXPECT_FLOAT_EQ(DefaultPlacementDistanceM(Gait::kWalk, 40), 1.2f * 41.0f / 30.0f);
+  EXPECT_FLOAT_EQ(DefaultPlacementDistanceM(Gait::kRun, 20), 3.6f * 21.0f / 30.0f);
+  EXPECT_FLOAT_EQ(DefaultPlacementDistanceM(Gait::kStep, 40, 60.0f), 0.6f * 41.0f / 60.0f);
+  EXPECT_FLOAT_EQ(GaitSpeedMS(Gait::kJog), 2.4f);
+}
+
+TEST(Placement, StartLiesAlongTheMeanHeading) {
+  const glm::vec3 root(1.0f, 0.9f, 2.0f);
+  // Facing +Z, no turn: straight ahead, on the ground.
+  PlacedStart s = PlacementStart(root, 0.0f, {0.0f, 2.0f});
+  EXPECT_NEAR(s.position.x, 1.0f, 1e-6f);
+  EXPECT_NEAR(s.position.z, 4.0f, 1e-6f);
+  EXPECT_EQ(s.position.y, 0.0f);
+  EXPECT_FLOAT_EQ(s.heading_rad, 0.0f);
+  // A 90-degree left turn: the start lies 45 degrees to the left (+X is left of +Z).
+  s = PlacementStart(root, 0.0f, {90.0f, 2.0f});
+  EXPECT_NEAR(s.position.x, 1.0f + 2.0f * std::sqrt(0.5f), 1e-5f);
+  EXPECT_NEAR(s.position.z, 2.0f + 2.0f * std::sqrt(0.5f), 1e-5f);
+  EXPECT_NEAR(s.heading_rad, 3.14159265f / 2.0f, 1e-6f);
+}
+
+TEST(Placement, ThroughIsTheInverseOfStart) {
+  const glm::vec3 root(-0.5f, 0.9f, 3.0f);
+  for (float yaw : {0.0f, 1.0f, -2.5f, 3.0f})
+    for (float turn : {-170.0f, -90.0f, -10.0f, 0.0f, 45.0f, 120.0f, 179.0f})
+      for (float dist : {0.3f, 1.6f, 7.0f}) {
+        SCOPED_TRACE(testing::Message() << "yaw " << yaw << " turn " << turn << " dist " << dist);
+        const TargetPlacement p = PlacementThrough(root, yaw, PlacementStart(root, yaw, {turn, dist}).position);
+        EXPECT_NEAR(p.turn_deg, turn, 2e-3f);
+        EXPECT_NEAR(p.distance_m, dist, 1e-4f);
+      }
+  // Behind the body: the turn is clamped to a half circle either way.
+  const TargetPlacement back = PlacementThrough(root, 0.0f, root + glm::vec3(0.001f, 0.0f, -2.0f));
+  EXPECT_LE(std::fabs(back.turn_deg), 180.0f);
+  EXPECT_GT(std::fabs(back.turn_deg), 179.0f);
+}
+
+TEST(Placement, PlaceTargetMovesOnlyTheRoot) {
+  const Clip walk = MakeBuiltinWalk();
+  const Clip target = walk.Slice(40, 30);
+  const PlacedStart at{glm::vec3(3.0f, 0.0f, -1.0f), 2.0f};
+  const Clip placed = PlaceTarget(target, at);
+  ASSERT_EQ(placed.FrameCount(), target.FrameCount());
+  EXPECT_NEAR(placed.RootTranslation(0).x, 3.0f, 1e-5f);
+  EXPECT_NEAR(placed.RootTranslation(0).z, -1.0f, 1e-5f);
+  EXPECT_NEAR(placed.RootTranslation(0).y, target.RootTranslation(0).y, 1e-6f);  // height kept
+  EXPECT_NEAR(RootHeadingRad(placed, 0), 2.0f, 1e-4f);
+  for (int f = 0; f < target.FrameCount(); ++f) {
+    for (int j = 1; j < target.JointCount(); ++j)
+      ASSERT_EQ(std::memcmp(&placed.Rotation(f, j), &target.Rotation(f, j), sizeof(glm::quat)), 0) << f << " " << j;
+    // Rigid: distances along the root path are kept.
+    EXPECT_NEAR(glm::distance(placed.RootTranslation(f), placed.RootTranslation(0)),
+                glm::distance(target.RootTranslation(f), target.RootTranslation(0)), 1e-4f);
+  }
+  // Placed again somewhere else: the same as placing the original there.
+  const PlacedStart there{glm::vec3(-2.0f, 0.0f, 5.0f), -0.7f};
+  const Clip twice = PlaceTarget(placed, there), once = PlaceTarget(target, there);
+  for (int f = 0; f < target.FrameCount(); f += 5)
+    EXPECT_NEAR(glm::distance(twice.RootTranslation(f), once.RootTranslation(f)), 0.0f, 1e-4f);
+}
