@@ -78,7 +78,8 @@ void RunRender(const RenderArgs& a) {
   renderer::OffscreenRenderer r(a.width, a.height, smpl, a.msaa);
   if (!a.frames.empty()) {
     int first = 0, last = frame_count - 1;
-    if (std::sscanf(a.frames.c_str(), "%d:%d", &first, &last) != 2 || first < 0 || last < first)
+    char end = 0;  // anything after B (as in "3:4x") is refused, not ignored
+    if (std::sscanf(a.frames.c_str(), "%d:%d%c", &first, &last, &end) != 2 || first < 0 || last < first)
       throw motion::Error("render: --frames wants A:B with 0 <= A <= B");
     last = std::min(last, frame_count - 1);
     std::error_code ec;

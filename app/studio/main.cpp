@@ -13,6 +13,7 @@
 int main(int argc, char** argv) {
   ainb::motion::RemoveTempFilesOnSignals();  // no OUT.tmp-* left by Ctrl+C or kill
   CLI::App app{"AinB Studio: action-driven human motion prediction (load a history, choose actions, predict, inspect, export)"};
+  app.name("ainb-studio");  // not argv[0], which is wherever the binary was built
   ainb::studio::StudioOptions a;
   bool no_autosave = false;
   app.add_option("CLIP", a.clip, "History clip (BVH / AMASS .npz / .glb); default: the built-in walk");

@@ -21,8 +21,8 @@ struct CliRun {
   std::string out;  // stdout + stderr
 };
 
-CliRun Ainb(const std::string& args) {
-  const std::string cmd = std::string(AINB_BIN_DIR) + "/ainb " + args + " 2>&1";
+// A shell command's exit code and output.
+CliRun RunCommand(const std::string& cmd) {
   std::unique_ptr<FILE, decltype(&pclose)> pipe(popen(cmd.c_str(), "r"), &pclose);
   std::string out;
   std::array<char, 4096> buf;
@@ -31,6 +31,8 @@ CliRun Ainb(const std::string& args) {
   const int status = pclose(pipe.release());
   return CliRun{WIFEXITED(status) ? WEXITSTATUS(status) : -1, out};
 }
+
+CliRun Ainb(const std::string& args) { return RunCommand(std::string(AINB_BIN_DIR) + "/ainb " + args + " 2>&1"); }
 
 // One line on stderr naming the file, non-zero exit.
 void ExpectCleanFailure(const CliRun& r, const std::string& must_contain) {
@@ -69,6 +71,12 @@ TEST(Cli, HelpIsCompleteForEverySubcommand) {
     EXPECT_EQ(r.code, 0) << sub;
     EXPECT_NE(r.out.find("Usage"), std::string::npos) << r.out;
   }
+  // "Usage:" names the program, not the folder it was built in.
+  EXPECT_NE(top.out.find("Usage: ainb "), std::string::npos) << top.out;
+  const CliRun studio = RunCommand(std::string(AINB_BIN_DIR) + "/ainb-studio --help 2>&1");
+  EXPECT_EQ(studio.code, 0);
+  EXPECT_NE(studio.out.find("Usage: ainb-studio "), std::string::npos) << studio.out;
+  EXPECT_EQ(studio.out.find(AINB_BIN_DIR), std::string::npos) << studio.out;
   EXPECT_NE(Ainb("info --help").out.find("--json"), std::string::npos);
   EXPECT_NE(Ainb("bench --help").out.find("--only"), std::string::npos);
   for (const char* sub : {"vae", "sampler", "mdm", "recognizer", "wat", "rmi"}) {
