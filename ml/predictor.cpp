@@ -164,29 +164,12 @@ class TwoStagePredictor final : public Predictor {
 
   PredictedSample Retransition(const PredictedSample& sample, motion::Gait gait, uint64_t seed,
                                const PredictOptions& o) override {
-    torch::NoGradGuard no_grad;
-    // The last transition/target pair: everything before the transition is
-    // its history.
     const int tr = LastTransitionSegment(sample);
     if (tr < 0) throw motion::Error("retransition: the sample has no transition followed by a target");
-    const PredictedSegment& ts = sample.segments[tr];
-    const PredictedSegment& gs = sample.segments[tr + 1];
-    if (ts.count != transitions_->TransitionFrames())
-      throw motion::Error("retransition: the sample's transition has " + std::to_string(ts.count) +
+    if (sample.segments[tr].count != transitions_->TransitionFrames())
+      throw motion::Error("retransition: the sample's transition has " + std::to_string(sample.segments[tr].count) +
                           " frames; this transition model makes " + std::to_string(transitions_->TransitionFrames()));
-    const motion::Clip history = sample.clip.Slice(0, ts.first);
-    const motion::Clip target = sample.clip.Slice(gs.first, gs.count);
-    Prediction p;
-    TransitionsInto(p, history, {target}, {sample.turn_deg}, {sample.distance_m}, gait, seed, o,
-                    {ContactFrames(sample.model_contact, gs.first, gs.count)});
-    PredictedSample out = std::move(p.samples[0]);
-    PlaceContacts(out.model_contact, out.clip.FrameCount(), 0, ContactFrames(sample.model_contact, 0, ts.first));
-    // Keep the earlier stages' segments: the clip is the same length.
-    out.segments = sample.segments;
-    out.history_frames = sample.history_frames;
-    out.target_frames = sample.target_frames;
-    out.target_as_made = sample.target_as_made;
-    return out;
+    return Regenerate({sample}, gait, seed, o)[0];
   }
 
   std::vector<PredictedSample> RetransitionAll(const std::vector<PredictedSample>& samples, motion::Gait gait, uint64_t seed,
@@ -195,7 +178,15 @@ class TwoStagePredictor final : public Predictor {
     if (!SharedHistory(samples) ||
         samples[0].segments[LastTransitionSegment(samples[0])].count != transitions_->TransitionFrames())
       return Predictor::RetransitionAll(samples, gait, seed, o);
-    if (o.progress && !o.progress("transition", 0, 1)) throw PredictionCancelled();
+    return Regenerate(samples, gait, seed, o);
+  }
+
+ private:
+  // New transitions for samples that share their history (SharedHistory)
+  // and whose last transition is this model's length, in one batch; the
+  // targets, earlier stages and contacts are kept.
+  std::vector<PredictedSample> Regenerate(const std::vector<PredictedSample>& samples, motion::Gait gait, uint64_t seed,
+                                          const PredictOptions& o) {
     torch::NoGradGuard no_grad;
     const int tr = LastTransitionSegment(samples[0]);
     const PredictedSegment& ts = samples[0].segments[tr];
@@ -210,11 +201,12 @@ class TwoStagePredictor final : public Predictor {
       distances.push_back(s.distance_m);
       target_contacts.push_back(ContactFrames(s.model_contact, gs.first, gs.count));
     }
-    Prediction p;
+    Prediction p;  // TransitionsInto reports progress (and so can be cancelled)
     TransitionsInto(p, history, targets, turns, distances, gait, seed, o, target_contacts);
     for (size_t i = 0; i < samples.size(); ++i) {
       PredictedSample& out = p.samples[i];
       PlaceContacts(out.model_contact, out.clip.FrameCount(), 0, ContactFrames(samples[i].model_contact, 0, ts.first));
+      // Keep the earlier stages' segments: the clip is the same length.
       out.segments = samples[i].segments;
       out.history_frames = samples[i].history_frames;
       out.target_frames = samples[i].target_frames;
@@ -223,7 +215,6 @@ class TwoStagePredictor final : public Predictor {
     return std::move(p.samples);
   }
 
- private:
   MdmConfig mdm_config_;
   motion::FeatureStats mdm_stats_;
   MdmDenoiser mdm_;

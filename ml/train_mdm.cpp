@@ -1,4 +1,3 @@
-#include "ml/model_loader.h"
 #include "ml/train_mdm.h"
 
 #include <chrono>
@@ -8,6 +7,7 @@
 #include <optional>
 #include <random>
 
+#include "ml/model_loader.h"
 #include "ml/checkpoint.h"
 #include "ml/contact_head.h"
 #include "ml/mdm.h"
@@ -65,23 +65,18 @@ MdmStepLoss MdmTrainingLoss(const MdmDenoise& model, const MdmConfig& c, const D
 MdmTrainReport TrainMdm(const MdmTrainOptions& options) {
   CheckContactOptions("train mdm", options.w_contact, options.init, options.only_contact_head);
   MdmTrainOptions o = options;
-  std::optional<ModelFile<MdmConfig>> init;  // ml/model_loader.h
-  std::optional<MdmConfig> init_config;
-  std::optional<motion::FeatureStats> init_stats;
+  std::optional<ModelFile<MdmConfig>> init;  // the architecture, vocabulary and normalisation are the file's
   if (!o.init.empty()) {
-    // The architecture, vocabulary and normalisation are the file's.
     init = ReadModel<MdmConfig>(o.init);
-    init_config = init->config;
-    init_stats = init->stats;
-    o.frames = static_cast<int>(init_config->frames);
+    o.frames = static_cast<int>(init->config.frames);
   }
   TrainingRun run = StartTraining("train mdm", o.out, o.threads, o.seed, o.data_dir, o.progress, o.mirror, o.device);
   const torch::Device device = TorchDevice(o.device);
   const motion::Dataset& data = run.data;
   std::mt19937_64& rng = run.rng;
   MdmConfig c;
-  if (init_config) {
-    c = *init_config;
+  if (init) {
+    c = init->config;
     if (c.actions != data.Contents()) throw motion::Error(o.init + ": its action vocabulary is not the data's contents");
   } else {
     c.frames = o.frames;
@@ -99,7 +94,7 @@ MdmTrainReport TrainMdm(const MdmTrainOptions& options) {
   std::shuffle(train.begin(), train.end(), rng);
   if (o.max_windows > 0 && static_cast<int>(train.size()) > o.max_windows) train.resize(o.max_windows);
   if (test.size() > 1000) test.resize(1000);
-  const motion::FeatureStats stats = init_stats ? *init_stats : motion::FeatureStats::Compute(data, train, 0);
+  const motion::FeatureStats stats = init ? init->stats : motion::FeatureStats::Compute(data, train, 0);
   // The rule's contacts of every window frame, the head's labels.
   const torch::Tensor contacts = c.contact_head ? WindowContacts(data, train, 0, o.frames).to(device) : torch::Tensor();
   const torch::Tensor val_contacts = c.contact_head && !test.empty() ? WindowContacts(data, test, 0, o.frames).to(device) : torch::Tensor();

@@ -1,4 +1,3 @@
-#include "ml/model_loader.h"
 #include "ml/train_vae.h"
 
 #include <algorithm>
@@ -12,6 +11,7 @@
 
 #include <torch/torch.h>
 
+#include "ml/model_loader.h"
 #include "ml/ainb_vae.h"
 #include "ml/checkpoint.h"
 #include "ml/contact_head.h"
@@ -75,12 +75,10 @@ VaeTrainReport TrainVae(const VaeTrainOptions& options) {
   CheckContactOptions("train vae", options.w_contact, options.init, options.only_contact_head);
   // With --init the architecture and the normalisation are the file's.
   VaeTrainOptions o = options;
-  std::optional<ModelFile<VaeConfig>> init;  // ml/model_loader.h
-  std::optional<motion::FeatureStats> init_stats;
+  std::optional<ModelFile<VaeConfig>> init;
   if (!o.init.empty()) {
     init = ReadModel<VaeConfig>(o.init);
     o.config = init->config;
-    init_stats = init->stats;
   }
   if (o.w_contact > 0.0) o.config.contact_head = true;
   TrainingRun run = StartTraining("train vae", o.out, o.threads, o.seed, o.data_dir, o.progress, o.mirror, o.device);
@@ -97,7 +95,7 @@ VaeTrainReport TrainVae(const VaeTrainOptions& options) {
   std::shuffle(train.begin(), train.end(), rng);
   if (o.max_windows > 0 && static_cast<int>(train.size()) > o.max_windows) train.resize(o.max_windows);
   if (test.size() > 2000) test.resize(2000);
-  const motion::FeatureStats stats = init_stats ? *init_stats : motion::FeatureStats::Compute(data, train, static_cast<int>(c.t_s - 1));
+  const motion::FeatureStats stats = init ? init->stats : motion::FeatureStats::Compute(data, train, static_cast<int>(c.t_s - 1));
   // The heading changes the training windows span (last start frame to
   // first end frame): the predictor draws its default turns from this range.
   std::vector<float> turns;

@@ -233,38 +233,42 @@ void AddFrame(Scene& scene, const PreparedClip& pc, int frame, const OverlayOpti
   scene.captions.push_back(buf);
 }
 
-float FilmstripPathLengthM(const PreparedClip& pc, int every_k) {
+float FilmstripPathLengthM(const motion::Clip& clip, int every_k) {
   every_k = std::max(every_k, 1);
-  const int last = pc.clip->FrameCount() - 1;
   // The root's ground path through the poses drawn (sampled at the poses,
   // so the pelvis' sway between them adds little).
   float length = 0.0f;
-  glm::vec3 prev = JointAt(pc, 0, 0);
-  for (int f = every_k; f <= last; f += every_k) {
-    const glm::vec3 p = JointAt(pc, f, 0);
-    length += glm::length(glm::vec2(p.x - prev.x, p.z - prev.z));
-    prev = p;
+  for (int f = every_k; f < clip.FrameCount(); f += every_k) {
+    const glm::vec3 d = clip.RootTranslation(f) - clip.RootTranslation(f - every_k);
+    length += glm::length(glm::vec2(d.x, d.z));
   }
   return length;
 }
+
+bool FilmstripInPlace(const motion::Clip& clip, int every_k) {
+  every_k = std::max(every_k, 1);
+  const int poses = (clip.FrameCount() - 1) / every_k + 1;
+  // The poses crowd (< 0.3 m apart on average) and the whole path is shorter
+  // than a stride (1 m): a long walk of many poses is not in place.
+  const float length = FilmstripPathLengthM(clip, every_k);
+  return length < 0.3f * std::max(poses - 1, 1) && length < 1.0f;
+}
+
+float AutoFilmstripSpread(const PreparedClip& pc, int every_k) { return FilmstripInPlace(*pc.clip, every_k) ? 0.55f : 0.0f; }
 
 std::vector<glm::vec3> FilmstripRowOffsets(const std::vector<const motion::Clip*>& clips, int every_k) {
   std::vector<glm::vec3> offsets(clips.size(), glm::vec3(0.0f));
   if (clips.size() < 2) return offsets;
   const motion::Clip& first = *clips[0];
-  const glm::vec3 a = first.RootTranslation(0), b = first.RootTranslation(first.FrameCount() - 1);
-  const glm::vec2 d(b.x - a.x, b.z - a.z);
+  const glm::vec3 d = first.RootTranslation(first.FrameCount() - 1) - first.RootTranslation(0);
+  const glm::vec2 ahead(d.x, d.z);
   glm::vec3 across;
-  float length = 0.0f;
-  for (int f = std::max(every_k, 1); f < first.FrameCount(); f += std::max(every_k, 1))
-    length += glm::length(glm::vec2(first.RootTranslation(f).x - first.RootTranslation(f - std::max(every_k, 1)).x,
-                                    first.RootTranslation(f).z - first.RootTranslation(f - std::max(every_k, 1)).z));
-  if (glm::length(d) > 0.5f && length >= 1.0f) {
-    const glm::vec2 u = glm::normalize(d);
+  if (!FilmstripInPlace(first, every_k) && glm::length(ahead) > 0.5f) {
+    const glm::vec2 u = glm::normalize(ahead);
     across = glm::vec3(-u.y, 0.0f, u.x);  // the path's right
-  } else {
+  } else {  // in place (or back where it began): rows one behind the other
     const float yaw = motion::RootHeadingRad(first, 0);
-    across = glm::vec3(std::sin(yaw), 0.0f, std::cos(yaw));  // in place: rows one behind the other
+    across = glm::vec3(std::sin(yaw), 0.0f, std::cos(yaw));
   }
   float widest = 0.0f;
   for (const motion::Clip* c : clips) {
@@ -279,15 +283,6 @@ std::vector<glm::vec3> FilmstripRowOffsets(const std::vector<const motion::Clip*
   const float spacing = widest + 1.0f;
   for (size_t i = 0; i < clips.size(); ++i) offsets[i] = across * (spacing * static_cast<float>(i));
   return offsets;
-}
-
-float AutoFilmstripSpread(const PreparedClip& pc, int every_k) {
-  every_k = std::max(every_k, 1);
-  const int poses = (pc.clip->FrameCount() - 1) / every_k + 1;
-  // In place: the poses crowd (< 0.3 m apart on average) and the whole path
-  // is shorter than a stride (1 m). A long walk of many poses is not in place.
-  const float length = FilmstripPathLengthM(pc, every_k);
-  return length < 0.3f * std::max(poses - 1, 1) && length < 1.0f ? 0.55f : 0.0f;
 }
 
 float AddFilmstrip(Scene& scene, const PreparedClip& pc, int every_k, const OverlayOptions& o, BodyLibrary& lib,

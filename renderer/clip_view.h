@@ -94,14 +94,16 @@ void AddFrame(Scene& scene, const PreparedClip& clip, int frame, const OverlayOp
 // figures. spread_m > 0 also moves pose i by i * spread_m to the body's
 // initial right, for motions that stay in place (overlays are then left
 // out: they would not line up); spread_m < 0 chooses (AutoFilmstripSpread):
-// 0.55 m when the root's ground path through the poses is under 0.3 m per
-// pose and under 1 m in all, else 0. Returns the spread used.
+// 0.55 m when FilmstripInPlace, else 0. Returns the spread used.
 float AddFilmstrip(Scene& scene, const PreparedClip& clip, int every_k, const OverlayOptions& overlays,
                    BodyLibrary& bodies, float spread_m = -1.0f);
 // The spread AddFilmstrip(..., -1) picks for this clip.
 float AutoFilmstripSpread(const PreparedClip& clip, int every_k);
 // The length (m) of the root's ground path through every k-th pose.
-float FilmstripPathLengthM(const PreparedClip& clip, int every_k);
+float FilmstripPathLengthM(const motion::Clip& clip, int every_k);
+// Whether a filmstrip of every k-th pose shows a motion in place: that path
+// is under 0.3 m per pose and under 1 m in all.
+bool FilmstripInPlace(const motion::Clip& clip, int every_k);
 // Where the rows of a filmstrip of several clips go: clip i moved by
 // offsets[i] so that the rows lie side by side across the first clip's
 // path (or, for motions in place, one behind the other), apart by the

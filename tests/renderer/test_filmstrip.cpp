@@ -18,14 +18,16 @@ motion::Clip Standing() {  // the walk's legs, its root held still
 TEST(Filmstrip, InPlaceFromThePathsLengthNotItsBox) {
   const motion::Clip walk = motion::MakeBuiltinWalk();  // about 7 m with a 90-degree turn
   const auto pc = renderer::PreparedClip::Make(walk);
-  EXPECT_GT(renderer::FilmstripPathLengthM(pc, 5), 5.0f);
+  EXPECT_GT(renderer::FilmstripPathLengthM(walk, 5), 5.0f);
   // Many crowded poses (0.2 m apart) of a long walk: not in place.
   EXPECT_EQ(renderer::AutoFilmstripSpread(pc, 5), 0.0f);
   EXPECT_EQ(renderer::AutoFilmstripSpread(pc, 20), 0.0f);
   const motion::Clip still = Standing();
   const auto ps = renderer::PreparedClip::Make(still);
-  EXPECT_LT(renderer::FilmstripPathLengthM(ps, 10), 0.01f);
+  EXPECT_LT(renderer::FilmstripPathLengthM(still, 10), 0.01f);
   EXPECT_EQ(renderer::AutoFilmstripSpread(ps, 10), 0.55f);
+  EXPECT_TRUE(renderer::FilmstripInPlace(still, 10));
+  EXPECT_FALSE(renderer::FilmstripInPlace(walk, 5));
 }
 
 TEST(Filmstrip, SeveralClipsLieInRowsThatDoNotOverlap) {
