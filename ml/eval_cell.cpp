@@ -16,7 +16,7 @@ namespace ainb::ml {
 
 const char* UnitMetricKey(int m) {
   static const char* keys[kUnitMetricCount] = {"ade", "apd", "sliding_cm_s", "skating_ratio", "seam_pos_jump_cm",
-                                               "seam_vel_jump_cm_s", "l2p", "l2q"};
+                                               "seam_vel_jump_cm_s", "l2p", "l2q", "contact_ratio"};
   return m >= 0 && m < kUnitMetricCount ? keys[m] : "?";
 }
 
@@ -27,7 +27,7 @@ JoinedFeet MeasureJoinedFeet(const motion::Clip& whole, int k1, int k2) {
   const motion::ContactAnalysis a = motion::AnalyzeContacts(span, n, whole.Fps());
   const motion::SlidingStats s = motion::SlidingOverPairs(a, span, n, whole.Fps(), k1, k2, true);
   const motion::SeamJump j1 = motion::MeasureSeam(span, n, whole.Fps(), k1), j2 = motion::MeasureSeam(span, n, whole.Fps(), k2);
-  return {s.mean_sliding_cm_s, s.skating_ratio, 0.5 * (j1.pos_cm + j2.pos_cm), 0.5 * (j1.vel_cm_s + j2.vel_cm_s)};
+  return {s.mean_sliding_cm_s, s.skating_ratio, 0.5 * (j1.pos_cm + j2.pos_cm), 0.5 * (j1.vel_cm_s + j2.vel_cm_s), s.contact_ratio};
 }
 
 int EvalCell::AddUnit(int condition) {
@@ -53,13 +53,14 @@ void EvalCell::AddFeatures(int unit, const std::vector<std::vector<float>>& f, c
 
 void EvalCell::SetFeet(int unit, const std::vector<JoinedFeet>& per_sample) {
   if (per_sample.empty()) return;
-  double s[4] = {0, 0, 0, 0};
+  double s[5] = {0, 0, 0, 0, 0};
   for (const JoinedFeet& j : per_sample) {
-    s[0] += j.sliding_cm_s, s[1] += j.skating_ratio, s[2] += j.seam_pos_cm, s[3] += j.seam_vel_cm_s;
+    s[0] += j.sliding_cm_s, s[1] += j.skating_ratio, s[2] += j.seam_pos_cm, s[3] += j.seam_vel_cm_s, s[4] += j.contact_ratio;
   }
   const double n = static_cast<double>(per_sample.size());
   Unit& u = At(unit);
   u.value[kSliding] = s[0] / n, u.value[kSkating] = s[1] / n, u.value[kSeamPos] = s[2] / n, u.value[kSeamVel] = s[3] / n;
+  u.value[kContact] = s[4] / n;
 }
 
 int EvalCell::Conditions() const {

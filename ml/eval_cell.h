@@ -27,6 +27,7 @@ enum UnitMetric : int {
   kSeamVel,      // cm/s, seam_vel_jump_cm_s
   kL2p,          // LaFAN1 L2P, mean over samples
   kL2q,          // LaFAN1 L2Q, mean over samples
+  kContact,      // fraction of foot-joint frame pairs in contact, same pairs as kSliding
   kUnitMetricCount
 };
 // metrics.json keys: "ade", "apd", "sliding_cm_s", "skating_ratio",
@@ -39,7 +40,7 @@ const char* UnitMetricKey(int metric);
 // (k2-1, k2), seam pairs in contact by height alone; seam jumps the mean of
 // the two joins (motion::MeasureSeam).
 struct JoinedFeet {
-  double sliding_cm_s = 0, skating_ratio = 0, seam_pos_cm = 0, seam_vel_cm_s = 0;
+  double sliding_cm_s = 0, skating_ratio = 0, seam_pos_cm = 0, seam_vel_cm_s = 0, contact_ratio = 0;
 };
 JoinedFeet MeasureJoinedFeet(const motion::Clip& whole, int k1, int k2);
 

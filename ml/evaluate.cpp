@@ -112,6 +112,12 @@ std::vector<float> TransitionQuats(const motion::Clip& window, int t_b) {
 motion::FootLockParams LockParams(const EvalOptions& o) {
   motion::FootLockParams p;
   if (std::isfinite(o.foot_lock_speed)) p.contact_speed_m_s = static_cast<float>(o.foot_lock_speed);
+  if (std::isfinite(o.foot_lock_release)) p.release_reach_fraction = static_cast<float>(o.foot_lock_release);
+  if (std::isfinite(o.foot_lock_clearance)) p.swing_clearance_m = static_cast<float>(o.foot_lock_clearance);
+  if (o.foot_lock_hold) {
+    p.steps = false;
+    p.swing_clearance_m = 0.0f;
+  }
   return p;
 }
 
@@ -396,13 +402,15 @@ void PredictionTable(const EvalOptions& o, const motion::Dataset& data, const st
                              const std::vector<int>& predicted, double target_ade) {
         const int u = cell.AddUnit(static_cast<int>(ci));
         cell.AddFeatures(u, features, predicted, label);
-        std::vector<double> sl, sk;
+        std::vector<double> sl, sk, co;
         for (const motion::Clip& c : clips) {
           const motion::SlidingStats st = motion::AnalyzeContacts(c).stats;
           sl.push_back(st.mean_sliding_cm_s);
           sk.push_back(st.skating_ratio);
+          co.push_back(st.contact_ratio);
         }
         EvalCell::Unit& un = cell.At(u);
+        un.value[kContact] = Mean(co);
         un.value[kSliding] = Mean(sl), un.value[kSkating] = Mean(sk), un.value[kApd] = AveragePairwiseDistance(Pointers(clips));
         if (std::isfinite(target_ade)) un.value[kAde] = target_ade;
       };
@@ -546,6 +554,7 @@ void PredictionTable(const EvalOptions& o, const motion::Dataset& data, const st
         cell.AddFeatures(u, rf, rp, static_cast<int>(at - labels.begin()));
         const motion::SlidingStats st = motion::AnalyzeContacts(c).stats;
         cell.At(u).value[kSliding] = st.mean_sliding_cm_s, cell.At(u).value[kSkating] = st.skating_ratio;
+        cell.At(u).value[kContact] = st.contact_ratio;
       }
     }
   }
@@ -554,6 +563,9 @@ void PredictionTable(const EvalOptions& o, const motion::Dataset& data, const st
   meta["foot_lock"] = o.foot_lock;
   if (o.foot_lock) {
     meta["foot_lock_contact_speed_m_s"] = LockParams(o).contact_speed_m_s;
+    meta["foot_lock_release_reach_fraction"] = LockParams(o).release_reach_fraction;
+    meta["foot_lock_steps"] = LockParams(o).steps;
+    meta["foot_lock_swing_clearance_m"] = LockParams(o).swing_clearance_m;
     meta["foot_lock_contacts"] = LockContactSourceName(o.lock_contacts);
   }
 }

@@ -35,6 +35,13 @@ struct EvalOptions {
   bool foot_lock = false;
   // The foot lock's contact speed limit (m/s; NaN = motion::FootLockParams').
   double foot_lock_speed = NAN;
+  // The foot lock's release reach (fraction of the leg; NaN = motion::FootLockParams').
+  double foot_lock_release = NAN;
+  // The foot lock as before steps and swing lift (motion::FootLockParams::
+  // steps = false, swing_clearance_m = 0), to compare with.
+  bool foot_lock_hold = false;
+  // The foot lock's swing clearance (m; NaN = motion::FootLockParams'; 0 = no swing lift).
+  double foot_lock_clearance = NAN;
   // The lock's contacts (ml::LockContactsWith): with kModel / kEither the
   // models' contact heads count where they made the frames (the AinB-VAE's
   // in its transitions, the MDM's in its targets, for every method's rows
@@ -47,7 +54,7 @@ struct EvalOptions {
 // inertialization, hard_cut, hold, real (in-betweening); ainb, interp,
 // inertialization, hard_cut (prediction: the same MDM targets with each
 // transition). Metric keys: fid_tr, fid_te, af, ade, apd, skating_ratio,
-// sliding_cm_s, seam_pos_jump_cm, seam_vel_jump_cm_s, l2p, l2q, npss
+// sliding_cm_s, seam_pos_jump_cm, seam_vel_jump_cm_s, contact_ratio, l2p, l2q, npss
 // (in-betweening), conditions; each cell also has "ci95": {metric: [low,
 // high]} (ml/eval_cell.h). Settings: T40, T20 and T40_turn0_45 etc.; a
 // heading bin's FID_tr is against real training transitions of that bin.

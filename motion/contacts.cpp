@@ -118,6 +118,7 @@ SlidingStats SlidingOverPairs(const ContactAnalysis& a, Span<const glm::vec3> po
   }
   st.mean_sliding_cm_s = pairs_in_contact ? static_cast<float>(slide_total / pairs_in_contact * fps * 100.0) : 0.0f;
   st.skating_ratio = static_cast<float>(skating_pairs) / (last - first + 1);
+  st.contact_ratio = static_cast<float>(pairs_in_contact) / (kFootSlotCount * (last - first + 1));
   return st;
 }
 

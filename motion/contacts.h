@@ -66,6 +66,10 @@ struct SlidingStats {
   float mean_sliding_cm_s = 0.0f;
   // Fraction of frame pairs in which either toe skates (GMD), in [0, 1].
   float skating_ratio = 0.0f;
+  // Fraction of the four foot joints' frame pairs in contact (the pairs
+  // mean_sliding_cm_s is over), in [0, 1]: how much of the time feet are
+  // down at all (a cleanup that lifts feet off the floor lowers it).
+  float contact_ratio = 0.0f;
 };
 
 // Contact flags, per-frame slide and the summary for a clip on the canonical

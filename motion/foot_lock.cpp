@@ -11,6 +11,8 @@
 namespace ainb::motion {
 namespace {
 
+constexpr float kPi = 3.14159265358979f;
+
 struct Leg {
   int hip, knee, ankle, toe;
   int ankle_slot, toe_slot;
@@ -36,6 +38,15 @@ struct Lock {
     if (!to_end || end <= first) return at;
     return glm::mix(at, end_at, static_cast<float>(f - first) / static_cast<float>(end - first));
   }
+};
+
+// A step of one foot from a hold the body moved away from to a new one:
+// frames [start, land) carry the ankle across; at `land` the new hold
+// begins at `to` (the ankle's horizontal position; y unused).
+struct Step {
+  bool active = false;
+  int start = 0, land = 0;
+  glm::vec3 from{0.0f}, to{0.0f};
 };
 
 // A joint held horizontally at `lock` with weight w; its height stays as
@@ -76,7 +87,7 @@ bool FootLockJob::Validate() const {
   return first_editable >= 0 && (end_editable < 0 || (end_editable >= first_editable && end_editable <= frame_count)) &&
          root_translation_m.size() == f && local_rotations.size() == f * n &&
          contact.size() == f * kFootSlotCount && out_local_rotations.size() == f * n && unreachable.size() == f * 2 &&
-         scratch_positions.size() >= 2 * n && scratch_rotations.size() >= 2 * n &&
+         scratch_positions.size() >= 3 * n && scratch_rotations.size() >= 3 * n &&
          out_local_rotations.data() != local_rotations.data();
 }
 
@@ -86,38 +97,52 @@ bool FootLockJob::Run() const {
   const int n = kCanonicalJointCount;
   glm::vec3* in_pos = scratch_positions.data();
   glm::quat* in_rot = scratch_rotations.data();
+  // The third pose of the scratch space: a later frame's, where a step lands.
+  glm::vec3* ahead_pos = scratch_positions.data() + 2 * n;
+  glm::quat* ahead_rot = scratch_rotations.data() + 2 * n;
   Lock ankle_lock[2], toe_lock[2];
+  Step steps[2];
+  // The generated toes: last frame's position, this frame's horizontal speed (m/s).
+  glm::vec3 prev_toe[2]{};
+  float toe_speed[2] = {0.0f, 0.0f};
   const int blend = params.blend_frames;
   const int end_fixed = end_editable < 0 ? frame_count : std::min(end_editable, frame_count);
+  const float per_frame = params.max_catch_up_m_s / fps;
+  // Frames a foot needs to travel `dist` metres beyond its generated motion
+  // (smoothstep: peak 1.5x its mean speed) within max_catch_up_m_s.
+  auto travel_frames = [&](float dist) { return std::max(blend, static_cast<int>(std::ceil(1.5f * dist / per_frame)) - 1); };
   // The first fixed end frame's pose, for runs that last into it.
   glm::vec3* end_pos = scratch_positions.data() + n;
   if (end_fixed < frame_count)
     Forward(s, root_translation_m[end_fixed], local_rotations.data() + static_cast<size_t>(end_fixed) * n, end_pos,
             scratch_rotations.data() + n);
-  auto step = [&](Lock& l, int slot, int joint, const glm::vec3& here, int f) {
+  // A run of a joint (contact slot) starts at f, held at `at`.
+  auto start_run = [&](Lock& l, int slot, int joint, const glm::vec3& at, int f) {
+    l.at = at;
+    l.first = f;
+    int last = f;
+    while (last + 1 < frame_count && contact[static_cast<size_t>(last + 1) * kFootSlotCount + slot]) ++last;
+    l.to_end = end_fixed < frame_count && last >= end_fixed && f < end_fixed;
+    l.end = end_fixed;
+    l.end_at = end_pos[joint];
+    l.active = true;
+    l.since_end = -1;
+  };
+  auto track = [&](Lock& l, int slot, int joint, const glm::vec3& here, int f) {
     const bool in_contact = contact[static_cast<size_t>(f) * kFootSlotCount + slot] != 0;
     if (in_contact) {
-      if (!l.active || l.since_end >= 0) {
-        // A new run starts where the foot is: generated, or where the lock
-        // easing out of the previous run still holds it.
-        l.at = l.active ? Held(here, l.Target(f), EaseOut(l.since_end + 1, l.blend)) : here;
-        l.first = f;
-        int last = f;
-        while (last + 1 < frame_count && contact[static_cast<size_t>(last + 1) * kFootSlotCount + slot]) ++last;
-        l.to_end = end_fixed < frame_count && last >= end_fixed && f < end_fixed;
-        l.end = end_fixed;
-        l.end_at = end_pos[joint];
-      }
-      l.active = true;
-      l.since_end = -1;
+      // A new run starts where the foot is: generated, or where the lock
+      // easing out of the previous run still holds it.
+      if (!l.active) start_run(l, slot, joint, here, f);
+      else if (l.since_end >= 0) start_run(l, slot, joint, Held(here, l.Target(f), EaseOut(l.since_end + 1, l.blend)), f);
     } else if (l.active) {
-      if (++l.since_end == 0) {
-        // The run just ended: ease out over enough frames that the foot's
-        // catch-up (smoothstep: peak 1.5x its mean speed) stays within
-        // max_catch_up_m_s.
+      if (l.since_end < 0) {
+        // The run just ended: ease out.
+        l.since_end = 0;
         const glm::vec3 off = l.Target(f) - here;
-        const float dist = std::sqrt(off.x * off.x + off.z * off.z), per_frame = params.max_catch_up_m_s / fps;
-        l.blend = std::max(blend, static_cast<int>(std::ceil(1.5f * dist / per_frame)) - 1);
+        l.blend = travel_frames(std::sqrt(off.x * off.x + off.z * off.z));
+      } else {
+        ++l.since_end;
       }
       if (l.since_end >= l.blend) l.active = false;
     }
@@ -129,8 +154,21 @@ bool FootLockJob::Run() const {
     Forward(s, root_translation_m[f], in_local, in_pos, in_rot);
     for (int leg = 0; leg < 2; ++leg) {
       const Leg& L = kLegs[leg];
-      step(ankle_lock[leg], L.ankle_slot, L.ankle, in_pos[L.ankle], f);
-      step(toe_lock[leg], L.toe_slot, L.toe, in_pos[L.toe], f);
+      Step& st = steps[leg];
+      const glm::vec3 moved = in_pos[L.toe] - prev_toe[leg];
+      toe_speed[leg] = f > 0 ? std::sqrt(moved.x * moved.x + moved.z * moved.z) * fps : 0.0f;
+      prev_toe[leg] = in_pos[L.toe];
+      if (st.active && f == st.land) {
+        // The step lands: both joints are held where it put them, and let go
+        // at once (eased) where the contacts say the foot is up.
+        st.active = false;
+        start_run(ankle_lock[leg], L.ankle_slot, L.ankle, st.to, f);
+        start_run(toe_lock[leg], L.toe_slot, L.toe, st.to + in_rot[L.ankle] * s.rest_offsets_m[L.toe], f);
+      }
+      if (!st.active) {
+        track(ankle_lock[leg], L.ankle_slot, L.ankle, in_pos[L.ankle], f);
+        track(toe_lock[leg], L.toe_slot, L.toe, in_pos[L.toe], f);
+      }
       unreachable[static_cast<size_t>(f) * 2 + leg] = 0;
     }
     if (f < first_editable || f >= end_fixed) continue;  // fixed context: copied, locks only tracked
@@ -138,10 +176,19 @@ bool FootLockJob::Run() const {
       const Leg& L = kLegs[leg];
       Lock& al = ankle_lock[leg];
       Lock& tl = toe_lock[leg];
+      Step& st = steps[leg];
       const float wa = al.active ? EaseOut(al.since_end, al.blend) : 0.0f;
       const float wt = tl.active ? EaseOut(tl.since_end, tl.blend) : 0.0f;
-      if (wa <= 0.0f && wt <= 0.0f) continue;
       const bool toe_in = tl.active && tl.since_end < 0, ankle_in = al.active && al.since_end < 0;
+      // A foot not held that skims the floor fast is lifted clear of it
+      // (fully from the rule's contact speed on, none below the skating speed).
+      float lift = 0.0f;
+      if (!st.active && !toe_in && !ankle_in && in_pos[L.toe].y < params.swing_clearance_m) {
+        const ContactParams rule;
+        const float v0 = rule.skate_speed_threshold_m_s, v1 = rule.contact_speed_threshold_m_s;
+        lift = (params.swing_clearance_m - in_pos[L.toe].y) * std::clamp((toe_speed[leg] - v0) / (v1 - v0), 0.0f, 1.0f);
+      }
+      if (!st.active && wa <= 0.0f && wt <= 0.0f && lift <= 0.0f) continue;
       // The foot keeps its generated orientation. A planted toe comes first:
       // the ankle sits where that orientation puts it around the held toe
       // (flat foot and heel-off alike, so a lifting heel is followed, not
@@ -150,21 +197,51 @@ bool FootLockJob::Run() const {
       // easing out come last, the toe's before the ankle's.
       const glm::vec3 toe_offset = s.rest_offsets_m[L.toe];
       const glm::quat foot = in_rot[L.ankle];
-      const glm::vec3 ankle_held = Held(in_pos[L.ankle], al.Target(f), wa);
-      // A toe run that begins while the ankle is held starts where the held
-      // ankle puts the toe, so the hand-over from heel to toe does not jump.
-      if (ankle_in && toe_in && tl.first == f) tl.at = ankle_held + foot * toe_offset;
-      const glm::vec3 around_toe = Held(in_pos[L.toe], tl.Target(f), wt) - foot * toe_offset;
-      const glm::vec3 target = toe_in ? around_toe : ankle_in ? ankle_held : wt > 0.0f ? around_toe : ankle_held;
+      const glm::vec3 hip = in_pos[L.hip], knee0 = in_pos[L.knee], ankle0 = in_pos[L.ankle];
+      const float a = glm::length(s.rest_offsets_m[L.knee]), b = glm::length(s.rest_offsets_m[L.ankle]);
+      glm::vec3 target;
+      if (!st.active) {
+        const glm::vec3 ankle_held = Held(in_pos[L.ankle], al.Target(f), wa);
+        // A toe run that begins while the ankle is held starts where the held
+        // ankle puts the toe, so the hand-over from heel to toe does not jump.
+        if (ankle_in && toe_in && tl.first == f) tl.at = ankle_held + foot * toe_offset;
+        const glm::vec3 around_toe = Held(in_pos[L.toe], tl.Target(f), wt) - foot * toe_offset;
+        target = toe_in ? around_toe : ankle_in ? ankle_held : wt > 0.0f ? around_toe : ankle_held;
+        if (params.steps && (toe_in || ankle_in) && glm::length(target - hip) > params.release_reach_fraction * (a + b)) {
+          // The body has moved away from the hold: the foot steps. It lands
+          // where the generated ankle will be half a step's time after the
+          // landing (so the new hold lasts), within the editable frames.
+          const int last = end_fixed - 1;
+          auto plan = [&](int frames) {
+            const int ahead = std::min(f + frames + (frames + 1) / 2, last);
+            Forward(s, root_translation_m[ahead], local_rotations.data() + static_cast<size_t>(ahead) * n, ahead_pos, ahead_rot);
+            return glm::vec3(ahead_pos[L.ankle].x, 0.0f, ahead_pos[L.ankle].z);
+          };
+          auto flat = [](const glm::vec3& v) { return std::sqrt(v.x * v.x + v.z * v.z); };
+          const glm::vec3 from(target.x, 0.0f, target.z);
+          glm::vec3 to = plan(travel_frames(flat(in_pos[L.ankle] - target)));
+          const int frames = travel_frames(flat(to - from));
+          to = plan(frames);
+          st = Step{true, f, std::max(f + 1, std::min(f + frames + 1, last)), from, to};
+          al.active = tl.active = false;
+        }
+      }
+      target.y += lift;
+      if (st.active) {
+        // Along the way from one hold to the next: smoothstep across, a sine
+        // arc of step_height_m up, over the generated ankle's height.
+        const float t = static_cast<float>(f - st.start + 1) / static_cast<float>(st.land - st.start + 1);
+        const float e = t * t * (3.0f - 2.0f * t);
+        target = glm::vec3(st.from.x + (st.to.x - st.from.x) * e, in_pos[L.ankle].y + params.step_height_m * std::sin(kPi * t),
+                           st.from.z + (st.to.z - st.from.z) * e);
+      }
       // While the toe holds the foot, the ankle's lock follows what is
       // written, so the hand-over back to the heel does not jump either.
-      if (toe_in && ankle_in && !al.to_end) {
+      if (!st.active && toe_in && ankle_in && !al.to_end) {
         al.at = target;
         al.first = f;
       }
       // Two-bone IK hip -> knee -> ankle.
-      const glm::vec3 hip = in_pos[L.hip], knee0 = in_pos[L.knee], ankle0 = in_pos[L.ankle];
-      const float a = glm::length(s.rest_offsets_m[L.knee]), b = glm::length(s.rest_offsets_m[L.ankle]);
       glm::vec3 axis = target - hip;
       float d = glm::length(axis);
       if (d < 1e-6f) continue;
@@ -218,8 +295,8 @@ FootLockResult LockFeet(const Clip& clip, int first_editable, const std::vector<
   ClipData d = clip.Data();
   std::vector<glm::quat> out(d.local_rotations.size());
   std::vector<uint8_t> unreachable(static_cast<size_t>(frames) * 2);
-  std::vector<glm::vec3> sp(2 * kCanonicalJointCount);
-  std::vector<glm::quat> sr(2 * kCanonicalJointCount);
+  std::vector<glm::vec3> sp(3 * kCanonicalJointCount);
+  std::vector<glm::quat> sr(3 * kCanonicalJointCount);
   FootLockJob job;
   job.params = params;
   job.skeleton = &clip.GetSkeleton();

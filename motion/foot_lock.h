@@ -13,9 +13,15 @@
 // without a pop; a run starts where the foot already is, so no ease-in is
 // needed. The hip-knee-ankle chain is solved
 // analytically with the knee kept on the side the input pose bends it to
-// (its pole); bone lengths never change (only rotations are written), and a
-// target beyond the leg's reach is approached as far as the leg allows and
-// reported. The root, the spine, the arms and every frame before
+// (its pole); bone lengths never change (only rotations are written). A hold
+// the body has moved away from (the hip farther from it than
+// `release_reach_fraction` of the leg) is let go there and the foot steps: it
+// travels (smoothstep across, a sine arc `step_height_m` up) to where its
+// generated ankle will be half a step's time after landing, and is held there
+// anew, instead of trailing behind a stretched leg for the rest of the run or
+// sliding back along the floor. A target still beyond the leg's reach is
+// approached as far as the leg allows and reported. The root, the spine, the
+// arms and every frame before
 // `first_editable` (the history) are copied unchanged.
 #pragma once
 
@@ -23,6 +29,7 @@
 #include <vector>
 
 #include "motion/clip.h"
+#include "motion/contacts.h"
 #include "motion/span.h"
 
 namespace ainb::motion {
@@ -38,6 +45,20 @@ struct FootLockParams {
   // A target farther from the hip than this fraction of the thigh + shin
   // length is out of reach: the leg extends to it and the frame is reported.
   float max_reach_fraction = 0.999f;
+  // A planted foot is let go when its hold is farther from the hip than this
+  // fraction of the thigh + shin length, (0, 1]; 1 = only once it is out of
+  // reach (README, "Foot lock": 0.98 let go of ordinary stances).
+  float release_reach_fraction = 1.0f;
+  // false: every hold lasts its whole contact run (no steps), as the lock
+  // did before steps existed; kept to measure what steps change.
+  bool steps = true;
+  // How high a stepping foot is lifted at the middle of its step (m, >= 0).
+  float step_height_m = 0.1f;
+  // A toe not held that moves over the floor faster than the skating speed
+  // is lifted up to this height (m, >= 0; 0 = never), fully from the
+  // contact speed on (motion/contacts.h's thresholds): a swing foot does not
+  // drag along the floor. Default: the rule's toe contact height.
+  float swing_clearance_m = ContactParams{}.toe_height_threshold_m;
   // LockFeet without contact flags finds them with motion/contacts.h's rule
   // with this horizontal speed limit (m/s) instead of the rule's 1 m/s:
   // generated feet skate faster than real planted ones ever move, and a low
@@ -61,9 +82,9 @@ struct FootLockJob {
   Span<const uint8_t> contact;              // frame_count * 4: L ankle, L toe, R ankle, R toe (0/1)
   Span<glm::quat> out_local_rotations;      // out: frame_count * 24 (may not alias the input)
   Span<uint8_t> unreachable;                // out: frame_count * 2 (left, right leg): 1 = out of reach
-  // Work space for two poses' forward kinematics.
-  Span<glm::vec3> scratch_positions;        // >= 48
-  Span<glm::quat> scratch_rotations;        // >= 48
+  // Work space for three poses' forward kinematics.
+  Span<glm::vec3> scratch_positions;        // >= 72
+  Span<glm::quat> scratch_rotations;        // >= 72
 
   bool Validate() const;
   // Returns false (writing nothing) when Validate() fails.

@@ -246,6 +246,14 @@ void AddEvalCommand(CLI::App& app, int argc, char** argv) {
   cmd->add_flag("--foot-lock", a->o.foot_lock, "Also every method through the foot lock, as rows <method>_lock");
   cmd->add_option("--foot-lock-speed", a->o.foot_lock_speed, "The foot lock's contact speed limit, m/s (default: its own)")
       ->check(FiniteIn(0.1, 10.0));
+  cmd->add_option("--foot-lock-release", a->o.foot_lock_release,
+                  "The foot lock lets a planted foot go when its hold is farther from the hip than this fraction of the leg (default: its own)")
+      ->check(FiniteIn(0.5, 1.0));
+  cmd->add_option("--foot-lock-clearance", a->o.foot_lock_clearance,
+                  "The foot lock lifts a free toe skimming the floor up to this height, m (0 = never; default: its own)")
+      ->check(FiniteIn(0.0, 0.3));
+  cmd->add_flag("--foot-lock-hold", a->o.foot_lock_hold,
+                "The foot lock without steps or swing lift: every hold lasts its whole contact run (to compare with)");
   cmd->add_option_function<std::string>(
          "--lock-contacts", [a](const std::string& v) { a->o.lock_contacts = ml::ParseLockContactSource(v); },
          std::string("The foot lock's contacts: rule (the height/speed rule), model (the models' contact heads where they "

@@ -25,11 +25,11 @@ const std::vector<Metric> kQuality = {{"fid_tr", "FID_tr", -1}, {"fid_te", "FID_
                                       {"l2q", "L2Q", -1},       {"npss", "NPSS", -1}};
 const std::vector<Metric> kFeet = {{"skating_ratio", "skating (GMD)", -1}, {"sliding_cm_s", "sliding (cm/s)", -1},
                                    {"seam_pos_jump_cm", "seam pos jump (cm)", -1},
-                                   {"seam_vel_jump_cm_s", "seam vel jump (cm/s)", -1}};
+                                   {"seam_vel_jump_cm_s", "seam vel jump (cm/s)", -1}, {"contact_ratio", "feet down", 0}};
 
 std::string Format(const std::string& key, double v) {
   char b[32];
-  if (key == "af" || key == "skating_ratio") std::snprintf(b, sizeof b, "%.1f%%", 100.0 * v);
+  if (key == "af" || key == "skating_ratio" || key == "contact_ratio") std::snprintf(b, sizeof b, "%.1f%%", 100.0 * v);
   else if (key == "conditions") std::snprintf(b, sizeof b, "%d", static_cast<int>(v));
   else if (std::fabs(v) >= 100.0) std::snprintf(b, sizeof b, "%.1f", v);
   else std::snprintf(b, sizeof b, "%.3f", v);
@@ -264,7 +264,9 @@ std::string EvalReport(const json& r, const ReportInfo& info) {
        "its 5-pair running mean above 0.5 m/s); sliding = mean foot speed in contact (cm/s). Sliding and skating "
        "cover the transition and its two seam frame pairs, where contact is decided by height alone, so a planted "
        "foot's jump at a join counts; seam pos / vel jump = deviation of the first frame (velocity) after each join "
-       "from a constant-velocity continuation, mean over the root and four foot joints and both joins. `real` is "
+       "from a constant-velocity continuation, mean over the root and four foot joints and both joins; feet down = "
+       "share of the four foot joints' frame pairs in contact (the pairs sliding is over; not ranked: a cleanup "
+       "that lifts feet off the floor lowers it and with it the frames sliding counts). `real` is "
        "the ground truth itself: its figures are the floor a model should approach.\n\n";
   if (meta.value("foot_lock", false))
     s << "**Foot lock.** Every method also appears as `<method>_lock`: its frames through the foot lock "

@@ -35,7 +35,6 @@ class ScriptRunner {
   // `expect_state failed`.
   bool Step();
   bool QuitRequested() const { return quit_; }
-  bool Empty() const { return commands_.empty(); }
 
  private:
   void Run(const ScriptCommand& c);

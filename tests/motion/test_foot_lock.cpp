@@ -1,6 +1,7 @@
 // motion/foot_lock.h on hand-made clips: a sliding planted foot ends still,
 // out-of-reach targets are reported, bones keep their lengths, the history
-// and the root are untouched, the job validates its spans.
+// and the root are untouched, the job validates its spans, a foot the body
+// moves away from steps, a toe skimming the floor is lifted clear.
 #include <gtest/gtest.h>
 
 #include <cmath>
@@ -134,8 +135,8 @@ TEST(FootLock, EasesOutWithoutAPop) {
 TEST(FootLock, JobValidatesItsSpans) {
   const Clip in = MakeBuiltinWalk().Slice(0, 3);
   std::vector<glm::quat> rot(in.Data().local_rotations), out(rot.size());
-  std::vector<glm::vec3> root(in.Data().root_translation_m), sp(48);
-  std::vector<glm::quat> sr(48);
+  std::vector<glm::vec3> root(in.Data().root_translation_m), sp(72);
+  std::vector<glm::quat> sr(72);
   std::vector<uint8_t> contact(12, 0), unreachable(6);
   FootLockJob job;
   job.skeleton = &in.GetSkeleton();
@@ -170,4 +171,91 @@ TEST(FootLock, AnEndContextStaysFixedAndIsJoinedWithoutAJump) {
   const SeamJump jo = MeasureSeam(Span<const glm::vec3>(b), out.FrameCount(), out.Fps(), 60);
   EXPECT_LT(jo.pos_cm, ji.pos_cm + 1.0) << "input " << ji.pos_cm << " cm, locked " << jo.pos_cm << " cm";
   EXPECT_LT(AnalyzeContacts(out.Slice(10, 50)).stats.mean_sliding_cm_s, AnalyzeContacts(in.Slice(10, 50)).stats.mean_sliding_cm_s);
+}
+
+namespace {
+// The built-in walk's first pose (its legs straight) held for `frames`
+// frames, the knees bent by `bend` radians (hips and ankles by half as much
+// the other way, so the feet keep their attitude), its root moving along x at
+// `speed` m/s and shifted so its lower toe stands `toe_height_m` above the
+// floor.
+Clip Gliding(float speed, float toe_height_m, int frames, float bend = 0.0f) {
+  ClipData d = MakeBuiltinWalk().Slice(0, 1).Data();
+  for (int j : {kLeftHip, kRightHip, kLeftAnkle, kRightAnkle})
+    d.local_rotations[j] = d.local_rotations[j] * glm::angleAxis(-0.5f * bend, glm::vec3(1, 0, 0));
+  for (int j : {kLeftKnee, kRightKnee}) d.local_rotations[j] = d.local_rotations[j] * glm::angleAxis(bend, glm::vec3(1, 0, 0));
+  const std::vector<glm::vec3> p0 = GlobalPositions(Clip::Create(ClipData(d)));
+  const float lowest = std::min(p0[kLeftFoot].y, p0[kRightFoot].y);
+  ClipData out = d;
+  out.root_translation_m.clear();
+  out.local_rotations.clear();
+  for (int f = 0; f < frames; ++f) {
+    glm::vec3 r = d.root_translation_m[0];
+    r.x += speed * f / d.fps;
+    r.y += toe_height_m - lowest;
+    out.root_translation_m.push_back(r);
+    out.local_rotations.insert(out.local_rotations.end(), d.local_rotations.begin(), d.local_rotations.end());
+  }
+  return Clip::Create(std::move(out));
+}
+}  // namespace
+
+TEST(FootLock, AFootTheBodyMovesAwayFromStepsInsteadOfTrailing) {
+  // The body glides on at 0.8 m/s while the flags keep both feet planted (a
+  // skating model's output), its knees bent as real stances are. Held for good, the feet would trail behind
+  // stretched legs, lifted off the floor; instead each foot is let go where
+  // the hold leaves the leg's reach and steps ahead, through the air, to a
+  // new hold.
+  const Clip in = Gliding(0.8f, 0.02f, 75, 0.8f);
+  const std::vector<uint8_t> planted(75 * 4, 1);
+  const FootLockResult r = LockFeet(in, 0, planted);
+  EXPECT_LE(r.unreachable_frames, 2);
+  const std::vector<glm::vec3> p = GlobalPositions(r.clip), g = GlobalPositions(in);
+  const FootLockParams params;
+  for (int leg : {kLeftFoot, kRightFoot}) {
+    int held = 0, high = 0;
+    float top = 0.0f;
+    for (int f = 1; f < in.FrameCount(); ++f) {
+      const glm::vec3 a = p[f * 24 + leg], b = p[(f - 1) * 24 + leg];
+      held += std::hypot(a.x - b.x, a.z - b.z) < 1e-3f ? 1 : 0;
+      const float up = a.y - g[f * 24 + leg].y;
+      high += up > 0.05f ? 1 : 0;
+      top = std::max(top, up);
+    }
+    EXPECT_GT(held, in.FrameCount() / 3) << "joint " << leg << ": the feet are held most of the time";
+    EXPECT_LT(high, in.FrameCount() / 2) << "joint " << leg << ": the foot trails in the air";
+    EXPECT_GT(top, 0.5f * params.step_height_m) << "joint " << leg << ": no step through the air";
+    EXPECT_LT(top, 1.5f * params.step_height_m) << "joint " << leg;
+    // Each foot ends ahead of where it began: it stepped along.
+    EXPECT_GT(p[(in.FrameCount() - 1) * 24 + leg].x - p[leg].x, 0.5f) << "joint " << leg;
+  }
+  // Bones keep their lengths through the steps.
+  const Skeleton& s = in.GetSkeleton();
+  for (int f = 0; f < in.FrameCount(); ++f)
+    for (int j : {kLeftKnee, kLeftAnkle, kRightKnee, kRightAnkle})
+      ASSERT_NEAR(Dist(p[f * 24 + j], p[f * 24 + s.parents[j]]), glm::length(s.rest_offsets_m[j]), 1e-4) << f;
+}
+
+TEST(FootLock, ASwingToeSkimmingTheFloorIsLiftedClear) {
+  // No contacts (the feet are in the air by the flags) but the toes glide
+  // 2 cm over the floor at 3 m/s: GMD's skating. Lifted to the clearance
+  // height, straight up, they no longer skate.
+  const Clip fast = Gliding(3.0f, 0.02f, 30);
+  const std::vector<uint8_t> none(30 * 4, 0);
+  const Clip out = LockFeet(fast, 0, none).clip;
+  const std::vector<glm::vec3> a = GlobalPositions(fast), b = GlobalPositions(out);
+  const FootLockParams params;
+  for (int f = 1; f < fast.FrameCount(); ++f)
+    for (int j : {kLeftFoot, kRightFoot}) {
+      EXPECT_GE(b[f * 24 + j].y, std::min(a[f * 24 + j].y, params.swing_clearance_m) - 1e-3f) << f;
+      EXPECT_NEAR(b[f * 24 + j].x, a[f * 24 + j].x, 1e-3f) << f;
+      EXPECT_NEAR(b[f * 24 + j].z, a[f * 24 + j].z, 1e-3f) << f;
+    }
+  EXPECT_GT(AnalyzeContacts(fast).stats.skating_ratio, 0.5f);
+  EXPECT_EQ(AnalyzeContacts(out).stats.skating_ratio, 0.0f);
+  // Slower than GMD's skating speed the toe is left as it is.
+  const Clip slow = Gliding(0.3f, 0.02f, 30);
+  const Clip kept = LockFeet(slow, 0, none).clip;
+  for (int f = 0; f < slow.FrameCount(); ++f)
+    for (int j = 0; j < 24; ++j) ASSERT_EQ(kept.Rotation(f, j), slow.Rotation(f, j)) << f;
 }
