@@ -26,6 +26,17 @@ TEST(Contacts, PlantedFeetDoNotSlide) {
   EXPECT_FLOAT_EQ(a.stats.skating_ratio, 0.0f);
 }
 
+TEST(Contacts, ContactRatioIsTheShareOfFootPairsDown) {
+  // Ankles planted throughout, toes up (20 cm) in the second half of the
+  // clip's 10 frame pairs (frames 6..10): 4 joints x 10 pairs, of which
+  // 2 x 10 (ankles) + 2 x 5 (toes, pairs 1..5) are down.
+  const auto p = FootTrack(11, [](int f, int s) { return glm::vec3(s * 0.1f, s % 2 ? (f <= 5 ? 0.04f : 0.20f) : 0.10f, 0.0f); });
+  const ContactAnalysis a = AnalyzeContacts(Span<const glm::vec3>(p), 11, 30.0f);
+  EXPECT_FLOAT_EQ(a.stats.contact_ratio, 30.0f / 40.0f);
+  // Over pairs 6..10 only the ankles are down.
+  EXPECT_FLOAT_EQ(SlidingOverPairs(a, Span<const glm::vec3>(p), 11, 30.0f, 6, 10, false).contact_ratio, 0.5f);
+}
+
 TEST(Contacts, SlidingSpeedHandComputed) {
   // Every foot joint slides at 0.3 m/s (below the 1 m/s contact speed limit)
   // on the floor: sliding is 30 cm/s; toes below 5 cm but slower than
