@@ -31,7 +31,7 @@ enum UnitMetric : int {
   kUnitMetricCount
 };
 // metrics.json keys: "ade", "apd", "sliding_cm_s", "skating_ratio",
-// "seam_pos_jump_cm", "seam_vel_jump_cm_s", "l2p", "l2q".
+// "seam_pos_jump_cm", "seam_vel_jump_cm_s", "l2p", "l2q", "contact_ratio".
 const char* UnitMetricKey(int metric);
 
 // Feet and seams of a clip made of context + generated frames + context: the
