@@ -114,6 +114,7 @@ motion::FootLockParams LockParams(const EvalOptions& o) {
   if (std::isfinite(o.foot_lock_speed)) p.contact_speed_m_s = static_cast<float>(o.foot_lock_speed);
   if (std::isfinite(o.foot_lock_release)) p.release_reach_fraction = static_cast<float>(o.foot_lock_release);
   if (std::isfinite(o.foot_lock_clearance)) p.swing_clearance_m = static_cast<float>(o.foot_lock_clearance);
+  if (std::isfinite(o.foot_lock_end_slide)) p.end_slide_limit_m = static_cast<float>(o.foot_lock_end_slide);
   if (o.foot_lock_hold) {
     p.steps = false;
     p.swing_clearance_m = 0.0f;
@@ -564,6 +565,7 @@ void PredictionTable(const EvalOptions& o, const motion::Dataset& data, const st
   if (o.foot_lock) {
     meta["foot_lock_contact_speed_m_s"] = LockParams(o).contact_speed_m_s;
     meta["foot_lock_release_reach_fraction"] = LockParams(o).release_reach_fraction;
+    meta["foot_lock_end_slide_limit_m"] = LockParams(o).end_slide_limit_m;
     meta["foot_lock_steps"] = LockParams(o).steps;
     meta["foot_lock_swing_clearance_m"] = LockParams(o).swing_clearance_m;
     meta["foot_lock_contacts"] = LockContactSourceName(o.lock_contacts);

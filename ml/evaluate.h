@@ -42,6 +42,9 @@ struct EvalOptions {
   bool foot_lock_hold = false;
   // The foot lock's swing clearance (m; NaN = motion::FootLockParams'; 0 = no swing lift).
   double foot_lock_clearance = NAN;
+  // The longest a lock slides to meet a fixed end context before it steps
+  // instead (m; NaN = motion::FootLockParams'; in-betweening only).
+  double foot_lock_end_slide = NAN;
   // The lock's contacts (ml::LockContactsWith): with kModel / kEither the
   // models' contact heads count where they made the frames (the AinB-VAE's
   // in its transitions, the MDM's in its targets, for every method's rows

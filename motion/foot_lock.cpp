@@ -31,11 +31,14 @@ struct Lock {
   // `at` (frame `first`) to where the fixed end holds the joint (`end_at`,
   // frame `end`), so neither context is left with a jump.
   bool to_end = false;
+  // ... unless `end_at` is too far to slide to: then the target stays `at`
+  // and the foot steps to `end_at` before the end (FootLockParams::end_slide_limit_m).
+  bool step_to_end = false;
   int first = 0, end = 0;
   glm::vec3 end_at{0.0f};
 
   glm::vec3 Target(int f) const {
-    if (!to_end || end <= first) return at;
+    if (!to_end || step_to_end || end <= first) return at;
     return glm::mix(at, end_at, static_cast<float>(f - first) / static_cast<float>(end - first));
   }
 };
@@ -48,6 +51,12 @@ struct Step {
   int start = 0, land = 0;
   glm::vec3 from{0.0f}, to{0.0f};
 };
+
+// A step to where a fixed end context holds the foot lands this many frames
+// before the context begins, so the foot stands still across the join.
+constexpr int kEndStepSettleFrames = 2;
+
+float Flat(const glm::vec3& v) { return std::sqrt(v.x * v.x + v.z * v.z); }
 
 // A joint held horizontally at `lock` with weight w; its height stays as
 // generated (within the contact band while the rule calls it planted, and
@@ -81,7 +90,7 @@ void Forward(const Skeleton& s, const glm::vec3& root, const glm::quat* local, g
 bool FootLockJob::Validate() const {
   if (!skeleton || !IsCanonicalTopology(*skeleton) || frame_count < 1 || params.blend_frames < 0 || !(fps > 0.0f) ||
       !(params.max_catch_up_m_s > 0.0f) ||
-      !(params.max_reach_fraction > 0.0f && params.max_reach_fraction <= 1.0f))
+      !(params.max_reach_fraction > 0.0f && params.max_reach_fraction <= 1.0f) || !(params.end_slide_limit_m >= 0.0f))
     return false;
   const size_t f = static_cast<size_t>(frame_count), n = kCanonicalJointCount;
   return first_editable >= 0 && (end_editable < 0 || (end_editable >= first_editable && end_editable <= frame_count)) &&
@@ -125,6 +134,7 @@ bool FootLockJob::Run() const {
     l.to_end = end_fixed < frame_count && last >= end_fixed && f < end_fixed;
     l.end = end_fixed;
     l.end_at = end_pos[joint];
+    l.step_to_end = l.to_end && params.steps && Flat(l.end_at - at) > params.end_slide_limit_m;
     l.active = true;
     l.since_end = -1;
   };
@@ -207,7 +217,18 @@ bool FootLockJob::Run() const {
         if (ankle_in && toe_in && tl.first == f) tl.at = ankle_held + foot * toe_offset;
         const glm::vec3 around_toe = Held(in_pos[L.toe], tl.Target(f), wt) - foot * toe_offset;
         target = toe_in ? around_toe : ankle_in ? ankle_held : wt > 0.0f ? around_toe : ankle_held;
-        if (params.steps && (toe_in || ankle_in) && glm::length(target - hip) > params.release_reach_fraction * (a + b)) {
+        const glm::vec3 from(target.x, 0.0f, target.z);
+        const Lock& holding = toe_in ? tl : al;
+        if ((toe_in || ankle_in) && holding.step_to_end) {
+          // Too far from where the end context holds the foot to slide
+          // there: held until a step's time before the end, then a step
+          // that lands there and stands.
+          const glm::vec3 to(end_pos[L.ankle].x, 0.0f, end_pos[L.ankle].z);
+          if (f + travel_frames(Flat(to - from)) + kEndStepSettleFrames >= end_fixed) {
+            st = Step{true, f, std::max(f + 1, end_fixed - kEndStepSettleFrames), from, to};
+            al.active = tl.active = false;
+          }
+        } else if (params.steps && (toe_in || ankle_in) && glm::length(target - hip) > params.release_reach_fraction * (a + b)) {
           // The body has moved away from the hold: the foot steps. It lands
           // where the generated ankle will be half a step's time after the
           // landing (so the new hold lasts), within the editable frames.
@@ -217,10 +238,8 @@ bool FootLockJob::Run() const {
             Forward(s, root_translation_m[ahead], local_rotations.data() + static_cast<size_t>(ahead) * n, ahead_pos, ahead_rot);
             return glm::vec3(ahead_pos[L.ankle].x, 0.0f, ahead_pos[L.ankle].z);
           };
-          auto flat = [](const glm::vec3& v) { return std::sqrt(v.x * v.x + v.z * v.z); };
-          const glm::vec3 from(target.x, 0.0f, target.z);
-          glm::vec3 to = plan(travel_frames(flat(in_pos[L.ankle] - target)));
-          const int frames = travel_frames(flat(to - from));
+          glm::vec3 to = plan(travel_frames(Flat(in_pos[L.ankle] - target)));
+          const int frames = travel_frames(Flat(to - from));
           to = plan(frames);
           st = Step{true, f, std::max(f + 1, std::min(f + frames + 1, last)), from, to};
           al.active = tl.active = false;

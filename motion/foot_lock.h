@@ -19,7 +19,8 @@
 // travels (smoothstep across, a sine arc `step_height_m` up) to where its
 // generated ankle will be half a step's time after landing, and is held there
 // anew, instead of trailing behind a stretched leg for the rest of the run or
-// sliding back along the floor. A target still beyond the leg's reach is
+// sliding back along the floor; a hold far from where a fixed end context
+// holds the foot steps there too (`end_slide_limit_m`). A target still beyond the leg's reach is
 // approached as far as the leg allows and reported. The root, the spine, the
 // arms and every frame before
 // `first_editable` (the history) are copied unchanged.
@@ -54,6 +55,13 @@ struct FootLockParams {
   bool steps = true;
   // How high a stepping foot is lifted at the middle of its step (m, >= 0).
   float step_height_m = 0.1f;
+  // A contact run lasting into a fixed end context (in-betweening) moves its
+  // hold evenly to where the end context holds the joint when that is at
+  // most this far away horizontally (m, >= 0); farther, the foot stays held
+  // and steps there instead, landing on the end context's first frame (with
+  // `steps` only): a foot does not skate across the floor to meet it.
+  // Chosen on the validation split (README, "Foot lock").
+  float end_slide_limit_m = 0.1f;
   // A toe not held that moves over the floor faster than the skating speed
   // is lifted up to this height (m, >= 0; 0 = never), fully from the
   // contact speed on (motion/contacts.h's thresholds): a swing foot does not

@@ -252,6 +252,10 @@ void AddEvalCommand(CLI::App& app, int argc, char** argv) {
   cmd->add_option("--foot-lock-clearance", a->o.foot_lock_clearance,
                   "The foot lock lifts a free toe skimming the floor up to this height, m (0 = never; default: its own)")
       ->check(FiniteIn(0.0, 0.3));
+  cmd->add_option("--foot-lock-end-slide", a->o.foot_lock_end_slide,
+                  "In-betweening: the foot lock slides a held foot at most this far (m) to meet the end context, and steps there "
+                  "when it is farther (default: its own)")
+      ->check(FiniteIn(0.0, 10.0));
   cmd->add_flag("--foot-lock-hold", a->o.foot_lock_hold,
                 "The foot lock without steps or swing lift: every hold lasts its whole contact run (to compare with)");
   cmd->add_option_function<std::string>(

@@ -1,7 +1,8 @@
 // motion/foot_lock.h on hand-made clips: a sliding planted foot ends still,
 // out-of-reach targets are reported, bones keep their lengths, the history
 // and the root are untouched, the job validates its spans, a foot the body
-// moves away from steps, a toe skimming the floor is lifted clear.
+// moves away from steps, a toe skimming the floor is lifted clear, a foot
+// far from a fixed end context steps there.
 #include <gtest/gtest.h>
 
 #include <cmath>
@@ -160,8 +161,9 @@ TEST(FootLock, JobValidatesItsSpans) {
 
 TEST(FootLock, AnEndContextStaysFixedAndIsJoinedWithoutAJump) {
   // In-betweening: frames from 60 on are a fixed end context. A contact run
-  // lasting into it moves its lock evenly to where the context holds the
-  // foot, so the join at frame 60 jumps no more than the input's does.
+  // lasting into it moves its lock to where the context holds the foot
+  // (evenly, or by a step when that is far), so the join at frame 60 jumps
+  // no more than the input's does.
   const Clip in = Drifting(0.5f);
   const Clip out = LockFeet(in, 10, {}, {}, 60).clip;
   for (int f = 60; f < in.FrameCount(); ++f)
@@ -258,4 +260,40 @@ TEST(FootLock, ASwingToeSkimmingTheFloorIsLiftedClear) {
   const Clip kept = LockFeet(slow, 0, none).clip;
   for (int f = 0; f < slow.FrameCount(); ++f)
     for (int j = 0; j < 24; ++j) ASSERT_EQ(kept.Rotation(f, j), slow.Rotation(f, j)) << f;
+}
+
+TEST(FootLock, AFootFarFromTheEndContextStepsThereInsteadOfSkating) {
+  // In-betweening: history 0-9, editable 10-19, end context from 20 on
+  // standing 20 cm ahead; the flags keep both feet planted throughout (a
+  // transition that shuffles its feet forward). Sliding evenly from the
+  // hold to the end context slides at 0.3 m/s; the lock keeps the hold and
+  // steps each foot there through the air, standing by frame 19.
+  ClipData d = Gliding(0.0f, 0.02f, 30, 0.8f).Data();
+  for (int f = 10; f < 30; ++f) d.root_translation_m[f].x += 0.2f * std::min(f - 10, 10) / 10.0f;
+  const Clip in = Clip::Create(std::move(d));
+  const std::vector<uint8_t> planted(30 * 4, 1);
+  FootLockParams slide;
+  slide.end_slide_limit_m = 10.0f;
+  const Clip slid = LockFeet(in, 10, planted, slide, 20).clip;
+  const FootLockParams params;
+  const FootLockResult r = LockFeet(in, 10, planted, params, 20);
+  EXPECT_EQ(r.unreachable_frames, 0);
+  for (int f = 0; f < 30; ++f) {
+    if (f >= 10 && f < 20) continue;
+    for (int j = 0; j < 24; ++j) ASSERT_EQ(r.clip.Rotation(f, j), in.Rotation(f, j)) << f;
+  }
+  const std::vector<glm::vec3> p = GlobalPositions(r.clip), g = GlobalPositions(in);
+  for (int toe : {kLeftFoot, kRightFoot}) {
+    float top = 0.0f;
+    for (int f = 10; f < 20; ++f) top = std::max(top, p[f * 24 + toe].y - g[f * 24 + toe].y);
+    EXPECT_GT(top, 0.5f * params.step_height_m) << "joint " << toe << ": no step through the air";
+    EXPECT_LT(Dist(p[19 * 24 + toe], p[20 * 24 + toe]), 0.01f) << "joint " << toe << ": not down where the end context is";
+  }
+  const SlidingStats before = AnalyzeContacts(slid.Slice(9, 12)).stats, after = AnalyzeContacts(r.clip.Slice(9, 12)).stats;
+  EXPECT_GT(before.mean_sliding_cm_s, 20.0f);
+  EXPECT_LT(after.mean_sliding_cm_s, 5.0f);
+  EXPECT_EQ(after.skating_ratio, 0.0f);
+  const SeamJump ji = MeasureSeam(Span<const glm::vec3>(g), 30, in.Fps(), 20);
+  const SeamJump jo = MeasureSeam(Span<const glm::vec3>(p), 30, in.Fps(), 20);
+  EXPECT_LT(jo.pos_cm, ji.pos_cm + 1.0) << "input " << ji.pos_cm << " cm, locked " << jo.pos_cm << " cm";
 }
