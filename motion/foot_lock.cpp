@@ -65,11 +65,27 @@ glm::vec3 Held(const glm::vec3& generated, const glm::vec3& lock, float w) {
   return glm::vec3(generated.x + (lock.x - generated.x) * w, generated.y, generated.z + (lock.z - generated.z) * w);
 }
 
+// How far a toe at height toe_y moving horizontally at speed_m_s must be
+// raised to clear the floor: up to `clearance`, not at all below speed v0,
+// in full from v1 on (m/s, v0 < v1).
+float SwingLift(float clearance, float toe_y, float speed_m_s, float v0, float v1) {
+  if (toe_y >= clearance) return 0.0f;
+  return (clearance - toe_y) * std::clamp((speed_m_s - v0) / (v1 - v0), 0.0f, 1.0f);
+}
+// A free toe is lifted from GMD's skating speed on, in full from the rule's
+// contact speed; a stepping toe in full by the skating speed (it is meant to
+// be in the air).
+const ContactParams kRule;
+const float kFreeLiftFrom = kRule.skate_speed_threshold_m_s, kFreeLiftFull = kRule.contact_speed_threshold_m_s;
+const float kStepLiftFull = kRule.skate_speed_threshold_m_s;
+
+float Smoothstep(float t) { return t * t * (3.0f - 2.0f * t); }
+
 float EaseOut(int since_end, int blend) {
   if (since_end < 0) return 1.0f;
   if (since_end >= blend) return 0.0f;
   const float t = static_cast<float>(since_end + 1) / static_cast<float>(blend + 1);
-  return 1.0f - t * t * (3.0f - 2.0f * t);
+  return 1.0f - Smoothstep(t);
 }
 
 void Forward(const Skeleton& s, const glm::vec3& root, const glm::quat* local, glm::vec3* pos, glm::quat* rot) {
@@ -190,14 +206,10 @@ bool FootLockJob::Run() const {
       const float wa = al.active ? EaseOut(al.since_end, al.blend) : 0.0f;
       const float wt = tl.active ? EaseOut(tl.since_end, tl.blend) : 0.0f;
       const bool toe_in = tl.active && tl.since_end < 0, ankle_in = al.active && al.since_end < 0;
-      // A foot not held that skims the floor fast is lifted clear of it
-      // (fully from the rule's contact speed on, none below the skating speed).
-      float lift = 0.0f;
-      if (!st.active && !toe_in && !ankle_in && in_pos[L.toe].y < params.swing_clearance_m) {
-        const ContactParams rule;
-        const float v0 = rule.skate_speed_threshold_m_s, v1 = rule.contact_speed_threshold_m_s;
-        lift = (params.swing_clearance_m - in_pos[L.toe].y) * std::clamp((toe_speed[leg] - v0) / (v1 - v0), 0.0f, 1.0f);
-      }
+      // A foot not held that skims the floor fast is lifted clear of it.
+      const float lift = !st.active && !toe_in && !ankle_in
+                             ? SwingLift(params.swing_clearance_m, in_pos[L.toe].y, toe_speed[leg], kFreeLiftFrom, kFreeLiftFull)
+                             : 0.0f;
       if (!st.active && wa <= 0.0f && wt <= 0.0f && lift <= 0.0f) continue;
       // The foot keeps its generated orientation. A planted toe comes first:
       // the ankle sits where that orientation puts it around the held toe
@@ -249,10 +261,17 @@ bool FootLockJob::Run() const {
       if (st.active) {
         // Along the way from one hold to the next: smoothstep across, a sine
         // arc of step_height_m up, over the generated ankle's height.
-        const float t = static_cast<float>(f - st.start + 1) / static_cast<float>(st.land - st.start + 1);
-        const float e = t * t * (3.0f - 2.0f * t);
+        // The toe (at the generated foot's attitude) is kept clear of the
+        // floor where the step moves it fast, as a free swing toe is: a
+        // generated foot pitched toe-down, or below the floor, would
+        // otherwise drag its toe across it near take-off and landing.
+        const float span = static_cast<float>(st.land - st.start + 1);
+        const float t = static_cast<float>(f - st.start + 1) / span;
+        const float e = Smoothstep(t), moved = e - Smoothstep(static_cast<float>(f - st.start) / span);
         target = glm::vec3(st.from.x + (st.to.x - st.from.x) * e, in_pos[L.ankle].y + params.step_height_m * std::sin(kPi * t),
                            st.from.z + (st.to.z - st.from.z) * e);
+        const float toe_y = target.y + (in_pos[L.toe].y - in_pos[L.ankle].y);
+        target.y += SwingLift(params.swing_clearance_m, toe_y, Flat(st.to - st.from) * moved * fps, 0.0f, kStepLiftFull);
       }
       // While the toe holds the foot, the ankle's lock follows what is
       // written, so the hand-over back to the heel does not jump either.

@@ -53,7 +53,10 @@ struct FootLockParams {
   // false: every hold lasts its whole contact run (no steps), as the lock
   // did before steps existed; kept to measure what steps change.
   bool steps = true;
-  // How high a stepping foot is lifted at the middle of its step (m, >= 0).
+  // How high a stepping foot is lifted at the middle of its step (m, >= 0);
+  // its toe is also kept swing_clearance_m up wherever the step moves it at
+  // GMD's skating speed or faster (a toe-down or sunken generated foot would
+  // drag its toe at take-off and landing).
   float step_height_m = 0.1f;
   // A contact run lasting into a fixed end context (in-betweening) moves its
   // hold evenly to where the end context holds the joint when that is at

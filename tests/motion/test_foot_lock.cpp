@@ -2,7 +2,7 @@
 // out-of-reach targets are reported, bones keep their lengths, the history
 // and the root are untouched, the job validates its spans, a foot the body
 // moves away from steps, a toe skimming the floor is lifted clear, a foot
-// far from a fixed end context steps there.
+// far from a fixed end context steps there, a stepping toe clears the floor.
 #include <gtest/gtest.h>
 
 #include <cmath>
@@ -296,4 +296,17 @@ TEST(FootLock, AFootFarFromTheEndContextStepsThereInsteadOfSkating) {
   const SeamJump ji = MeasureSeam(Span<const glm::vec3>(g), 30, in.Fps(), 20);
   const SeamJump jo = MeasureSeam(Span<const glm::vec3>(p), 30, in.Fps(), 20);
   EXPECT_LT(jo.pos_cm, ji.pos_cm + 1.0) << "input " << ji.pos_cm << " cm, locked " << jo.pos_cm << " cm";
+}
+
+TEST(FootLock, AStepLiftsAToeBelowTheFloorClearOfIt) {
+  // As the gliding test, but the generated toes 3 cm below the floor (a
+  // model's foot through it): the steps must still carry each toe over the
+  // floor, not drag it across (no GMD skating), and land it.
+  const Clip in = Gliding(0.8f, -0.03f, 75, 0.8f);
+  const std::vector<uint8_t> planted(75 * 4, 1);
+  const Clip out = LockFeet(in, 0, planted).clip;
+  EXPECT_EQ(AnalyzeContacts(out).stats.skating_ratio, 0.0f);
+  const std::vector<glm::vec3> p = GlobalPositions(out);
+  for (int toe : {kLeftFoot, kRightFoot})
+    EXPECT_GT(p[(in.FrameCount() - 1) * 24 + toe].x - p[toe].x, 0.5f) << "joint " << toe << ": did not step along";
 }
