@@ -563,11 +563,12 @@ void PredictionTable(const EvalOptions& o, const motion::Dataset& data, const st
   meta["prediction_conditions"] = hist.size();
   meta["foot_lock"] = o.foot_lock;
   if (o.foot_lock) {
-    meta["foot_lock_contact_speed_m_s"] = LockParams(o).contact_speed_m_s;
-    meta["foot_lock_release_reach_fraction"] = LockParams(o).release_reach_fraction;
-    meta["foot_lock_end_slide_limit_m"] = LockParams(o).end_slide_limit_m;
-    meta["foot_lock_steps"] = LockParams(o).steps;
-    meta["foot_lock_swing_clearance_m"] = LockParams(o).swing_clearance_m;
+    const motion::FootLockParams lock = LockParams(o);
+    meta["foot_lock_contact_speed_m_s"] = lock.contact_speed_m_s;
+    meta["foot_lock_release_reach_fraction"] = lock.release_reach_fraction;
+    meta["foot_lock_end_slide_limit_m"] = lock.end_slide_limit_m;
+    meta["foot_lock_steps"] = lock.steps;
+    meta["foot_lock_swing_clearance_m"] = lock.swing_clearance_m;
     meta["foot_lock_contacts"] = LockContactSourceName(o.lock_contacts);
   }
 }
