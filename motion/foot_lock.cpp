@@ -231,19 +231,30 @@ bool FootLockJob::Run() const {
         target = toe_in ? around_toe : ankle_in ? ankle_held : wt > 0.0f ? around_toe : ankle_held;
         const glm::vec3 from(target.x, 0.0f, target.z);
         const Lock& holding = toe_in ? tl : al;
-        if ((toe_in || ankle_in) && holding.step_to_end) {
-          // Too far from where the end context holds the foot to slide
-          // there: held until a step's time before the end, then a step
-          // that lands there and stands.
-          const glm::vec3 to(end_pos[L.ankle].x, 0.0f, end_pos[L.ankle].z);
-          if (f + travel_frames(Flat(to - from)) + kEndStepSettleFrames >= end_fixed) {
-            st = Step{true, f, std::max(f + 1, end_fixed - kEndStepSettleFrames), from, to};
-            al.active = tl.active = false;
-          }
-        } else if (params.steps && (toe_in || ankle_in) && glm::length(target - hip) > params.release_reach_fraction * (a + b)) {
+        const bool held = toe_in || ankle_in;
+        const float release_reach = params.release_reach_fraction * (a + b);
+        // Where the end context holds the foot, and a step there that lands
+        // kEndStepSettleFrames before it and stands.
+        const glm::vec3 end_to(end_pos[L.ankle].x, 0.0f, end_pos[L.ankle].z);
+        auto step_to_end = [&] {
+          st = Step{true, f, std::max(f + 1, end_fixed - kEndStepSettleFrames), from, end_to};
+          al.active = tl.active = false;
+        };
+        // A hold too far from the end context to slide there waits for a
+        // step's time before the end, and for the end spot to come within
+        // the leg's reach (a foot a metre behind takes steps along first,
+        // not one long glide), unless the end is only a blend away.
+        const bool end_due = held && holding.step_to_end && f + travel_frames(Flat(end_to - from)) + kEndStepSettleFrames >= end_fixed &&
+                             (glm::length(glm::vec3(end_to.x, target.y, end_to.z) - hip) <= release_reach ||
+                              f + blend + kEndStepSettleFrames >= end_fixed);
+        if (end_due) {
+          step_to_end();
+        } else if (params.steps && held && glm::length(target - hip) > release_reach) {
           // The body has moved away from the hold: the foot steps. It lands
           // where the generated ankle will be half a step's time after the
-          // landing (so the new hold lasts), within the editable frames.
+          // landing (so the new hold lasts), within the editable frames; or,
+          // for a hold bound for the end context that would land too late to
+          // step there after, at the end context's spot.
           const int last = end_fixed - 1;
           auto plan = [&](int frames) {
             const int ahead = std::min(f + frames + (frames + 1) / 2, last);
@@ -253,8 +264,13 @@ bool FootLockJob::Run() const {
           glm::vec3 to = plan(travel_frames(Flat(in_pos[L.ankle] - target)));
           const int frames = travel_frames(Flat(to - from));
           to = plan(frames);
-          st = Step{true, f, std::max(f + 1, std::min(f + frames + 1, last)), from, to};
-          al.active = tl.active = false;
+          const int land = std::max(f + 1, std::min(f + frames + 1, last));
+          if (holding.step_to_end && land + travel_frames(Flat(end_to - to)) + kEndStepSettleFrames >= end_fixed) {
+            step_to_end();
+          } else {
+            st = Step{true, f, land, from, to};
+            al.active = tl.active = false;
+          }
         }
       }
       target.y += lift;

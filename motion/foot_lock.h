@@ -20,8 +20,10 @@
 // generated ankle will be half a step's time after landing, and is held there
 // anew, instead of trailing behind a stretched leg for the rest of the run or
 // sliding back along the floor; a hold far from where a fixed end context
-// holds the foot steps there too (`end_slide_limit_m`). A target still beyond the leg's reach is
-// approached as far as the leg allows and reported. The root, the spine, the
+// holds the foot steps there too (`end_slide_limit_m`), once the end is a
+// step's time away and its spot within the leg's reach; a body that leaves
+// such a hold first gets steps along before it. A target still beyond the
+// leg's reach is approached as far as the leg allows and reported. The root, the spine, the
 // arms and every frame before
 // `first_editable` (the history) are copied unchanged.
 #pragma once
@@ -61,7 +63,7 @@ struct FootLockParams {
   // A contact run lasting into a fixed end context (in-betweening) moves its
   // hold evenly to where the end context holds the joint when that is at
   // most this far away horizontally (m, >= 0); farther, the foot stays held
-  // and steps there instead, landing on the end context's first frame (with
+  // and steps there instead, landing just before the end context (with
   // `steps` only): a foot does not skate across the floor to meet it.
   // Chosen on the validation split (README, "Foot lock").
   float end_slide_limit_m = 0.1f;

@@ -2,7 +2,8 @@
 // out-of-reach targets are reported, bones keep their lengths, the history
 // and the root are untouched, the job validates its spans, a foot the body
 // moves away from steps, a toe skimming the floor is lifted clear, a foot
-// far from a fixed end context steps there, a stepping toe clears the floor.
+// far from a fixed end context steps there (and steps along first when the
+// body leaves it behind), a stepping toe clears the floor.
 #include <gtest/gtest.h>
 
 #include <cmath>
@@ -309,4 +310,26 @@ TEST(FootLock, AStepLiftsAToeBelowTheFloorClearOfIt) {
   const std::vector<glm::vec3> p = GlobalPositions(out);
   for (int toe : {kLeftFoot, kRightFoot})
     EXPECT_GT(p[(in.FrameCount() - 1) * 24 + toe].x - p[toe].x, 0.5f) << "joint " << toe << ": did not step along";
+}
+
+TEST(FootLock, AFootWaitingForItsEndStepStillStepsWhenTheBodyMovesAway) {
+  // In-betweening: history 0-9, editable 10-49, the end context from 50 on.
+  // The body glides 0.6 m ahead at 0.8 m/s (frames 10-32), then stands,
+  // while the flags keep both feet planted. Each hold is too far from the
+  // end context to slide to, so it waits for its end step; but the body
+  // leaves the leg's reach before that step is due. The foot must be let go
+  // and step along then (not trail behind a stretched leg), and still stand
+  // where the end context holds it by the join.
+  ClipData d = Gliding(0.0f, 0.02f, 60, 0.8f).Data();
+  for (int f = 10; f < 60; ++f) d.root_translation_m[f].x += 0.8f * std::min(f - 10, 22) / 30.0f;
+  const Clip in = Clip::Create(std::move(d));
+  const std::vector<uint8_t> planted(60 * 4, 1);
+  const FootLockResult r = LockFeet(in, 10, planted, {}, 50);
+  EXPECT_LE(r.unreachable_frames, 2);
+  const std::vector<glm::vec3> p = GlobalPositions(r.clip);
+  for (int toe : {kLeftFoot, kRightFoot})
+    EXPECT_LT(Dist(p[49 * 24 + toe], p[50 * 24 + toe]), 0.01f) << "joint " << toe << ": not down where the end context is";
+  const SlidingStats st = AnalyzeContacts(r.clip.Slice(9, 42)).stats;
+  EXPECT_LT(st.mean_sliding_cm_s, 5.0f);
+  EXPECT_EQ(st.skating_ratio, 0.0f);
 }
