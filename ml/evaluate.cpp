@@ -233,7 +233,8 @@ void InbetweeningTable(const EvalOptions& o, const motion::Dataset& data, const 
       if (cond_list[ci].in_bin) settings.push_back(bin);
       const motion::Clip truth_canon = motion::Canonicalize(win, kContext - 1);
       const std::vector<float> truth_quats = TransitionQuats(truth_canon, t_b);
-      auto record_one = [&](const std::string& method, const std::vector<motion::Clip>& samples) {
+      // unreachable: a lock row's out-of-reach share, mean over samples (NaN: no lock).
+      auto record_one = [&](const std::string& method, const std::vector<motion::Clip>& samples, double unreachable = NAN) {
         std::vector<std::vector<float>> f;
         const std::vector<int> pred = gait_rec.Classify(Pointers(samples), &f);
         const double ade = AverageDisplacementError(Pointers(samples), truth), apd = AveragePairwiseDistance(Pointers(samples));
@@ -259,6 +260,7 @@ void InbetweeningTable(const EvalOptions& o, const motion::Dataset& data, const 
           EvalCell::Unit& un = cell.At(u);
           un.value[kAde] = ade, un.value[kApd] = apd, un.value[kL2p] = Mean(l2p), un.value[kL2q] = Mean(l2q);
           un.npss_emd = npss.weighted_emd, un.npss_power = npss.power, un.has_npss = true;
+          un.value[kUnreachable] = unreachable;
         }
       };
       // Each method as generated and, with --foot-lock, through the foot
@@ -269,14 +271,17 @@ void InbetweeningTable(const EvalOptions& o, const motion::Dataset& data, const 
         record_one(method, samples);
         if (!o.foot_lock) return;
         std::vector<motion::Clip> locked;
+        double unreachable = 0.0;
         for (size_t k = 0; k < samples.size(); ++k) {
           const motion::Clip whole = motion::ConcatClips({&before, &samples[k], &after}, "window");
           std::vector<uint8_t> model;
           if (k < contacts.size()) PlaceContacts(model, whole.FrameCount(), kContext, contacts[k]);
-          locked.push_back(motion::LockFeet(whole, kContext, LockContactsWith(whole, model, LockParams(o), o.lock_contacts), LockParams(o), kContext + t_b)
-                               .clip.Slice(kContext, t_b));
+          const motion::FootLockResult r =
+              motion::LockFeet(whole, kContext, LockContactsWith(whole, model, LockParams(o), o.lock_contacts), LockParams(o), kContext + t_b);
+          locked.push_back(r.clip.Slice(kContext, t_b));
+          unreachable += static_cast<double>(r.unreachable_frames) / t_b / samples.size();
         }
-        record_one(method + "_lock", locked);
+        record_one(method + "_lock", locked, unreachable);
       };
       const uint64_t seed = o.seeds[si] * 1000003ull + ci;
       for (const auto& [key, model] : models) {
@@ -398,9 +403,10 @@ void PredictionTable(const EvalOptions& o, const motion::Dataset& data, const st
         return best;
       };
       const double ade = closest_ade(targets_canon);
-      // One condition's targets alone: their own feet (no seams), spread and action.
+      // One condition's targets alone: their own feet (no seams), spread and
+      // action (unreachable: the lock's out-of-reach share, NaN without one).
       auto add_targets = [&](EvalCell& cell, const std::vector<motion::Clip>& clips, const std::vector<std::vector<float>>& features,
-                             const std::vector<int>& predicted, double target_ade) {
+                             const std::vector<int>& predicted, double target_ade, double unreachable = NAN) {
         const int u = cell.AddUnit(static_cast<int>(ci));
         cell.AddFeatures(u, features, predicted, label);
         std::vector<double> sl, sk, co;
@@ -411,7 +417,7 @@ void PredictionTable(const EvalOptions& o, const motion::Dataset& data, const st
           co.push_back(st.contact_ratio);
         }
         EvalCell::Unit& un = cell.At(u);
-        un.value[kContact] = Mean(co);
+        un.value[kContact] = Mean(co), un.value[kUnreachable] = unreachable;
         un.value[kSliding] = Mean(sl), un.value[kSkating] = Mean(sk), un.value[kApd] = AveragePairwiseDistance(Pointers(clips));
         if (std::isfinite(target_ade)) un.value[kAde] = target_ade;
       };
@@ -437,19 +443,22 @@ void PredictionTable(const EvalOptions& o, const motion::Dataset& data, const st
       }
       if (o.foot_lock) {
         std::vector<motion::Clip> lt, lt_canon;
+        double unreachable = 0.0;
         for (size_t k = 0; k < targets.size(); ++k) {
           const motion::Clip& t = targets[k];
-          lt.push_back(motion::LockFeet(t, 0, LockContactsWith(t, target_only[k], LockParams(o), o.lock_contacts), LockParams(o)).clip);
+          const motion::FootLockResult r = motion::LockFeet(t, 0, LockContactsWith(t, target_only[k], LockParams(o), o.lock_contacts), LockParams(o));
+          lt.push_back(r.clip);
           lt_canon.push_back(motion::Canonicalize(lt.back(), 0));
+          unreachable += static_cast<double>(r.unreachable_frames) / t.FrameCount() / targets.size();
         }
         std::vector<std::vector<float>> lf;
         const std::vector<int> lp = action_rec.Classify(Pointers(lt), &lf);
-        add_targets(target_table["mdm_lock"], lt, lf, lp, closest_ade(lt_canon));
+        add_targets(target_table["mdm_lock"], lt, lf, lp, closest_ade(lt_canon), unreachable);
       }
       // A method's row: the targets' features and ADE, APD over transition +
       // target, feet over the transition and its two seams.
       auto add_method_one = [&](const std::string& m, const std::vector<motion::Clip>& wholes, const std::vector<std::vector<float>>& features,
-                                const std::vector<int>& predicted, double row_ade) {
+                                const std::vector<int>& predicted, double row_ade, double unreachable = NAN) {
         std::vector<JoinedFeet> feet;
         std::vector<motion::Clip> futures;
         for (const motion::Clip& c : wholes) {
@@ -463,7 +472,7 @@ void PredictionTable(const EvalOptions& o, const motion::Dataset& data, const st
           cell.AddFeatures(u, features, predicted, label);
           cell.SetFeet(u, feet);
           EvalCell::Unit& un = cell.At(u);
-          un.value[kApd] = apd;
+          un.value[kApd] = apd, un.value[kUnreachable] = unreachable;
           if (std::isfinite(row_ade)) un.value[kAde] = row_ade;
         }
       };
@@ -476,17 +485,20 @@ void PredictionTable(const EvalOptions& o, const motion::Dataset& data, const st
         add_method_one(m, wholes, features, predicted, row_ade);
         if (!o.foot_lock) return;
         std::vector<motion::Clip> locked, locked_targets, locked_canon;
+        double unreachable = 0.0;
         for (size_t k = 0; k < wholes.size(); ++k) {
           const motion::Clip& c = wholes[k];
           const std::vector<uint8_t> none;
-          locked.push_back(motion::LockFeet(c, h, LockContactsWith(c, k < contacts.size() ? contacts[k] : none, LockParams(o), o.lock_contacts),
-                                            LockParams(o)).clip);
+          const motion::FootLockResult r =
+              motion::LockFeet(c, h, LockContactsWith(c, k < contacts.size() ? contacts[k] : none, LockParams(o), o.lock_contacts), LockParams(o));
+          locked.push_back(r.clip);
+          unreachable += static_cast<double>(r.unreachable_frames) / (c.FrameCount() - h) / wholes.size();
           locked_targets.push_back(locked.back().Slice(h + t_b, locked.back().FrameCount() - h - t_b));
           locked_canon.push_back(motion::Canonicalize(locked_targets.back(), 0));
         }
         std::vector<std::vector<float>> lf;
         const std::vector<int> lp = action_rec.Classify(Pointers(locked_targets), &lf);
-        add_method_one(m + "_lock", locked, lf, lp, closest_ade(locked_canon));
+        add_method_one(m + "_lock", locked, lf, lp, closest_ade(locked_canon), unreachable);
       };
       if (wat) {
         const std::vector<motion::Clip> fut = wat->Predict(history, action, o.samples, po.seed);

@@ -26,12 +26,19 @@ foreach(path "inbetweening;T40;ainb;sliding_cm_s" "inbetweening;T40;interp;fid_t
              "inbetweening;T40;ainb;ci95;fid_tr;1" "inbetweening;T40;ainb;ci95;sliding_cm_s;0"
              "prediction;T40;ainb;ci95;af;1" "prediction_targets;T40;mdm;ci95;skating_ratio;1"
              "inbetweening;T40;ainb_lock;sliding_cm_s" "inbetweening;T20;interp_lock;l2p" "prediction;T40;ainb_lock;fid_tr"
-             "prediction;T40;inertialization_lock;sliding_cm_s" "prediction_targets;T40;mdm_lock;skating_ratio")
+             "prediction;T40;inertialization_lock;sliding_cm_s" "prediction_targets;T40;mdm_lock;skating_ratio"
+             "inbetweening;T40;ainb_lock;unreachable_ratio" "prediction;T40;ainb_lock;unreachable_ratio"
+             "prediction_targets;T40;mdm_lock;unreachable_ratio")
   string(JSON v ERROR_VARIABLE e GET "${m}" ${path})
   if(e)
     message(FATAL_ERROR "metrics.json lacks ${path}: ${e}\nreproduce: ${cmd_text}")
   endif()
 endforeach()
+# Out of reach is the lock's report: raw rows have none.
+string(JSON v ERROR_VARIABLE e GET "${m}" inbetweening T40 ainb unreachable_ratio)
+if(NOT e)
+  message(FATAL_ERROR "metrics.json has an out-of-reach share for the raw ainb row\nreproduce: ${cmd_text}")
+endif()
 # Interpolation is deterministic: one sample, so its diversity is zero; the
 # ground truth reproduces itself exactly.
 string(JSON apd GET "${m}" inbetweening T40 interp apd)

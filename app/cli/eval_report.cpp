@@ -25,11 +25,12 @@ const std::vector<Metric> kQuality = {{"fid_tr", "FID_tr", -1}, {"fid_te", "FID_
                                       {"l2q", "L2Q", -1},       {"npss", "NPSS", -1}};
 const std::vector<Metric> kFeet = {{"skating_ratio", "skating (GMD)", -1}, {"sliding_cm_s", "sliding (cm/s)", -1},
                                    {"seam_pos_jump_cm", "seam pos jump (cm)", -1},
-                                   {"seam_vel_jump_cm_s", "seam vel jump (cm/s)", -1}, {"contact_ratio", "feet down", 0}};
+                                   {"seam_vel_jump_cm_s", "seam vel jump (cm/s)", -1}, {"contact_ratio", "feet down", 0},
+                                   {"unreachable_ratio", "out of reach", -1}};
 
 std::string Format(const std::string& key, double v) {
   char b[32];
-  if (key == "af" || key == "skating_ratio" || key == "contact_ratio") std::snprintf(b, sizeof b, "%.1f%%", 100.0 * v);
+  if (key == "af" || key == "skating_ratio" || key == "contact_ratio" || key == "unreachable_ratio") std::snprintf(b, sizeof b, "%.1f%%", 100.0 * v);
   else if (key == "conditions") std::snprintf(b, sizeof b, "%d", static_cast<int>(v));
   else if (std::fabs(v) >= 100.0) std::snprintf(b, sizeof b, "%.1f", v);
   else std::snprintf(b, sizeof b, "%.3f", v);
@@ -272,7 +273,8 @@ std::string EvalReport(const json& r, const ReportInfo& info) {
     s << "**Foot lock.** Every method also appears as `<method>_lock`: its frames through the foot lock "
          "(motion/foot_lock.h; contacts as `--lock-contacts` says, by default the height/speed rule; in-betweening with both contexts fixed, prediction "
          "after the history, `mdm_lock` = the MDM targets alone), beside the raw rows, so post-processing is "
-         "compared for every method alike.\n\n";
+         "compared for every method alike. Out of reach = share of the frames the lock edited where a leg could not "
+         "reach its target (the lock stops there rather than stretch a bone; `_lock` rows only).\n\n";
   if (r.contains("contact_heads")) {
     s << "**Contact heads.** The models' own foot contacts (4 per frame: left/right ankle and toe) against the "
          "height/speed rule on the split's real windows (AinB-VAE: the transition frames through the posterior of the "
@@ -330,7 +332,7 @@ std::string EvalReport(const json& r, const ReportInfo& info) {
            "alone (no seams), in world coordinates. APD among one condition's targets.\n\n";
       for (const auto& [key, v] : r["prediction_targets"].items())
         s << "### " << key << "\n\n"
-          << Table(v, {kQuality[0], kQuality[1], kQuality[2], kQuality[3], kQuality[4], kFeet[0], kFeet[1]}, true) << "\n"
+          << Table(v, {kQuality[0], kQuality[1], kQuality[2], kQuality[3], kQuality[4], kFeet[0], kFeet[1], kFeet[5]}, true) << "\n"
           << Differences(v);
     }
   }
