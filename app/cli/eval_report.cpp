@@ -23,10 +23,11 @@ struct Metric {
 const std::vector<Metric> kQuality = {{"fid_tr", "FID_tr", -1}, {"fid_te", "FID_te", -1}, {"af", "AF", +1},
                                       {"ade", "ADE (m)", -1},   {"apd", "APD (m)", 0},      {"l2p", "L2P", -1},
                                       {"l2q", "L2Q", -1},       {"npss", "NPSS", -1}};
-const std::vector<Metric> kFeet = {{"skating_ratio", "skating (GMD)", -1}, {"sliding_cm_s", "sliding (cm/s)", -1},
-                                   {"seam_pos_jump_cm", "seam pos jump (cm)", -1},
+const Metric kSkating = {"skating_ratio", "skating (GMD)", -1}, kSliding = {"sliding_cm_s", "sliding (cm/s)", -1},
+             kOutOfReach = {"unreachable_ratio", "out of reach", -1};
+const std::vector<Metric> kFeet = {kSkating, kSliding, {"seam_pos_jump_cm", "seam pos jump (cm)", -1},
                                    {"seam_vel_jump_cm_s", "seam vel jump (cm/s)", -1}, {"contact_ratio", "feet down", 0},
-                                   {"unreachable_ratio", "out of reach", -1}};
+                                   kOutOfReach};
 
 std::string Format(const std::string& key, double v) {
   char b[32];
@@ -332,7 +333,7 @@ std::string EvalReport(const json& r, const ReportInfo& info) {
            "alone (no seams), in world coordinates. APD among one condition's targets.\n\n";
       for (const auto& [key, v] : r["prediction_targets"].items())
         s << "### " << key << "\n\n"
-          << Table(v, {kQuality[0], kQuality[1], kQuality[2], kQuality[3], kQuality[4], kFeet[0], kFeet[1], kFeet[5]}, true) << "\n"
+          << Table(v, {kQuality[0], kQuality[1], kQuality[2], kQuality[3], kQuality[4], kSkating, kSliding, kOutOfReach}, true) << "\n"
           << Differences(v);
     }
   }
