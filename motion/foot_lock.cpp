@@ -233,22 +233,23 @@ bool FootLockJob::Run() const {
         const Lock& holding = toe_in ? tl : al;
         const bool held = toe_in || ankle_in;
         const float release_reach = params.release_reach_fraction * (a + b);
-        // Where the end context holds the foot, and a step there that lands
-        // kEndStepSettleFrames before it and stands.
+        // Where the end context holds the foot; a step there lands
+        // kEndStepSettleFrames before it and stands. It is due once a foot
+        // at `at` on frame `frame` has no more than a step's time left.
         const glm::vec3 end_to(end_pos[L.ankle].x, 0.0f, end_pos[L.ankle].z);
-        auto step_to_end = [&] {
-          st = Step{true, f, std::max(f + 1, end_fixed - kEndStepSettleFrames), from, end_to};
+        const int end_land = end_fixed - kEndStepSettleFrames;
+        auto end_step_due = [&](int frame, const glm::vec3& at) { return frame + travel_frames(Flat(end_to - at)) >= end_land; };
+        auto step = [&](int land, const glm::vec3& to) {
+          st = Step{true, f, std::max(f + 1, land), from, to};
           al.active = tl.active = false;
         };
         // A hold too far from the end context to slide there waits for a
         // step's time before the end, and for the end spot to come within
         // the leg's reach (a foot a metre behind takes steps along first,
         // not one long glide), unless the end is only a blend away.
-        const bool end_due = held && holding.step_to_end && f + travel_frames(Flat(end_to - from)) + kEndStepSettleFrames >= end_fixed &&
-                             (glm::length(glm::vec3(end_to.x, target.y, end_to.z) - hip) <= release_reach ||
-                              f + blend + kEndStepSettleFrames >= end_fixed);
-        if (end_due) {
-          step_to_end();
+        if (held && holding.step_to_end && end_step_due(f, from) &&
+            (glm::length(glm::vec3(end_to.x, target.y, end_to.z) - hip) <= release_reach || f + blend >= end_land)) {
+          step(end_land, end_to);
         } else if (params.steps && held && glm::length(target - hip) > release_reach) {
           // The body has moved away from the hold: the foot steps. It lands
           // where the generated ankle will be half a step's time after the
@@ -265,12 +266,8 @@ bool FootLockJob::Run() const {
           const int frames = travel_frames(Flat(to - from));
           to = plan(frames);
           const int land = std::max(f + 1, std::min(f + frames + 1, last));
-          if (holding.step_to_end && land + travel_frames(Flat(end_to - to)) + kEndStepSettleFrames >= end_fixed) {
-            step_to_end();
-          } else {
-            st = Step{true, f, land, from, to};
-            al.active = tl.active = false;
-          }
+          if (holding.step_to_end && end_step_due(land, to)) step(end_land, end_to);
+          else step(land, to);
         }
       }
       target.y += lift;
