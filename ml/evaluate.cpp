@@ -109,11 +109,19 @@ std::vector<float> TransitionQuats(const motion::Clip& window, int t_b) {
   return {q.begin() + static_cast<std::ptrdiff_t>(kContext * per), q.begin() + static_cast<std::ptrdiff_t>((kContext + t_b) * per)};
 }
 
+// A lock row's out-of-reach share of one clip: frames where a leg could not
+// reach its target, over the `edited_frames` the lock may change.
+double UnreachableShare(const motion::FootLockResult& r, int edited_frames) {
+  return static_cast<double>(r.unreachable_frames) / static_cast<double>(edited_frames);
+}
+
 motion::FootLockParams LockParams(const EvalOptions& o) {
   motion::FootLockParams p;
   if (std::isfinite(o.foot_lock_speed)) p.contact_speed_m_s = static_cast<float>(o.foot_lock_speed);
   if (std::isfinite(o.foot_lock_release)) p.release_reach_fraction = static_cast<float>(o.foot_lock_release);
+  if (o.foot_lock_lookahead >= 0) p.release_lookahead_frames = o.foot_lock_lookahead;
   if (std::isfinite(o.foot_lock_clearance)) p.swing_clearance_m = static_cast<float>(o.foot_lock_clearance);
+  if (std::isfinite(o.foot_lock_step_height)) p.step_height_m = static_cast<float>(o.foot_lock_step_height);
   if (std::isfinite(o.foot_lock_end_slide)) p.end_slide_limit_m = static_cast<float>(o.foot_lock_end_slide);
   if (o.foot_lock_hold) {
     p.steps = false;
@@ -271,7 +279,7 @@ void InbetweeningTable(const EvalOptions& o, const motion::Dataset& data, const 
         record_one(method, samples);
         if (!o.foot_lock) return;
         std::vector<motion::Clip> locked;
-        double unreachable = 0.0;
+        std::vector<double> unreachable;
         for (size_t k = 0; k < samples.size(); ++k) {
           const motion::Clip whole = motion::ConcatClips({&before, &samples[k], &after}, "window");
           std::vector<uint8_t> model;
@@ -279,9 +287,9 @@ void InbetweeningTable(const EvalOptions& o, const motion::Dataset& data, const 
           const motion::FootLockResult r =
               motion::LockFeet(whole, kContext, LockContactsWith(whole, model, LockParams(o), o.lock_contacts), LockParams(o), kContext + t_b);
           locked.push_back(r.clip.Slice(kContext, t_b));
-          unreachable += static_cast<double>(r.unreachable_frames) / t_b / samples.size();
+          unreachable.push_back(UnreachableShare(r, t_b));
         }
-        record_one(method + "_lock", locked, unreachable);
+        record_one(method + "_lock", locked, Mean(unreachable));
       };
       const uint64_t seed = o.seeds[si] * 1000003ull + ci;
       for (const auto& [key, model] : models) {
@@ -443,17 +451,17 @@ void PredictionTable(const EvalOptions& o, const motion::Dataset& data, const st
       }
       if (o.foot_lock) {
         std::vector<motion::Clip> lt, lt_canon;
-        double unreachable = 0.0;
+        std::vector<double> unreachable;
         for (size_t k = 0; k < targets.size(); ++k) {
           const motion::Clip& t = targets[k];
           const motion::FootLockResult r = motion::LockFeet(t, 0, LockContactsWith(t, target_only[k], LockParams(o), o.lock_contacts), LockParams(o));
           lt.push_back(r.clip);
           lt_canon.push_back(motion::Canonicalize(lt.back(), 0));
-          unreachable += static_cast<double>(r.unreachable_frames) / t.FrameCount() / targets.size();
+          unreachable.push_back(UnreachableShare(r, t.FrameCount()));
         }
         std::vector<std::vector<float>> lf;
         const std::vector<int> lp = action_rec.Classify(Pointers(lt), &lf);
-        add_targets(target_table["mdm_lock"], lt, lf, lp, closest_ade(lt_canon), unreachable);
+        add_targets(target_table["mdm_lock"], lt, lf, lp, closest_ade(lt_canon), Mean(unreachable));
       }
       // A method's row: the targets' features and ADE, APD over transition +
       // target, feet over the transition and its two seams.
@@ -485,20 +493,20 @@ void PredictionTable(const EvalOptions& o, const motion::Dataset& data, const st
         add_method_one(m, wholes, features, predicted, row_ade);
         if (!o.foot_lock) return;
         std::vector<motion::Clip> locked, locked_targets, locked_canon;
-        double unreachable = 0.0;
+        std::vector<double> unreachable;
         for (size_t k = 0; k < wholes.size(); ++k) {
           const motion::Clip& c = wholes[k];
           const std::vector<uint8_t> none;
           const motion::FootLockResult r =
               motion::LockFeet(c, h, LockContactsWith(c, k < contacts.size() ? contacts[k] : none, LockParams(o), o.lock_contacts), LockParams(o));
           locked.push_back(r.clip);
-          unreachable += static_cast<double>(r.unreachable_frames) / (c.FrameCount() - h) / wholes.size();
+          unreachable.push_back(UnreachableShare(r, c.FrameCount() - h));
           locked_targets.push_back(locked.back().Slice(h + t_b, locked.back().FrameCount() - h - t_b));
           locked_canon.push_back(motion::Canonicalize(locked_targets.back(), 0));
         }
         std::vector<std::vector<float>> lf;
         const std::vector<int> lp = action_rec.Classify(Pointers(locked_targets), &lf);
-        add_method_one(m + "_lock", locked, lf, lp, closest_ade(locked_canon), unreachable);
+        add_method_one(m + "_lock", locked, lf, lp, closest_ade(locked_canon), Mean(unreachable));
       };
       if (wat) {
         const std::vector<motion::Clip> fut = wat->Predict(history, action, o.samples, po.seed);
@@ -578,6 +586,8 @@ void PredictionTable(const EvalOptions& o, const motion::Dataset& data, const st
     const motion::FootLockParams lock = LockParams(o);
     meta["foot_lock_contact_speed_m_s"] = lock.contact_speed_m_s;
     meta["foot_lock_release_reach_fraction"] = lock.release_reach_fraction;
+    meta["foot_lock_release_lookahead_frames"] = lock.release_lookahead_frames;
+    meta["foot_lock_step_height_m"] = lock.step_height_m;
     meta["foot_lock_end_slide_limit_m"] = lock.end_slide_limit_m;
     meta["foot_lock_steps"] = lock.steps;
     meta["foot_lock_swing_clearance_m"] = lock.swing_clearance_m;

@@ -37,11 +37,15 @@ struct EvalOptions {
   double foot_lock_speed = NAN;
   // The foot lock's release reach (fraction of the leg; NaN = motion::FootLockParams').
   double foot_lock_release = NAN;
+  // The foot lock's release lookahead (frames; -1 = motion::FootLockParams').
+  int foot_lock_lookahead = -1;
   // The foot lock as before steps and swing lift (motion::FootLockParams::
   // steps = false, swing_clearance_m = 0), to compare with.
   bool foot_lock_hold = false;
   // The foot lock's swing clearance (m; NaN = motion::FootLockParams'; 0 = no swing lift).
   double foot_lock_clearance = NAN;
+  // The foot lock's step height (m; NaN = motion::FootLockParams').
+  double foot_lock_step_height = NAN;
   // The longest a lock slides to meet a fixed end context before it steps
   // instead (m; NaN = motion::FootLockParams'; in-betweening only).
   double foot_lock_end_slide = NAN;

@@ -106,7 +106,8 @@ void Forward(const Skeleton& s, const glm::vec3& root, const glm::quat* local, g
 bool FootLockJob::Validate() const {
   if (!skeleton || !IsCanonicalTopology(*skeleton) || frame_count < 1 || params.blend_frames < 0 || !(fps > 0.0f) ||
       !(params.max_catch_up_m_s > 0.0f) ||
-      !(params.max_reach_fraction > 0.0f && params.max_reach_fraction <= 1.0f) || !(params.end_slide_limit_m >= 0.0f))
+      !(params.max_reach_fraction > 0.0f && params.max_reach_fraction <= 1.0f) || !(params.end_slide_limit_m >= 0.0f) ||
+      params.release_lookahead_frames < 0)
     return false;
   const size_t f = static_cast<size_t>(frame_count), n = kCanonicalJointCount;
   return first_editable >= 0 && (end_editable < 0 || (end_editable >= first_editable && end_editable <= frame_count)) &&
@@ -243,6 +244,22 @@ bool FootLockJob::Run() const {
           st = Step{true, f, std::max(f + 1, land), from, to};
           al.active = tl.active = false;
         };
+        // Whether the hip is farther from the hold than release_reach now,
+        // or will be within release_lookahead_frames while its run lasts
+        // (the hold as it will then be: the toe's with the foot's attitude
+        // of that frame, or the ankle's, at the generated height).
+        auto leaves_reach = [&]() {
+          if (glm::length(target - hip) > release_reach) return true;
+          const int slot = toe_in ? L.toe_slot : L.ankle_slot;
+          const int until = std::min(f + params.release_lookahead_frames, end_fixed - 1);
+          for (int g = f + 1; g <= until && contact[static_cast<size_t>(g) * kFootSlotCount + slot]; ++g) {
+            Forward(s, root_translation_m[g], local_rotations.data() + static_cast<size_t>(g) * n, ahead_pos, ahead_rot);
+            const glm::vec3 then = toe_in ? Held(ahead_pos[L.toe], tl.Target(g), 1.0f) - ahead_rot[L.ankle] * toe_offset
+                                          : Held(ahead_pos[L.ankle], al.Target(g), 1.0f);
+            if (glm::length(then - ahead_pos[L.hip]) > release_reach) return true;
+          }
+          return false;
+        };
         // A hold too far from the end context to slide there waits for a
         // step's time before the end, and for the end spot to come within
         // the leg's reach (a foot a metre behind takes steps along first,
@@ -250,7 +267,7 @@ bool FootLockJob::Run() const {
         if (held && holding.step_to_end && end_step_due(f, from) &&
             (glm::length(glm::vec3(end_to.x, target.y, end_to.z) - hip) <= release_reach || f + blend >= end_land)) {
           step(end_land, end_to);
-        } else if (params.steps && held && glm::length(target - hip) > release_reach) {
+        } else if (params.steps && held && leaves_reach()) {
           // The body has moved away from the hold: the foot steps. It lands
           // where the generated ankle will be half a step's time after the
           // landing (so the new hold lasts), within the editable frames; or,

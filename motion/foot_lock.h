@@ -15,7 +15,7 @@
 // analytically with the knee kept on the side the input pose bends it to
 // (its pole); bone lengths never change (only rotations are written). A hold
 // the body has moved away from (the hip farther from it than
-// `release_reach_fraction` of the leg) is let go there and the foot steps: it
+// `release_reach_fraction` of the leg, or about to be) is let go there and the foot steps: it
 // travels (smoothstep across, a sine arc `step_height_m` up) to where its
 // generated ankle will be half a step's time after landing, and is held there
 // anew, instead of trailing behind a stretched leg for the rest of the run or
@@ -52,6 +52,12 @@ struct FootLockParams {
   // fraction of the thigh + shin length, (0, 1]; 1 = only once it is out of
   // reach (README, "Foot lock": 0.98 let go of ordinary stances).
   float release_reach_fraction = 1.0f;
+  // ... or when it will be, within this many frames while its contact run
+  // lasts (>= 0): the step is then under way before the leg runs out,
+  // instead of starting from a foot the leg can no longer reach. Chosen on
+  // the validation split (README, "Foot lock": 2 and more let go of too
+  // many stances).
+  int release_lookahead_frames = 1;
   // false: every hold lasts its whole contact run (no steps), as the lock
   // did before steps existed; kept to measure what steps change.
   bool steps = true;

@@ -249,6 +249,12 @@ void AddEvalCommand(CLI::App& app, int argc, char** argv) {
   cmd->add_option("--foot-lock-release", a->o.foot_lock_release,
                   "The foot lock lets a planted foot go when its hold is farther from the hip than this fraction of the leg (default: its own)")
       ->check(FiniteIn(0.5, 1.0));
+  cmd->add_option("--foot-lock-lookahead", a->o.foot_lock_lookahead,
+                  "The foot lock also lets a planted foot go when it will be that far within this many frames (default: its own)")
+      ->check(CLI::Range(0, 30));
+  cmd->add_option("--foot-lock-step-height", a->o.foot_lock_step_height,
+                  "How high the foot lock lifts a stepping foot at the middle of its step, m (default: its own)")
+      ->check(FiniteIn(0.0, 0.3));
   cmd->add_option("--foot-lock-clearance", a->o.foot_lock_clearance,
                   "The foot lock lifts a free toe skimming the floor up to this height, m (0 = never; default: its own)")
       ->check(FiniteIn(0.0, 0.3));

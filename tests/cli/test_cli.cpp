@@ -296,6 +296,19 @@ TEST(Cli, ThreadsHaveARangeAndReproFilesFailCleanly) {
   }
 }
 
+TEST(Cli, EvalFootLockSettingsHaveRanges) {
+  // The foot-lock settings `ainb eval` sweeps on validation are refused
+  // before any data loads, each naming its flag, nothing written.
+  fs::remove_all("/tmp/never_eval");
+  for (const char* bad : {"--foot-lock-lookahead -1", "--foot-lock-lookahead 31", "--foot-lock-step-height 0.5",
+                          "--foot-lock-step-height nan", "--foot-lock-release 1.5"}) {
+    const CliRun r = Ainb(std::string("eval --out /tmp/never_eval --foot-lock ") + bad);
+    EXPECT_NE(r.code, 0) << bad << ": " << r.out;
+    EXPECT_NE(r.out.find(std::string(bad).substr(0, std::string(bad).find(' '))), std::string::npos) << bad << ": " << r.out;
+    EXPECT_FALSE(fs::exists("/tmp/never_eval")) << bad;
+  }
+}
+
 TEST(Cli, PredictRefusesNonFiniteAndOutOfRangeOptionsUpFront) {
   fs::remove("/tmp/never.glb");
   for (const char* bad : {"--turn nan", "--turn inf", "--turn 1e9", "--distance -5", "--distance nan", "--guidance nan",
@@ -349,14 +362,23 @@ TEST(Cli, ConvertWithFootLockHoldsPlantedFeet) {
   ASSERT_EQ(p.code, 0) << p.out;
   const CliRun r = Ainb("convert " + dir + "/sample_0.bvh " + dir + "/locked.bvh --foot-lock");
   ASSERT_EQ(r.code, 0) << r.out;
-  EXPECT_NE(r.out.find("foot lock: sliding in contact"), std::string::npos) << r.out;
+  // Sliding before and after, by the same contact rule (the canonical
+  // skeleton's thresholds). `ainb info` is not used for this: it estimates
+  // each file's floor from its own feet (motion/contact_heights.h), and a
+  // lock that lifts swing feet can move that estimate.
+  const std::string said = "foot lock: sliding in contact ";
+  const size_t at = r.out.find(said);
+  ASSERT_NE(at, std::string::npos) << r.out;
+  const double before = std::stod(r.out.substr(at + said.size()));
+  const double after = std::stod(r.out.substr(r.out.find("-> ", at) + 3));
+  EXPECT_GT(before, 15.0) << r.out;
+  EXPECT_LT(after, 0.5 * before) << r.out;
   const CliRun locked = Ainb("info " + dir + "/locked.bvh --json"), raw = Ainb("info " + dir + "/sample_0.bvh --json");
   ASSERT_EQ(locked.code, 0) << locked.out;
   const auto jl = nlohmann::json::parse(locked.out.substr(locked.out.find('{')));
   const auto jr = nlohmann::json::parse(raw.out.substr(raw.out.find('{')));
   EXPECT_EQ(jl["frames"], jr["frames"]);
   EXPECT_GT(jr["mean_sliding_cm_s"].get<double>(), 15.0) << raw.out;
-  EXPECT_LT(jl["mean_sliding_cm_s"].get<double>(), 0.5 * jr["mean_sliding_cm_s"].get<double>()) << locked.out;
 }
 
 // File names are bytes: a name that is not UTF-8 still gets its JSON report

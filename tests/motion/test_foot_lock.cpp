@@ -1,9 +1,10 @@
 // motion/foot_lock.h on hand-made clips: a sliding planted foot ends still,
 // out-of-reach targets are reported, bones keep their lengths, the history
 // and the root are untouched, the job validates its spans, a foot the body
-// moves away from steps, a toe skimming the floor is lifted clear, a foot
-// far from a fixed end context steps there (and steps along first when the
-// body leaves it behind), a stepping toe clears the floor.
+// moves away from steps (let go before the leg runs out), a toe skimming the
+// floor is lifted clear, a foot far from a fixed end context steps there (and
+// steps along first when the body leaves it behind), a stepping toe clears
+// the floor.
 #include <gtest/gtest.h>
 
 #include <cmath>
@@ -332,4 +333,28 @@ TEST(FootLock, AFootWaitingForItsEndStepStillStepsWhenTheBodyMovesAway) {
   const SlidingStats st = AnalyzeContacts(r.clip.Slice(9, 42)).stats;
   EXPECT_LT(st.mean_sliding_cm_s, 5.0f);
   EXPECT_EQ(st.skating_ratio, 0.0f);
+}
+
+TEST(FootLock, AHoldIsLetGoBeforeTheLegRunsOut) {
+  // The body glides on at 1 m/s while the flags keep both feet planted. Let
+  // go only once the hold is out of reach, a foot starts its step from
+  // where the leg can no longer reach it (3 such frames here); let go when
+  // it will be out of reach on the next frame (the default lookahead), the
+  // step is under way in time and no frame is out of reach.
+  const Clip in = Gliding(1.0f, 0.02f, 75, 0.8f);
+  const std::vector<uint8_t> planted(75 * 4, 1);
+  const FootLockParams params;
+  ASSERT_GE(params.release_lookahead_frames, 1);
+  FootLockParams late = params;
+  late.release_lookahead_frames = 0;
+  EXPECT_GT(LockFeet(in, 0, planted, late).unreachable_frames, 0) << "the clip no longer shows the late release";
+  const FootLockResult r = LockFeet(in, 0, planted, params);
+  EXPECT_EQ(r.unreachable_frames, 0);
+  // The feet are still held on a good share of the frames (steps, not a shuffle).
+  const std::vector<glm::vec3> p = GlobalPositions(r.clip);
+  for (int leg : {kLeftFoot, kRightFoot}) {
+    int held = 0;
+    for (int f = 1; f < in.FrameCount(); ++f) held += Dist(p[f * 24 + leg], p[(f - 1) * 24 + leg]) < 1e-3f ? 1 : 0;
+    EXPECT_GT(held, in.FrameCount() / 4) << "joint " << leg;
+  }
 }
