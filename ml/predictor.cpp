@@ -100,6 +100,7 @@ class TwoStagePredictor final : public Predictor {
     const float range = std::isnan(o.max_random_turn_deg) ? DefaultTurnRangeDeg() : o.max_random_turn_deg;
     std::uniform_real_distribution<float> turn_dist(-range, range);
 
+    const float leg_scale = motion::LegScaleFromSharedMocap(history.GetSkeleton());
     std::vector<motion::Clip> target_clips, as_made;
     std::vector<std::vector<uint8_t>> target_contacts(S);
     std::vector<float> turns, distances;
@@ -107,9 +108,14 @@ class TwoStagePredictor final : public Predictor {
       torch::Tensor f = targets[s].contiguous();
       std::vector<float> v(f.data_ptr<float>(), f.data_ptr<float>() + f.numel());
       mdm_stats_.Denormalize(v.data(), mdm_config_.frames);
-      motion::Clip target = motion::DecodeFeatures(v.data(), mdm_config_.frames, motion::CanonicalSkeleton(), 30.0f)
-                                .WithSkeleton(history.GetSkeleton())
-                                .Slice(0, target_len);
+      // The MDM's root heights are for the shared mocap's legs: carried by
+      // the history's skeleton, they scale with its legs, so the target
+      // stands on the floor the history stands on (motion/skeleton.h).
+      motion::Clip target = motion::ScaleRootTranslation(
+          motion::DecodeFeatures(v.data(), mdm_config_.frames, motion::CanonicalSkeleton(), 30.0f)
+              .WithSkeleton(history.GetSkeleton())
+              .Slice(0, target_len),
+          leg_scale);
       const float turn_deg = std::isnan(o.turn_deg) ? turn_dist(rng) : o.turn_deg;
       const float dist = std::isnan(o.distance_m) ? motion::DefaultPlacementDistanceM(gait, t_b) : o.distance_m;
       // Exactly at the origin facing +Z first (the model's frame 0 is only

@@ -98,6 +98,13 @@ Clip TransformClip(const Clip& clip, float yaw_rad, const glm::vec3& offset_m) {
   return Clip::Create(std::move(d));
 }
 
+Clip ScaleRootTranslation(const Clip& clip, float factor) {
+  if (!(factor > 0.0f) || !std::isfinite(factor)) throw Error("scaling a root translation by " + std::to_string(factor));
+  ClipData d = clip.Data();
+  for (glm::vec3& t : d.root_translation_m) t *= factor;
+  return Clip::Create(std::move(d));
+}
+
 Clip Canonicalize(const Clip& clip, int frame) {
   if (frame < 0 || frame >= clip.FrameCount())
     throw Error("canonicalize: frame " + std::to_string(frame) + " is outside the clip's " +

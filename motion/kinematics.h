@@ -44,6 +44,11 @@ Clip Canonicalize(const Clip& clip, int frame);
 // Rotates the whole clip about the world Y axis through the origin by yaw_rad
 // and then translates it by offset_m.
 Clip TransformClip(const Clip& clip, float yaw_rad, const glm::vec3& offset_m);
+// Motion made for legs of one length carried by legs `factor` times as long
+// (> 0): the root translation scaled about the origin, so the body stands
+// on the floor and strides as far as its legs reach; rotations kept bit for
+// bit.
+Clip ScaleRootTranslation(const Clip& clip, float factor);
 
 // The most frames Resample makes: 1e6 frames (9.3 hours at 30 fps, ~400 MB
 // on the canonical skeleton); a longer result is an error naming the frame

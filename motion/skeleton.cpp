@@ -93,4 +93,16 @@ glm::vec3 CanonicalBoneDirection(int joint) {
   return glm::normalize(o);
 }
 
+float RestAnkleDropM(const Skeleton& s) {
+  float drop = 0.0f;
+  for (int ankle : {kLeftAnkle, kRightAnkle})
+    for (int j = ankle; j > 0; j = s.parents[j]) drop -= 0.5f * s.rest_offsets_m[j].y;
+  return drop;
+}
+
+float LegScaleFromSharedMocap(const Skeleton& s) {
+  const float r = RestAnkleDropM(s) / kSharedMocapAnkleDropM;
+  return std::fabs(r - 1.0f) < 1e-3f ? 1.0f : r;
+}
+
 }  // namespace ainb::motion

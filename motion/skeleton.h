@@ -50,4 +50,18 @@ bool IsCanonicalTopology(const Skeleton& skel);
 // offset's direction) on the canonical skeleton. Undefined for the root.
 glm::vec3 CanonicalBoneDirection(int joint);
 
+// How far the ankles hang below the root in the rest pose (m, the mean of
+// both legs; canonical topology): the leg length that sets how high a body
+// is carried over the floor.
+float RestAnkleDropM(const Skeleton& skel);
+// ... of the skeleton every clip of the shared mocap is retargeted onto
+// (../shared/data; a data test checks it): the proportions the models
+// learned, so their root heights are for legs this long.
+inline constexpr float kSharedMocapAnkleDropM = 0.8226f;
+// How many times as long `skel`'s legs are as the shared mocap's (the
+// RestAnkleDropM ratio): the factor for motion the models made, carried by
+// `skel` (motion::ScaleRootTranslation). Exactly 1 within 0.1% (the shared
+// clips themselves).
+float LegScaleFromSharedMocap(const Skeleton& skel);
+
 }  // namespace ainb::motion

@@ -21,6 +21,7 @@ using namespace ainb::ml;
 #include "motion/kinematics.h"
 #include "motion/rotation.h"
 #include "motion/contacts.h"
+#include "motion/contact_heights.h"
 #include <cstdio>
 
 #include "tiny_models.h"
@@ -210,5 +211,36 @@ TEST(ShippedModels, PredictionsAreContinuousAtBothJoins) {
       EXPECT_LT(jump.pos_cm, kSeamPosBoundCm) << "join at frame " << k;
       EXPECT_LT(jump.vel_cm_s, kSeamVelBoundCmS) << "join at frame " << k;
     }
+  }
+}
+
+TEST(ShippedModels, TargetsStandOnTheFloorTheHistoryStandsOn) {
+  // The models learned root heights for the shared mocap's legs; the
+  // built-in walk's are 3% longer. Carried by its skeleton as made, the
+  // targets' planted toes stood 3.5 cm below the history's; with the root
+  // scaled by the leg ratio (motion::LegScaleFromSharedMocap) they stand
+  // within 1.5 cm of them.
+  const std::string dir = ShippedDir();
+  ASSERT_TRUE(std::filesystem::exists(dir + "/mdm.safetensors")) << "shipped MDM missing: train it (assets/models/*.md)";
+  auto p = Predictor::Load(dir + "/mdm.safetensors", dir + "/ainb_vae_t40.safetensors");
+  const motion::Clip walk = motion::MakeBuiltinWalk();
+  ASSERT_GT(motion::LegScaleFromSharedMocap(walk.GetSkeleton()), 1.02f);
+  const motion::Clip history = walk.Slice(walk.FrameCount() - 10, 10);
+  const auto planted = [](const motion::Clip& c) {
+    const std::vector<glm::vec3> pos = motion::GlobalPositions(c);
+    return motion::EstimatePlantedHeights(motion::Span<const glm::vec3>(pos), c.FrameCount()).toe_m;
+  };
+  const float history_toe = planted(walk);
+  PredictOptions o;
+  o.samples = 4;
+  o.seed = 7;
+  o.diffusion_steps = 10;
+  const Prediction pred = p->Predict(history, "walk", motion::Gait::kWalk, o);
+  for (const PredictedSample& s : pred.samples) {
+    const PredictedSegment& target = s.segments[2];
+    const float toe = planted(s.clip.Slice(target.first, target.count));
+    std::printf("target planted toe %.3f m, history's %.3f m\n", toe, history_toe);
+    EXPECT_NEAR(toe, history_toe, 0.015f) << "the target's planted toes stand " << 100.0f * (toe - history_toe)
+                                          << " cm from the history's";
   }
 }

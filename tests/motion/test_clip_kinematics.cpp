@@ -101,6 +101,24 @@ TEST(Kinematics, HeadingSpeedAndCanonicalize) {
   EXPECT_THROW(Canonicalize(walk, 1000), Error);
 }
 
+TEST(Kinematics, LegLengthAndRootScale) {
+  // The canonical legs hang 0.08 + 0.39 + 0.38 m below the root; the shared
+  // mocap's 0.8226 m. Motion the models made for the latter, carried by the
+  // former, has its root scaled by their ratio (exactly 1 for the same legs).
+  EXPECT_NEAR(RestAnkleDropM(CanonicalSkeleton()), 0.85f, 1e-6);
+  EXPECT_NEAR(LegScaleFromSharedMocap(CanonicalSkeleton()), 0.85f / kSharedMocapAnkleDropM, 1e-6);
+  Skeleton shared = CanonicalSkeleton();
+  for (int j : {kLeftKnee, kRightKnee}) shared.rest_offsets_m[j].y += 0.85f - kSharedMocapAnkleDropM - 0.0002f;
+  EXPECT_EQ(LegScaleFromSharedMocap(shared), 1.0f);
+  const Clip walk = MakeBuiltinWalk().Slice(0, 5);
+  const Clip scaled = ScaleRootTranslation(walk, 1.5f);
+  for (int f = 0; f < 5; ++f) {
+    EXPECT_NEAR(glm::length(scaled.RootTranslation(f) - 1.5f * walk.RootTranslation(f)), 0.0f, 1e-6);
+    for (int j = 0; j < 24; ++j) EXPECT_EQ(scaled.Rotation(f, j), walk.Rotation(f, j));
+  }
+  EXPECT_THROW(ScaleRootTranslation(walk, 0.0f), Error);
+}
+
 TEST(Kinematics, ResampleKeepsDurationAndInterpolates) {
   ClipData d = StillClip(31);
   for (int f = 0; f < 31; ++f) {

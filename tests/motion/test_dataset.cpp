@@ -182,6 +182,8 @@ TEST(Dataset, SharedDataLoadsLabelsSplitAndCache) {
     }
     val_turning += c.split == Split::kVal && c.content.rfind("walk-turn", 0) == 0;
     EXPECT_FLOAT_EQ(c.clip.Fps(), 30.0f);
+    // One skeleton for all: the leg length the models' root heights are for.
+    EXPECT_NEAR(RestAnkleDropM(c.clip.GetSkeleton()), kSharedMocapAnkleDropM, 1e-3) << c.path;
     gait_clips += c.gait ? 1 : 0;
   }
   for (Split a : {Split::kTrain, Split::kVal, Split::kTest})
