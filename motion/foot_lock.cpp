@@ -224,11 +224,18 @@ bool FootLockJob::Run() const {
       const float a = glm::length(s.rest_offsets_m[L.knee]), b = glm::length(s.rest_offsets_m[L.ankle]);
       glm::vec3 target;
       if (!st.active) {
-        const glm::vec3 ankle_held = Held(in_pos[L.ankle], al.Target(f), wa);
+        // Where the ankle goes on `frame` (that frame's generated pose
+        // pos/rot): held itself with weight w, or around the toe held with
+        // weight w at the foot's generated attitude.
+        auto ankle_held_at = [&](const glm::vec3* pos, int frame, float w) { return Held(pos[L.ankle], al.Target(frame), w); };
+        auto around_toe_at = [&](const glm::vec3* pos, const glm::quat* rot, int frame, float w) {
+          return Held(pos[L.toe], tl.Target(frame), w) - rot[L.ankle] * toe_offset;
+        };
+        const glm::vec3 ankle_held = ankle_held_at(in_pos, f, wa);
         // A toe run that begins while the ankle is held starts where the held
         // ankle puts the toe, so the hand-over from heel to toe does not jump.
         if (ankle_in && toe_in && tl.first == f) tl.at = ankle_held + foot * toe_offset;
-        const glm::vec3 around_toe = Held(in_pos[L.toe], tl.Target(f), wt) - foot * toe_offset;
+        const glm::vec3 around_toe = around_toe_at(in_pos, in_rot, f, wt);
         target = toe_in ? around_toe : ankle_in ? ankle_held : wt > 0.0f ? around_toe : ankle_held;
         const glm::vec3 from(target.x, 0.0f, target.z);
         const Lock& holding = toe_in ? tl : al;
@@ -246,16 +253,14 @@ bool FootLockJob::Run() const {
         };
         // Whether the hip is farther from the hold than release_reach now,
         // or will be within release_lookahead_frames while its run lasts
-        // (the hold as it will then be: the toe's with the foot's attitude
-        // of that frame, or the ankle's, at the generated height).
+        // (the hold as it will then be, in that frame's pose).
         auto leaves_reach = [&]() {
           if (glm::length(target - hip) > release_reach) return true;
           const int slot = toe_in ? L.toe_slot : L.ankle_slot;
           const int until = std::min(f + params.release_lookahead_frames, end_fixed - 1);
           for (int g = f + 1; g <= until && contact[static_cast<size_t>(g) * kFootSlotCount + slot]; ++g) {
             Forward(s, root_translation_m[g], local_rotations.data() + static_cast<size_t>(g) * n, ahead_pos, ahead_rot);
-            const glm::vec3 then = toe_in ? Held(ahead_pos[L.toe], tl.Target(g), 1.0f) - ahead_rot[L.ankle] * toe_offset
-                                          : Held(ahead_pos[L.ankle], al.Target(g), 1.0f);
+            const glm::vec3 then = toe_in ? around_toe_at(ahead_pos, ahead_rot, g, 1.0f) : ankle_held_at(ahead_pos, g, 1.0f);
             if (glm::length(then - ahead_pos[L.hip]) > release_reach) return true;
           }
           return false;
