@@ -7,7 +7,10 @@ file(REMOVE_RECURSE ${OUT})
 file(MAKE_DIRECTORY ${OUT})
 set(ENV{AINB_STATE_DIR} ${OUT}/state)
 if(WINDOW)
-  set(run xvfb-run -a -s "-screen 0 1280x720x24" ${STUDIO})
+  # Our own X authority file: xvfb-run then makes no temporary directory,
+  # whose removal can fail and turn the studio's exit code into 5 (seen
+  # once in CI, on the missing-clip script).
+  set(run xvfb-run -a -f ${OUT}/Xauthority -s "-screen 0 1280x720x24" ${STUDIO})
 else()
   set(run ${STUDIO} --headless)
 endif()

@@ -3,7 +3,9 @@ file(REMOVE_RECURSE ${OUT})
 file(MAKE_DIRECTORY ${OUT})
 # WINDOW=1 runs the real GLFW window under Xvfb instead of OSMesa.
 if(WINDOW)
-  set(cmd xvfb-run -a -s "-screen 0 1280x720x24" ${STUDIO} --exit-after 10)
+  # Our own X authority file: xvfb-run then makes no temporary directory,
+  # whose removal can fail and turn the studio's exit code into 5.
+  set(cmd xvfb-run -a -f ${OUT}/Xauthority -s "-screen 0 1280x720x24" ${STUDIO} --exit-after 10)
 else()
   set(cmd ${STUDIO} --headless --exit-after 5)
 endif()
