@@ -17,7 +17,7 @@ namespace ainb::ml {
 const char* UnitMetricKey(int m) {
   static const char* keys[kUnitMetricCount] = {"ade", "apd", "sliding_cm_s", "skating_ratio", "seam_pos_jump_cm",
                                                "seam_vel_jump_cm_s", "l2p", "l2q", "contact_ratio",
-                                               "unreachable_ratio"};
+                                               "unreachable_ratio", "root_jitter_cm"};
   return m >= 0 && m < kUnitMetricCount ? keys[m] : "?";
 }
 

@@ -29,11 +29,12 @@ enum UnitMetric : int {
   kL2q,          // LaFAN1 L2Q, mean over samples
   kContact,      // fraction of foot-joint frame pairs in contact, same pairs as kSliding
   kUnreachable,  // foot-lock rows: fraction of the frames the lock edited where a leg could not reach its target
+  kRootJitter,   // cm, target rows: the root's frame-to-frame jitter (motion::RootJitterM), mean over samples
   kUnitMetricCount
 };
 // metrics.json keys: "ade", "apd", "sliding_cm_s", "skating_ratio",
 // "seam_pos_jump_cm", "seam_vel_jump_cm_s", "l2p", "l2q", "contact_ratio",
-// "unreachable_ratio".
+// "unreachable_ratio", "root_jitter_cm".
 const char* UnitMetricKey(int metric);
 
 // Feet and seams of a clip made of context + generated frames + context: the

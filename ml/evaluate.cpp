@@ -417,15 +417,16 @@ void PredictionTable(const EvalOptions& o, const motion::Dataset& data, const st
                              const std::vector<int>& predicted, double target_ade, double unreachable = NAN) {
         const int u = cell.AddUnit(static_cast<int>(ci));
         cell.AddFeatures(u, features, predicted, label);
-        std::vector<double> sl, sk, co;
+        std::vector<double> sl, sk, co, ji;
         for (const motion::Clip& c : clips) {
           const motion::SlidingStats st = motion::AnalyzeContacts(c).stats;
           sl.push_back(st.mean_sliding_cm_s);
           sk.push_back(st.skating_ratio);
           co.push_back(st.contact_ratio);
+          ji.push_back(100.0 * motion::RootJitterM(c));
         }
         EvalCell::Unit& un = cell.At(u);
-        un.value[kContact] = Mean(co), un.value[kUnreachable] = unreachable;
+        un.value[kContact] = Mean(co), un.value[kUnreachable] = unreachable, un.value[kRootJitter] = Mean(ji);
         un.value[kSliding] = Mean(sl), un.value[kSkating] = Mean(sk), un.value[kApd] = AveragePairwiseDistance(Pointers(clips));
         if (std::isfinite(target_ade)) un.value[kAde] = target_ade;
       };
@@ -575,7 +576,7 @@ void PredictionTable(const EvalOptions& o, const motion::Dataset& data, const st
         cell.AddFeatures(u, rf, rp, static_cast<int>(at - labels.begin()));
         const motion::SlidingStats st = motion::AnalyzeContacts(c).stats;
         cell.At(u).value[kSliding] = st.mean_sliding_cm_s, cell.At(u).value[kSkating] = st.skating_ratio;
-        cell.At(u).value[kContact] = st.contact_ratio;
+        cell.At(u).value[kContact] = st.contact_ratio, cell.At(u).value[kRootJitter] = 100.0 * motion::RootJitterM(c);
       }
     }
   }

@@ -34,9 +34,17 @@ MdmStepLoss MdmTrainingLoss(const MdmDenoise& model, const MdmConfig& c, const D
   const MdmEstimate e = model(schedule.QSample(x0, t, noise), t, a);
   const torch::Tensor& estimate = e.x0;
   MdmStepLoss l;
-  l.mse = o.w_root == 1.0 ? torch::mse_loss(estimate, x0)
-                          : ((estimate - x0).pow(2) * RootWeightedFeatureWeights(x0.size(-1), o.w_root, on)).mean();
+  auto weighted_mse = [&](const torch::Tensor& u, const torch::Tensor& v) {
+    return o.w_root == 1.0 ? torch::mse_loss(u, v) : ((u - v).pow(2) * RootWeightedFeatureWeights(x0.size(-1), o.w_root, on)).mean();
+  };
+  l.mse = weighted_mse(estimate, x0);
   l.total = l.mse;
+  if (o.w_vel > 0.0 && !o.only_contact_head) {
+    const int64_t T = x0.size(1);
+    auto frame_differences = [T](const torch::Tensor& x) { return x.narrow(1, 1, T - 1) - x.narrow(1, 0, T - 1); };
+    l.vel = weighted_mse(frame_differences(estimate), frame_differences(x0));
+    l.total = l.total + o.w_vel * l.vel;
+  }
   if (e.contact_logits.defined() && contacts.defined()) {
     l.contact = ContactLoss(e.contact_logits, contacts);
     // Head only: the MSE is reported, not trained.
@@ -123,7 +131,9 @@ MdmTrainReport TrainMdm(const MdmTrainOptions& options) {
   };
   TrainingCheckpoint ckpt(*model, opt, o.out + ".ckpt", o.checkpoint_minutes, o.resume);
   EpochLoop loop = CheckpointedEpochLoop(o, steps_per_epoch, ckpt, {"mse"});
+  const bool vel_term = o.w_vel > 0.0 && !o.only_contact_head;
   const bool foot_term = o.w_foot > 0.0 && !o.only_contact_head;
+  if (vel_term) loop.term_names.push_back("vel");
   if (foot_term) loop.term_names.push_back("foot");
   if (c.contact_head) loop.term_names.push_back("contact");
   torch::Tensor perm;
@@ -140,6 +150,7 @@ MdmTrainReport TrainMdm(const MdmTrainOptions& options) {
         const MdmStepLoss loss = step_loss(x.index_select(0, idx), labels.index_select(0, idx), true,
                                            contacts.defined() ? contacts.index_select(0, idx) : torch::Tensor());
         StepLosses out = {TrainStep(opt, *model, loss.total), loss.mse.item<double>()};
+        if (vel_term) out.push_back(loss.vel.item<double>());
         if (foot_term) out.push_back(loss.foot.item<double>());
         if (c.contact_head) out.push_back(loss.contact.item<double>());
         return out;
@@ -148,7 +159,8 @@ MdmTrainReport TrainMdm(const MdmTrainOptions& options) {
   rep.steps = done.steps;
   rep.final_loss = done.final_loss;
   rep.final_mse = done.final_terms.at(0);
-  rep.final_foot_m_s = foot_term ? done.final_terms.at(1) : 0.0;
+  rep.final_vel = vel_term ? done.final_terms.at(1) : 0.0;
+  rep.final_foot_m_s = foot_term ? done.final_terms.at(vel_term ? 2 : 1) : 0.0;
   if (c.contact_head) rep.final_contact = done.final_terms.back();
   if (tx.defined() && tx.size(0) > 0) {
     torch::NoGradGuard ng;
@@ -169,15 +181,19 @@ MdmTrainReport TrainMdm(const MdmTrainOptions& options) {
                 {"epochs_done", std::to_string(rep.epochs_done)}, {"command", o.command_line}};
   if (!o.init.empty()) f.metadata["init"] = std::filesystem::path(o.init).filename().string();
   WriteSafetensors(o.out, f);
-  char loss_text[400];
+  char vel_text[120] = "";
+  if (vel_term)
+    std::snprintf(vel_text, sizeof vel_text, " + %g * velocity (MSE of frame-to-frame differences, last epoch %.4f)", o.w_vel,
+                  rep.final_vel);
+  char loss_text[600];
   if (foot_term)
     std::snprintf(loss_text, sizeof loss_text,
-                  "MSE on x0 (root translation x%g) + %g * foot contact on the windows with alpha_bar_t >= %g (FK of the x0 "
+                  "MSE on x0 (root translation x%g)%s + %g * foot contact on the windows with alpha_bar_t >= %g (FK of the x0 "
                   "estimate with its global root translation: ankle/toe speed where the real foot is planted, last epoch "
                   "%.1f cm/s)",
-                  o.w_root, o.w_foot, o.foot_min_alpha_bar, 100.0 * rep.final_foot_m_s);
+                  o.w_root, vel_text, o.w_foot, o.foot_min_alpha_bar, 100.0 * rep.final_foot_m_s);
   else
-    std::snprintf(loss_text, sizeof loss_text, "MSE on x0 (root translation x%g; no foot-contact term: expect skating in generated targets)", o.w_root);
+    std::snprintf(loss_text, sizeof loss_text, "MSE on x0 (root translation x%g)%s; no foot-contact term: expect skating in generated targets", o.w_root, vel_text);
   char guidance_text[300];
   if (c.null_action)
     std::snprintf(guidance_text, sizeof guidance_text,

@@ -28,6 +28,12 @@ struct MdmTrainOptions : CheckpointedTrainOptions {  // the shared fields: ml/tr
   // the x0 estimate is a blurred average whose feet cannot be planted, and
   // penalising them there teaches the model to stop moving.
   double foot_min_alpha_bar = 0.5;
+  // Weight of the velocity term: the MSE of the x0 estimate's frame-to-frame
+  // differences against the real window's (normalised features, the root
+  // weighted as in the MSE), at every noise level, as MDM's L_vel. The plain
+  // MSE lets the estimate's error be white, frame by frame; at Nyquist this
+  // term weighs such jitter 4x, at slow drifts almost not at all (0 = off).
+  double w_vel = 0.0;
   // Weight of the 3 root-translation features in the MSE (1 = plain mean):
   // among 147 features they barely count otherwise.
   double w_root = 1.0;
@@ -43,7 +49,7 @@ struct MdmTrainReport {
   int64_t steps = 0;
   int windows = 0;
   double seconds = 0.0, final_loss = 0.0, test_loss = 0.0;
-  double final_mse = 0.0, final_foot_m_s = 0.0;  // last epoch means of the two terms (foot only with w_foot > 0)
+  double final_mse = 0.0, final_vel = 0.0, final_foot_m_s = 0.0;  // last epoch means of the terms (vel only with w_vel > 0, foot only with w_foot > 0)
   double final_contact = 0.0;    // contact cross-entropy, last epoch mean (with a head)
   // The head against the rule on validation windows at the sampler's last
   // denoising step (t = 0), with a head.

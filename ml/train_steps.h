@@ -37,6 +37,7 @@ VaeStepLoss VaeTrainingLoss(const VaeForward& model, const VaeTrainOptions& o, c
 
 struct MdmStepLoss {
   torch::Tensor total, mse;
+  torch::Tensor vel;   // defined with o.w_vel > 0
   torch::Tensor foot;  // defined with o.w_foot > 0
   torch::Tensor contact;  // defined with a contact head and labels
 };

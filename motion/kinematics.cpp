@@ -105,6 +105,18 @@ Clip ScaleRootTranslation(const Clip& clip, float factor) {
   return Clip::Create(std::move(d));
 }
 
+double RootJitterM(const Clip& clip) {
+  const int n = clip.FrameCount();
+  if (n < 5) return 0.0;
+  double sum = 0.0;
+  for (int f = 2; f + 2 < n; ++f) {
+    glm::dvec3 mean(0.0);
+    for (int k = f - 2; k <= f + 2; ++k) mean += glm::dvec3(clip.RootTranslation(k));
+    sum += glm::length(glm::dvec3(clip.RootTranslation(f)) - mean / 5.0);
+  }
+  return sum / (n - 4);
+}
+
 Clip Canonicalize(const Clip& clip, int frame) {
   if (frame < 0 || frame >= clip.FrameCount())
     throw Error("canonicalize: frame " + std::to_string(frame) + " is outside the clip's " +

@@ -49,6 +49,12 @@ Clip TransformClip(const Clip& clip, float yaw_rad, const glm::vec3& offset_m);
 // on the floor and strides as far as its legs reach; rotations kept bit for
 // bit.
 Clip ScaleRootTranslation(const Clip& clip, float factor);
+// Frame-to-frame jitter of the root, metres: the mean over frames f of
+// |root(f) - mean of root(f-2 .. f+2)| (3D), over the frames with two
+// neighbours each side; 0 for clips of fewer than 5 frames. A root moving
+// at constant velocity scores 0; one flipping +-a about such a path, 0.8 a.
+// Real motion of the shared mocap: 0.1 cm (a bow) to 0.6 cm (a punch).
+double RootJitterM(const Clip& clip);
 
 // The most frames Resample makes: 1e6 frames (9.3 hours at 30 fps, ~400 MB
 // on the canonical skeleton); a longer result is an error naming the frame

@@ -28,7 +28,8 @@ foreach(path "inbetweening;T40;ainb;sliding_cm_s" "inbetweening;T40;interp;fid_t
              "inbetweening;T40;ainb_lock;sliding_cm_s" "inbetweening;T20;interp_lock;l2p" "prediction;T40;ainb_lock;fid_tr"
              "prediction;T40;inertialization_lock;sliding_cm_s" "prediction_targets;T40;mdm_lock;skating_ratio"
              "inbetweening;T40;ainb_lock;unreachable_ratio" "prediction;T40;ainb_lock;unreachable_ratio"
-             "prediction_targets;T40;mdm_lock;unreachable_ratio")
+             "prediction_targets;T40;mdm_lock;unreachable_ratio" "prediction_targets;T40;mdm;root_jitter_cm"
+             "prediction_targets;T40;real;ci95;root_jitter_cm;1")
   string(JSON v ERROR_VARIABLE e GET "${m}" ${path})
   if(e)
     message(FATAL_ERROR "metrics.json lacks ${path}: ${e}\nreproduce: ${cmd_text}")
@@ -38,6 +39,13 @@ endforeach()
 string(JSON v ERROR_VARIABLE e GET "${m}" inbetweening T40 ainb unreachable_ratio)
 if(NOT e)
   message(FATAL_ERROR "metrics.json has an out-of-reach share for the raw ainb row\nreproduce: ${cmd_text}")
+endif()
+# The MDM's root jitters more than real motion's (the MDM card, session 15):
+# the figure must show it.
+string(JSON mdm_jitter GET "${m}" prediction_targets T40 mdm root_jitter_cm)
+string(JSON real_jitter GET "${m}" prediction_targets T40 real root_jitter_cm)
+if(NOT real_jitter LESS mdm_jitter OR NOT real_jitter LESS 1)
+  message(FATAL_ERROR "root jitter: mdm ${mdm_jitter} cm, real ${real_jitter} cm\nreproduce: ${cmd_text}")
 endif()
 # Interpolation is deterministic: one sample, so its diversity is zero; the
 # ground truth reproduces itself exactly.

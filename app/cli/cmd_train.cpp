@@ -6,6 +6,7 @@
 
 #include "ml/runtime.h"
 #include "app/cli/commands.h"
+#include "app/cli/options.h"
 #include "ml/recognizer.h"
 #include "ml/rmi.h"
 #include "ml/train_mdm.h"
@@ -31,6 +32,7 @@ struct TrainArgs {
   std::string init;
   bool only_contact_head = false;
   double cfg_dropout = 0.1;
+  double foot_min_alpha_bar = ml::MdmTrainOptions{}.foot_min_alpha_bar, w_vel = 0.0;  // mdm
   double w_div = 200.0, sigma = 20.0;  // sampler
   uint64_t seed = 1;
   bool resume = false, no_mirror = false;
@@ -76,7 +78,7 @@ void AddContactOptions(CLI::App* cmd, TrainArgs* a) {
   cmd->add_option("--w-contact", a->w_contact,
                   "Give the model a contact head (4 foot-contact logits per frame) trained with this weight on its "
                   "cross-entropy against the height/speed rule on the real frames (0 = no head)")
-      ->check(CLI::NonNegativeNumber);
+      ->check(FiniteNonNegative());
   cmd->add_option("--init", a->init,
                   "Start from these weights (their architecture and feature statistics: the size options are ignored); a "
                   "contact head they lack starts fresh");
@@ -97,7 +99,8 @@ std::string ContactReportText(const ml::ContactAgreement& v) {
 }
 
 void AddCheckpointOptions(CLI::App* cmd, TrainArgs* a) {
-  cmd->add_option("--checkpoint-minutes", a->checkpoint_minutes, "Write OUT.ckpt this often (also at each epoch end)");
+  cmd->add_option("--checkpoint-minutes", a->checkpoint_minutes, "Write OUT.ckpt this often (also at each epoch end)")
+      ->check(FiniteNonNegative());
   cmd->add_flag("--resume", a->resume, "Continue exactly where OUT.ckpt left off (weights, Adam moments, random state)");
   cmd->add_option("--max-steps", a->max_steps, "Stop after this many optimisation steps (0 = no limit); --resume continues")
       ->check(CLI::NonNegativeNumber);
@@ -141,6 +144,8 @@ void RunTrainMdm(const TrainArgs& a, int frames) {
   o.heads = a.heads;
   o.ffn = a.ffn;
   o.w_foot = a.w_foot;
+  o.foot_min_alpha_bar = a.foot_min_alpha_bar;
+  o.w_vel = a.w_vel;
   o.w_root = a.w_root;
   o.cfg_dropout = a.cfg_dropout;
   o.device = a.device;
@@ -210,18 +215,18 @@ void AddTrainCommand(CLI::App& app, int argc, char** argv) {
   vae->add_option("--out", a->out, "Weights file (.safetensors); a model card OUT.md is written beside it")->required();
   vae->add_option("--epochs", a->epochs, "Epochs")->check(CLI::PositiveNumber);
   vae->add_option("--batch", a->batch, "Batch size")->check(CLI::PositiveNumber);
-  vae->add_option("--lr", a->lr, "Adam learning rate")->check(CLI::PositiveNumber);
+  vae->add_option("--lr", a->lr, "Adam learning rate")->check(FinitePositive());
   vae->add_option("--threads", a->threads, "CPU threads (0 = all cores)")->check(CLI::Range(0, ml::kMaxThreads));
   vae->add_option("--seed", a->seed, "Random seed (training is deterministic for a seed and thread count)");
   vae->add_option("--tb", a->tb, "Transition length T_b in frames (40 or 20)")->check(CLI::Range(4, 120));
   vae->add_option("--variant", a->variant, "ainb (full), mhsa (ablation w. MHSA), no_ofe (ablation w.o. OFE)");
-  vae->add_option("--w-mse", a->w_mse, "Weight of the reconstruction MSE (paper: 100)")->check(CLI::NonNegativeNumber);
-  vae->add_option("--w-kl", a->w_kl, "Weight of KL(posterior || learnable prior) (paper: 0.001)")->check(CLI::NonNegativeNumber);
+  vae->add_option("--w-mse", a->w_mse, "Weight of the reconstruction MSE (paper: 100)")->check(FiniteNonNegative());
+  vae->add_option("--w-kl", a->w_kl, "Weight of KL(posterior || learnable prior) (paper: 0.001)")->check(FiniteNonNegative());
   vae->add_option("--w-foot", a->w_foot,
                   "Weight of the foot-contact term: speed (m/s) of the generated ankles and toes where the real ones are planted (0 = off)")
-      ->check(CLI::NonNegativeNumber);
+      ->check(FiniteNonNegative());
   vae->add_option("--w-root", a->w_root, "Weight of the 3 root-translation features in the MSE (1 = plain MSE)")
-      ->check(CLI::PositiveNumber);
+      ->check(FinitePositive());
   vae->add_option("--stride", a->stride, "Frames between training windows")->check(CLI::PositiveNumber);
   vae->add_option("--dim", a->dim, "Model width")->check(CLI::PositiveNumber);
   vae->add_option("--layers", a->layers, "Layers per encoder/decoder")->check(CLI::PositiveNumber);
@@ -236,7 +241,7 @@ void AddTrainCommand(CLI::App& app, int argc, char** argv) {
                   "Repeat windows of rarer heading-change bins (0-45/45-90/90-180 deg) towards the largest bin's count, "
                   "each at most this many times per epoch (1 = off)")
       ->check(CLI::Range(1, 64));
-  vae->add_option("--max-minutes", a->max_minutes, "Stop after this much time (0 = no limit)");
+  vae->add_option("--max-minutes", a->max_minutes, "Stop after this much time (0 = no limit)")->check(FiniteNonNegative());
   vae->add_option("--max-windows", a->max_windows, "Use at most this many training windows (0 = all)");
   vae->callback([a, refuse_train_options] {
     refuse_train_options();
@@ -258,7 +263,7 @@ void AddTrainCommand(CLI::App& app, int argc, char** argv) {
   mdm->add_option("--out", m->out, "Weights file (.safetensors); a model card OUT.md is written beside it")->required();
   mdm->add_option("--epochs", m->epochs, "Epochs")->check(CLI::PositiveNumber);
   mdm->add_option("--batch", m->batch, "Batch size")->check(CLI::PositiveNumber);
-  mdm->add_option("--lr", m->lr, "AdamW learning rate")->check(CLI::PositiveNumber);
+  mdm->add_option("--lr", m->lr, "AdamW learning rate")->check(FinitePositive());
   mdm->add_option("--threads", m->threads, "CPU threads (0 = all cores)")->check(CLI::Range(0, ml::kMaxThreads));
   mdm->add_option("--seed", m->seed, "Random seed");
   mdm->add_option("--frames", *frames, "Window length in frames (30 fps)")->check(CLI::Range(8, 240));
@@ -267,7 +272,7 @@ void AddTrainCommand(CLI::App& app, int argc, char** argv) {
   mdm->add_option("--layers", m->layers, "Encoder layers")->check(CLI::PositiveNumber);
   mdm->add_option("--heads", m->heads, "Attention heads")->check(CLI::PositiveNumber);
   mdm->add_option("--ffn", m->ffn, "Feed-forward width")->check(CLI::PositiveNumber);
-  mdm->add_option("--max-minutes", m->max_minutes, "Stop after this much time (0 = no limit)");
+  mdm->add_option("--max-minutes", m->max_minutes, "Stop after this much time (0 = no limit)")->check(FiniteNonNegative());
   mdm->add_option("--max-windows", m->max_windows, "Use at most this many training windows (0 = all)");
   AddCheckpointOptions(mdm, m.get());
   AddDeviceOption(mdm, m.get());
@@ -275,12 +280,20 @@ void AddTrainCommand(CLI::App& app, int argc, char** argv) {
   AddMirrorOption(mdm, m.get());
   mdm->add_option("--w-foot", m->w_foot,
                   "Weight of the foot-contact term on the x0 estimate, with global translation: speed (m/s) of the "
-                  "generated ankles and toes where the real ones are planted (0 = off)");
+                  "generated ankles and toes where the real ones are planted (0 = off)")->check(FiniteNonNegative());
+  mdm->add_option("--foot-min-alpha-bar", m->foot_min_alpha_bar,
+                  "The foot-contact term applies to the training windows whose noise level keeps at least this share "
+                  "of the signal (alpha_bar_t >= it; 0.9 = the last 4 of 20 DDIM steps)")
+      ->check(FiniteIn(0.0, 0.999));
+  mdm->add_option("--w-vel", m->w_vel,
+                  "Weight of the velocity term: MSE of the x0 estimate's frame-to-frame differences against the real "
+                  "window's, at every noise level (MDM's L_vel; 0 = off)")
+      ->check(FiniteNonNegative());
   mdm->add_option("--w-root", m->w_root, "Weight of the 3 root-translation features in the MSE (1 = plain mean)")
-      ->check(CLI::PositiveNumber);
+      ->check(FinitePositive());
   mdm->add_option("--cfg-dropout", m->cfg_dropout,
                   "Probability of training a window with the null action, for classifier-free guidance (0 = none)")
-      ->check(CLI::Range(0.0, 0.9));
+      ->check(FiniteIn(0.0, 0.9));
   mdm->callback([m, frames, refuse_train_options] {
     refuse_train_options();
     RunTrainMdm(*m, *frames);
@@ -301,14 +314,14 @@ void AddTrainCommand(CLI::App& app, int argc, char** argv) {
   smp->add_option("--samples", *samples, "L, latents per noise")->check(CLI::Range(2, 64));
   smp->add_option("--epochs", sa->epochs, "Epochs (the paper: 30)")->check(CLI::PositiveNumber);
   smp->add_option("--batch", sa->batch, "Batch size")->check(CLI::PositiveNumber);
-  smp->add_option("--lr", sa->lr, "Adam learning rate (the paper: 0.01)")->check(CLI::PositiveNumber);
+  smp->add_option("--lr", sa->lr, "Adam learning rate (the paper: 0.01)")->check(FinitePositive());
   smp->add_option("--threads", sa->threads, "CPU threads (0 = all cores)")->check(CLI::Range(0, ml::kMaxThreads));
   smp->add_option("--seed", sa->seed, "Random seed");
-  smp->add_option("--w-div", sa->w_div, "Weight of the diversity term (the paper: 200)")->check(CLI::NonNegativeNumber);
-  smp->add_option("--w-kl", sa->w_kl, "Weight of the summed KL to the VAE prior (the paper: 1)")->check(CLI::NonNegativeNumber);
-  smp->add_option("--sigma", sa->sigma, "Scale of exp(-d_min / sigma) in normalised units")->check(CLI::PositiveNumber);
+  smp->add_option("--w-div", sa->w_div, "Weight of the diversity term (the paper: 200)")->check(FiniteNonNegative());
+  smp->add_option("--w-kl", sa->w_kl, "Weight of the summed KL to the VAE prior (the paper: 1)")->check(FiniteNonNegative());
+  smp->add_option("--sigma", sa->sigma, "Scale of exp(-d_min / sigma) in normalised units")->check(FinitePositive());
   smp->add_option("--stride", sa->stride, "Frames between training windows")->check(CLI::PositiveNumber);
-  smp->add_option("--max-minutes", sa->max_minutes, "Stop after this much time (0 = no limit)");
+  smp->add_option("--max-minutes", sa->max_minutes, "Stop after this much time (0 = no limit)")->check(FiniteNonNegative());
   smp->add_option("--max-windows", sa->max_windows, "Use at most this many training windows (0 = all)");
   AddCheckpointOptions(smp, sa.get());
   AddMirrorOption(smp, sa.get());
@@ -329,12 +342,12 @@ void AddTrainCommand(CLI::App& app, int argc, char** argv) {
       ->check(CLI::IsMember({"action", "gait"}));
   rec->add_option("--epochs", ra->epochs, "Epochs")->check(CLI::PositiveNumber);
   rec->add_option("--batch", ra->batch, "Batch size")->check(CLI::PositiveNumber);
-  rec->add_option("--lr", ra->lr, "Adam learning rate")->check(CLI::PositiveNumber);
+  rec->add_option("--lr", ra->lr, "Adam learning rate")->check(FinitePositive());
   rec->add_option("--hidden", ra->dim, "GRU hidden size")->check(CLI::PositiveNumber);
   rec->add_option("--threads", ra->threads, "CPU threads (0 = all cores)")->check(CLI::Range(0, ml::kMaxThreads));
   rec->add_option("--seed", ra->seed, "Random seed");
   rec->add_option("--stride", ra->stride, "Frames between training windows")->check(CLI::PositiveNumber);
-  rec->add_option("--max-minutes", ra->max_minutes, "Stop after this much time (0 = no limit)");
+  rec->add_option("--max-minutes", ra->max_minutes, "Stop after this much time (0 = no limit)")->check(FiniteNonNegative());
   rec->add_option("--max-windows", ra->max_windows, "Use at most this many training windows per length (0 = all)");
   auto wa = std::make_shared<TrainArgs>(*a);
   wa->epochs = 20;
@@ -346,14 +359,14 @@ void AddTrainCommand(CLI::App& app, int argc, char** argv) {
   wat->add_option("--out", wa->out, "Weights file (.safetensors); a model card OUT.md is written beside it")->required();
   wat->add_option("--epochs", wa->epochs, "Epochs")->check(CLI::PositiveNumber);
   wat->add_option("--batch", wa->batch, "Batch size")->check(CLI::PositiveNumber);
-  wat->add_option("--lr", wa->lr, "Adam learning rate")->check(CLI::PositiveNumber);
+  wat->add_option("--lr", wa->lr, "Adam learning rate")->check(FinitePositive());
   wat->add_option("--hidden", wa->dim, "GRU hidden size")->check(CLI::PositiveNumber);
   wat->add_option("--latent", wa->latent, "Latent size")->check(CLI::PositiveNumber);
   wat->add_option("--tb", wa->tb, "Transition frames (unsupervised in re-paired windows)")->check(CLI::Range(4, 120));
   wat->add_option("--threads", wa->threads, "CPU threads (0 = all cores)")->check(CLI::Range(0, ml::kMaxThreads));
   wat->add_option("--seed", wa->seed, "Random seed");
   wat->add_option("--stride", wa->stride, "Frames between training windows")->check(CLI::PositiveNumber);
-  wat->add_option("--max-minutes", wa->max_minutes, "Stop after this much time (0 = no limit)");
+  wat->add_option("--max-minutes", wa->max_minutes, "Stop after this much time (0 = no limit)")->check(FiniteNonNegative());
   wat->add_option("--max-windows", wa->max_windows, "Use at most this many training windows (0 = all)");
   AddMirrorOption(wat, wa.get());
   wat->callback([wa, refuse_train_options] {
@@ -379,15 +392,15 @@ void AddTrainCommand(CLI::App& app, int argc, char** argv) {
   rmi->add_option("--out", ia->out, "Weights file (.safetensors); a model card OUT.md is written beside it")->required();
   rmi->add_option("--epochs", ia->epochs, "Epochs")->check(CLI::PositiveNumber);
   rmi->add_option("--batch", ia->batch, "Batch size")->check(CLI::PositiveNumber);
-  rmi->add_option("--lr", ia->lr, "Adam learning rate")->check(CLI::PositiveNumber);
+  rmi->add_option("--lr", ia->lr, "Adam learning rate")->check(FinitePositive());
   rmi->add_option("--hidden", ia->dim, "LSTM size (the three encoders share it out)")->check(CLI::Range(8, 4096));
   rmi->add_option("--tb", ia->tb, "Transition frames")->check(CLI::Range(4, 120));
-  rmi->add_option("--w-root", ia->w_root, "Weight of the root-translation features in the L1 loss")->check(CLI::NonNegativeNumber);
-  rmi->add_option("--target-noise", *noise, "Std of the scheduled target noise (normalised units)")->check(CLI::NonNegativeNumber);
+  rmi->add_option("--w-root", ia->w_root, "Weight of the root-translation features in the L1 loss")->check(FiniteNonNegative());
+  rmi->add_option("--target-noise", *noise, "Std of the scheduled target noise (normalised units)")->check(FiniteNonNegative());
   rmi->add_option("--threads", ia->threads, "CPU threads (0 = all cores)")->check(CLI::Range(0, ml::kMaxThreads));
   rmi->add_option("--seed", ia->seed, "Random seed");
   rmi->add_option("--stride", ia->stride, "Frames between training windows")->check(CLI::PositiveNumber);
-  rmi->add_option("--max-minutes", ia->max_minutes, "Stop after this much time (0 = no limit)");
+  rmi->add_option("--max-minutes", ia->max_minutes, "Stop after this much time (0 = no limit)")->check(FiniteNonNegative());
   rmi->add_option("--max-windows", ia->max_windows, "Use at most this many training windows (0 = all)");
   AddMirrorOption(rmi, ia.get());
   rmi->callback([ia, noise, refuse_train_options] {

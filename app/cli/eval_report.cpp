@@ -24,7 +24,7 @@ const std::vector<Metric> kQuality = {{"fid_tr", "FID_tr", -1}, {"fid_te", "FID_
                                       {"ade", "ADE (m)", -1},   {"apd", "APD (m)", 0},      {"l2p", "L2P", -1},
                                       {"l2q", "L2Q", -1},       {"npss", "NPSS", -1}};
 const Metric kSkating = {"skating_ratio", "skating (GMD)", -1}, kSliding = {"sliding_cm_s", "sliding (cm/s)", -1},
-             kOutOfReach = {"unreachable_ratio", "out of reach", -1};
+             kOutOfReach = {"unreachable_ratio", "out of reach", -1}, kRootJitter = {"root_jitter_cm", "root jitter (cm)", -1};
 const std::vector<Metric> kFeet = {kSkating, kSliding, {"seam_pos_jump_cm", "seam pos jump (cm)", -1},
                                    {"seam_vel_jump_cm_s", "seam vel jump (cm/s)", -1}, {"contact_ratio", "feet down", 0},
                                    kOutOfReach};
@@ -330,10 +330,12 @@ std::string EvalReport(const json& r, const ReportInfo& info) {
            "mdm = the MDM targets every two-stage method shares, wat = WAT-style's own targets, real = real 60-frame "
            "windows of the split labelled by their content (at most 40 per action; its AF is the recogniser's accuracy "
            "on real motion, its skating and sliding the floor). Skating and sliding here are on the target frames "
-           "alone (no seams), in world coordinates. APD among one condition's targets.\n\n";
+           "alone (no seams), in world coordinates. APD among one condition's targets. Root jitter: the root's mean "
+           "distance from its own 5-frame mean (motion::RootJitterM; a root at constant velocity scores 0).\n\n";
       for (const auto& [key, v] : r["prediction_targets"].items())
         s << "### " << key << "\n\n"
-          << Table(v, {kQuality[0], kQuality[1], kQuality[2], kQuality[3], kQuality[4], kSkating, kSliding, kOutOfReach}, true) << "\n"
+          << Table(v, {kQuality[0], kQuality[1], kQuality[2], kQuality[3], kQuality[4], kSkating, kSliding, kRootJitter, kOutOfReach},
+                   true) << "\n"
           << Differences(v);
     }
   }

@@ -309,6 +309,27 @@ TEST(Cli, EvalFootLockSettingsHaveRanges) {
   }
 }
 
+TEST(Cli, TrainSettingsAreFiniteAndInRange) {
+  // A NaN learning rate or weight would train for hours into NaN weights:
+  // each is refused before any data loads, naming its flag. The data folder
+  // does not exist, so a setting let through fails on it instead (and
+  // never trains).
+  fs::remove("/tmp/never_train.safetensors");
+  for (const char* bad : {"mdm --lr nan", "mdm --lr inf", "mdm --w-vel nan", "mdm --w-vel -1", "mdm --w-foot nan",
+                          "mdm --w-foot -1", "mdm --foot-min-alpha-bar 1", "mdm --foot-min-alpha-bar nan", "mdm --cfg-dropout nan",
+                          "mdm --w-root nan", "mdm --w-contact nan", "mdm --max-minutes nan", "mdm --checkpoint-minutes -1",
+                          "vae --w-kl nan", "vae --w-mse inf", "vae --w-foot nan", "vae --max-minutes -1", "sampler --sigma nan",
+                          "sampler --w-div nan", "rmi --target-noise nan", "wat --lr nan", "recognizer --lr nan"}) {
+    const std::string b(bad);
+    const std::string flag = b.substr(b.find(' ') + 1, b.rfind(' ') - b.find(' ') - 1);
+    const CliRun r = Ainb("train " + b + " --out /tmp/never_train.safetensors --data /nonexistent_data_dir");
+    EXPECT_NE(r.code, 0) << bad << ": " << r.out;
+    EXPECT_NE(r.out.find(flag), std::string::npos) << bad << ": " << r.out;
+    EXPECT_EQ(r.out.find("nonexistent_data_dir"), std::string::npos) << bad << " was let through: " << r.out;
+    EXPECT_FALSE(fs::exists("/tmp/never_train.safetensors")) << bad;
+  }
+}
+
 TEST(Cli, PredictRefusesNonFiniteAndOutOfRangeOptionsUpFront) {
   fs::remove("/tmp/never.glb");
   for (const char* bad : {"--turn nan", "--turn inf", "--turn 1e9", "--distance -5", "--distance nan", "--guidance nan",

@@ -16,6 +16,7 @@ using namespace ainb;
 using namespace ainb::ml;
 
 #include "ml/mdm.h"
+#include "ml/train_steps.h"
 
 namespace {
 MdmConfig TinyMdm() {
@@ -162,6 +163,34 @@ TEST(Mdm, GuidanceScalesInterpolateBetweenNullAndActionPredictions) {
   MdmDenoiser unguided(c);
   o.guidance = 2.0;
   EXPECT_THROW(SampleMdm(unguided, s, {1}, o), motion::Error);
+}
+
+// The velocity term (--w-vel) sees the estimate's frame-to-frame error: an
+// offset held over the window costs it nothing, an error flipping sign every
+// frame costs it 4x the MSE.
+TEST(Mdm, VelocityTermWeighsJitterNotOffsets) {
+  torch::manual_seed(2);
+  const MdmConfig c = TinyMdm();
+  const DiffusionSchedule s = DiffusionSchedule::Cosine(c.diffusion_steps);
+  const torch::Tensor x0 = torch::randn({3, c.frames, c.feature_dim});
+  const torch::Tensor a = torch::zeros({3}, torch::kLong);
+  const FeatureScale scale{torch::zeros({c.feature_dim}), torch::ones({c.feature_dim})};
+  const torch::Tensor offset = torch::full_like(x0, 0.1);
+  const torch::Tensor flips = 0.1 * (torch::arange(c.frames) % 2 * 2 - 1).to(torch::kFloat32).view({1, -1, 1}).expand_as(x0);
+  auto loss_with = [&](const torch::Tensor& error, double w_vel) {
+    MdmTrainOptions o;
+    o.w_vel = w_vel;
+    return MdmTrainingLoss([&](const torch::Tensor&, const torch::Tensor&, const torch::Tensor&) { return MdmEstimate{x0 + error, {}}; },
+                           c, s, o, scale, x0, a, false);
+  };
+  const MdmStepLoss off = loss_with(offset, 1.0), jit = loss_with(flips, 1.0), plain = loss_with(flips, 0.0);
+  EXPECT_NEAR(off.mse.item<float>(), 0.01f, 1e-6f);
+  EXPECT_NEAR(off.vel.item<float>(), 0.0f, 1e-7f);
+  EXPECT_NEAR(jit.mse.item<float>(), 0.01f, 1e-6f);
+  EXPECT_NEAR(jit.vel.item<float>(), 0.04f, 1e-6f);
+  EXPECT_NEAR(jit.total.item<float>(), 0.05f, 1e-6f);
+  EXPECT_FALSE(plain.vel.defined()) << "w_vel 0: no velocity term";
+  EXPECT_NEAR(plain.total.item<float>(), 0.01f, 1e-6f);
 }
 
 // ---- Two-stage predictor on tiny random models (the pipeline, not quality) ----

@@ -119,6 +119,16 @@ TEST(Kinematics, LegLengthAndRootScale) {
   EXPECT_THROW(ScaleRootTranslation(walk, 0.0f), Error);
 }
 
+TEST(Kinematics, RootJitterIsTheRootsDeviationFromItsFiveFrameMean) {
+  ClipData d = StillClip(30);
+  for (int f = 0; f < 30; ++f) d.root_translation_m[f] = glm::vec3(0.04f * f, 0.9f, -0.02f * f);  // constant velocity
+  EXPECT_NEAR(RootJitterM(Clip::Create(d)), 0.0, 1e-6);
+  // +-1 cm flipping every frame about that path: 0.8 cm (the 5-frame mean keeps a fifth of it).
+  for (int f = 0; f < 30; ++f) d.root_translation_m[f].y += (f % 2 ? 0.01f : -0.01f);
+  EXPECT_NEAR(RootJitterM(Clip::Create(d)), 0.008, 1e-6);
+  EXPECT_EQ(RootJitterM(Clip::Create(StillClip(4))), 0.0) << "too short to have a 5-frame mean";
+}
+
 TEST(Kinematics, ResampleKeepsDurationAndInterpolates) {
   ClipData d = StillClip(31);
   for (int f = 0; f < 31; ++f) {
