@@ -1,6 +1,7 @@
 // Set-up shared by the training commands. ml-internal.
 #pragma once
 
+#include <algorithm>
 #include <chrono>
 #include <cstdint>
 #include <functional>
@@ -69,6 +70,13 @@ struct EpochsDone {
   int64_t steps = 0;              // steps run by this invocation
   bool stopped_early = false;     // by max_minutes or max_steps
 };
+
+// The last epoch's mean of the loss term `name` of `loop` (0 when the run
+// had no such term).
+inline double FinalTerm(const EpochLoop& loop, const EpochsDone& done, const std::string& name) {
+  const auto it = std::find(loop.term_names.begin(), loop.term_names.end(), name);
+  return it == loop.term_names.end() ? 0.0 : done.final_terms.at(static_cast<size_t>(it - loop.term_names.begin()));
+}
 
 // The loop of a checkpointed training command from its options (epochs,
 // max_minutes, max_steps), with its checkpoint and loss-term names.

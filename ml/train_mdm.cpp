@@ -158,10 +158,10 @@ MdmTrainReport TrainMdm(const MdmTrainOptions& options) {
   rep.epochs_done = done.epochs_done;
   rep.steps = done.steps;
   rep.final_loss = done.final_loss;
-  rep.final_mse = done.final_terms.at(0);
-  rep.final_vel = vel_term ? done.final_terms.at(1) : 0.0;
-  rep.final_foot_m_s = foot_term ? done.final_terms.at(vel_term ? 2 : 1) : 0.0;
-  if (c.contact_head) rep.final_contact = done.final_terms.back();
+  rep.final_mse = FinalTerm(loop, done, "mse");
+  rep.final_vel = FinalTerm(loop, done, "vel");
+  rep.final_foot_m_s = FinalTerm(loop, done, "foot");
+  rep.final_contact = FinalTerm(loop, done, "contact");
   if (tx.defined() && tx.size(0) > 0) {
     torch::NoGradGuard ng;
     model->eval();

@@ -164,10 +164,10 @@ VaeTrainReport TrainVae(const VaeTrainOptions& options) {
   rep.epochs_done = done.epochs_done;
   rep.steps = done.steps;
   rep.final_loss = done.final_loss;
-  rep.final_mse = done.final_terms.at(0);
-  rep.final_kl = done.final_terms.at(1);
-  rep.final_foot_m_s = foot_term ? done.final_terms.at(2) : 0.0;
-  if (c.contact_head) rep.final_contact = done.final_terms.back();
+  rep.final_mse = FinalTerm(loop, done, "mse");
+  rep.final_kl = FinalTerm(loop, done, "kl");
+  rep.final_foot_m_s = FinalTerm(loop, done, "foot");
+  rep.final_contact = FinalTerm(loop, done, "contact");
   // Held-out reconstruction error (posterior z), in normalised units.
   if (vw.x.defined() && vw.x.size(0) > 0) {
     torch::NoGradGuard ng;
