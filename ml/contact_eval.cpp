@@ -72,7 +72,7 @@ nlohmann::json MeasureContactHeads(const motion::Dataset& data, const std::strin
     if (c.contact_head && !w.empty()) {
       MdmDenoiser mdm = BuildModel<MdmDenoiser>(f);
       torch::Tensor labels;
-      const torch::Tensor x = BuildTargetWindows(data, w, f.stats, c.actions, labels);
+      const torch::Tensor x = BuildTargetWindows(data, w, f.stats, c.actions, labels, c.root);
       // A content outside the vocabulary gets the null action (or the first).
       labels = labels.clamp_max(static_cast<int64_t>(c.actions.size()) - (c.null_action ? 0 : 1));
       const DiffusionSchedule sched = DiffusionSchedule::Cosine(c.diffusion_steps);

@@ -16,7 +16,8 @@ std::string MdmConfig::ToJson() const {
   nlohmann::ordered_json j = {{"feature_dim", feature_dim}, {"frames", frames}, {"dim", dim}, {"heads", heads},
                               {"layers", layers}, {"ffn", ffn}, {"diffusion_steps", diffusion_steps},
                               {"dropout", dropout}, {"actions", actions},
-                              {"null_action", null_action}, {"contact_head", contact_head}};
+                              {"null_action", null_action}, {"contact_head", contact_head},
+                              {"root_encoding", motion::RootEncodingName(root)}};
   return j.dump();
 }
 
@@ -35,6 +36,7 @@ MdmConfig MdmConfig::FromJson(const std::string& text, const std::string& what) 
     c.actions = j.at("actions").get<std::vector<std::string>>();
     c.null_action = j.value("null_action", false);
     c.contact_head = j.value("contact_head", false);
+    c.root = motion::RootEncodingFromName(j.value("root_encoding", std::string(motion::RootEncodingName(c.root))), what);
   } catch (const std::exception& e) {
     throw motion::Error(what + ": bad MDM config (" + e.what() + ")");
   }

@@ -12,6 +12,7 @@
 #include <torch/torch.h>
 
 #include "ml/nn.h"
+#include "motion/dataset.h"
 
 namespace ainb::ml {
 
@@ -28,6 +29,9 @@ struct MdmConfig {
   // A contact head: 4 foot-contact logits per frame of the x0 estimate
   // (ml/contact_head.h); false in older weights.
   bool contact_head = false;
+  // How the features hold the root's horizontal translation
+  // (motion/dataset.h); kPosition in older weights.
+  motion::RootEncoding root = motion::RootEncoding::kPosition;
 
   std::string ToJson() const;
   static MdmConfig FromJson(const std::string& json, const std::string& what);

@@ -6,6 +6,13 @@
 
 namespace ainb::ml {
 
+torch::Tensor RootAsPositions(const torch::Tensor& features, motion::RootEncoding root) {
+  if (root == motion::RootEncoding::kPosition) return features;
+  const int64_t D = motion::kFeatureDim;
+  const torch::Tensor x = features.narrow(-1, D - 3, 1).cumsum(-2), z = features.narrow(-1, D - 1, 1).cumsum(-2);
+  return torch::cat({features.narrow(-1, 0, D - 3), x, features.narrow(-1, D - 2, 1), z}, -1);
+}
+
 torch::Tensor FeaturePositions(const torch::Tensor& features, const motion::Skeleton& skeleton) {
   const int64_t J = motion::kCanonicalJointCount;
   if (features.size(-1) != motion::kFeatureDim || skeleton.JointCount() != J)

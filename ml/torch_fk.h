@@ -4,6 +4,7 @@
 
 #include <torch/torch.h>
 
+#include "motion/dataset.h"
 #include "motion/skeleton.h"
 
 namespace ainb::ml {
@@ -13,6 +14,11 @@ namespace ainb::ml {
 // motion::EncodeWindow) -> (..., 24, 3) global joint positions in metres, on
 // `skeleton`'s rest offsets (canonical topology, parents before children).
 torch::Tensor FeaturePositions(const torch::Tensor& features, const motion::Skeleton& skeleton);
+
+// Denormalised (..., frames, kFeatureDim) features of `root` encoding ->
+// the same with the root X/Z as positions (motion::RootVelocitiesToPositions,
+// differentiable); kPosition returns `features` itself.
+torch::Tensor RootAsPositions(const torch::Tensor& features, motion::RootEncoding root);
 
 // MDM's foot-contact term with the contacts of the real motion: the mean
 // horizontal speed (m/s) of the predicted ankles and toes over the

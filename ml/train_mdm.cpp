@@ -57,10 +57,12 @@ MdmStepLoss MdmTrainingLoss(const MdmDenoise& model, const MdmConfig& c, const D
       torch::Tensor real_positions;
       {
         torch::NoGradGuard ng;
-        real_positions = FeaturePositions(x0.index_select(0, low_noise) * scale.std + scale.mean, motion::CanonicalSkeleton());
+        real_positions = FeaturePositions(RootAsPositions(x0.index_select(0, low_noise) * scale.std + scale.mean, c.root),
+                                          motion::CanonicalSkeleton());
       }
       l.foot = FootContactLoss(
-          FeaturePositions(estimate.index_select(0, low_noise) * scale.std + scale.mean, motion::CanonicalSkeleton()),
+          FeaturePositions(RootAsPositions(estimate.index_select(0, low_noise) * scale.std + scale.mean, c.root),
+                           motion::CanonicalSkeleton()),
           real_positions, 30.0f);
       l.total = l.total + o.w_foot * l.foot;
     } else {
@@ -96,23 +98,33 @@ MdmTrainReport TrainMdm(const MdmTrainOptions& options) {
     c.null_action = o.cfg_dropout > 0.0;
   }
   if (o.w_contact > 0.0) c.contact_head = true;
+  if (o.root) c.root = *o.root;
+  else if (!init) c.root = motion::RootEncoding::kVelocity;
   std::vector<motion::ClipWindow> train = motion::TargetWindows(data, motion::Split::kTrain, o.frames, o.stride);
   std::vector<motion::ClipWindow> test = motion::TargetWindows(data, motion::Split::kVal, o.frames, std::max(o.stride, 20));
   if (train.empty()) throw motion::Error(data.root + ": no " + std::to_string(o.frames) + "-frame windows in the train split");
   std::shuffle(train.begin(), train.end(), rng);
   if (o.max_windows > 0 && static_cast<int>(train.size()) > o.max_windows) train.resize(o.max_windows);
   if (test.size() > 1000) test.resize(1000);
-  const motion::FeatureStats stats = init ? init->stats : motion::FeatureStats::Compute(data, train, 0);
+  motion::FeatureStats stats = init ? init->stats : motion::FeatureStats::Compute(data, train, 0, c.root);
+  const bool re_encoded = init && c.root != init->config.root;
+  if (re_encoded) {
+    const motion::FeatureStats fresh = motion::FeatureStats::Compute(data, train, 0, c.root);
+    for (int k : {motion::kFeatureDim - 3, motion::kFeatureDim - 1}) {
+      stats.mean[k] = fresh.mean[k];
+      stats.std[k] = fresh.std[k];
+    }
+  }
   // The rule's contacts of every window frame, the head's labels.
   const torch::Tensor contacts = c.contact_head ? WindowContacts(data, train, 0, o.frames).to(device) : torch::Tensor();
   const torch::Tensor val_contacts = c.contact_head && !test.empty() ? WindowContacts(data, test, 0, o.frames).to(device) : torch::Tensor();
   torch::Tensor labels, test_labels;
   // The windows move to the device once (a few hundred MB at most), so a
   // step's batch is gathered there.
-  const torch::Tensor x = BuildTargetWindows(data, train, stats, c.actions, labels).to(device);
+  const torch::Tensor x = BuildTargetWindows(data, train, stats, c.actions, labels, c.root).to(device);
   labels = labels.to(device);
   const FeatureScale scale{torch::tensor(stats.mean).to(device), torch::tensor(stats.std).to(device)};
-  torch::Tensor tx = test.empty() ? torch::Tensor() : BuildTargetWindows(data, test, stats, c.actions, test_labels).to(device);
+  torch::Tensor tx = test.empty() ? torch::Tensor() : BuildTargetWindows(data, test, stats, c.actions, test_labels, c.root).to(device);
   if (test_labels.defined()) test_labels = test_labels.to(device);
   run.Log("train mdm: " + std::to_string(train.size()) + " train windows of " + std::to_string(o.frames) + " frames, " +
       std::to_string(c.actions.size()) + " actions");
@@ -210,13 +222,16 @@ MdmTrainReport TrainMdm(const MdmTrainOptions& options) {
                 "prefix token = timestep embedding + learned action embedding, sinusoidal positions, cosine schedule with %lld "
                 "steps; sampling by full DDPM or DDIM on respaced steps; %s\n"
                 "- Data: %s, all contents (%zu actions), train split by style (docs/data.md)%s; %d windows of %d frames at 30 fps, "
-                "stride %d, canonicalised on their first frame\n"
+                "stride %d, canonicalised on their first frame; the root's horizontal translation as %s%s\n"
                 "- Training: AdamW lr %g, batch %d, %s, seed %llu, %d epoch(s), %lld steps, %.1f min on %s\n"
                 "- Final: train loss %.4f, MSE %.4f (last epoch means), validation-split MSE %.4f (normalised features, random t)\n"
                 "- Command: `%s`\n",
                 std::filesystem::path(o.out).filename().c_str(), static_cast<long long>(c.dim), static_cast<long long>(c.heads),
                 static_cast<long long>(c.layers), static_cast<long long>(c.ffn), static_cast<long long>(c.diffusion_steps),
-                guidance_text, data.root.c_str(), c.actions.size(), MirrorNote(o.mirror), rep.windows, o.frames, o.stride, o.lr, o.batch, loss_text,
+                guidance_text, data.root.c_str(), c.actions.size(), MirrorNote(o.mirror), rep.windows, o.frames, o.stride,
+                c.root == motion::RootEncoding::kVelocity ? "per-frame displacements" : "positions",
+                re_encoded ? " (re-encoded from the init's positions: its root X/Z statistics recomputed on the train windows)" : "",
+                o.lr, o.batch, loss_text,
                 static_cast<unsigned long long>(o.seed), rep.epochs_done, static_cast<long long>(rep.steps),
                 rep.seconds / 60.0, DeviceDescription(device).c_str(), rep.final_loss, rep.final_mse, rep.test_loss, o.command_line.c_str());
   std::string card = buf;

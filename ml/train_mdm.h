@@ -4,10 +4,12 @@
 #include "ml/train_options.h"
 #include <cstdint>
 #include <functional>
+#include <optional>
 #include <string>
 
 #include "ml/contact_agreement.h"
 #include "ml/runtime.h"
+#include "motion/dataset.h"
 
 namespace ainb::ml {
 
@@ -42,6 +44,12 @@ struct MdmTrainOptions : CheckpointedTrainOptions {  // the shared fields: ml/tr
   std::string init;
   bool only_contact_head = false;
   bool mirror = true;              // add left-right mirrored copies of the train clips (motion/mirror.h)
+  // The features' root encoding (motion/dataset.h). Unset: the init's, or
+  // kVelocity from scratch (the shipped MDM's; its card, session 16). Set
+  // to another than the init's, the init's weights are fine-tuned into it:
+  // the root X/Z statistics are recomputed for it on the train windows,
+  // every other statistic stays the file's.
+  std::optional<motion::RootEncoding> root;
 };
 
 struct MdmTrainReport {

@@ -29,12 +29,14 @@ WindowTensor BuildInbetweenWindows(const motion::Dataset& d, const std::vector<m
 }
 
 torch::Tensor BuildTargetWindows(const motion::Dataset& d, const std::vector<motion::ClipWindow>& w,
-                           const motion::FeatureStats& stats, const std::vector<std::string>& actions, torch::Tensor& labels) {
+                           const motion::FeatureStats& stats, const std::vector<std::string>& actions, torch::Tensor& labels,
+                           motion::RootEncoding root) {
   const int64_t N = static_cast<int64_t>(w.size()), L = w.empty() ? 0 : w[0].length;
   torch::Tensor x = torch::empty({N, L, motion::kFeatureDim});
   labels = torch::empty({N}, torch::kLong);
   for (int64_t i = 0; i < N; ++i) {
     std::vector<float> f = motion::EncodeWindow(d.clips[w[i].clip_index].clip, w[i].first, w[i].length, 0);
+    if (root == motion::RootEncoding::kVelocity) motion::RootPositionsToVelocities(f.data(), w[i].length);
     stats.Normalize(f.data(), w[i].length);
     std::copy(f.begin(), f.end(), x.data_ptr<float>() + i * L * motion::kFeatureDim);
     const auto it = std::find(actions.begin(), actions.end(), d.clips[w[i].clip_index].content);

@@ -27,8 +27,10 @@ WindowTensor BuildInbetweenWindows(const motion::Dataset& d, const std::vector<m
 // Target windows as the MDM sees them: (N, length, feature_dim) normalised,
 // each canonicalised on its first frame; labels receives each window's
 // clip content as an index into `actions` (actions.size() when absent).
+// `root`: the model's root encoding (stats describe that encoding).
 torch::Tensor BuildTargetWindows(const motion::Dataset& d, const std::vector<motion::ClipWindow>& windows,
-                                 const motion::FeatureStats& stats, const std::vector<std::string>& actions, torch::Tensor& labels);
+                                 const motion::FeatureStats& stats, const std::vector<std::string>& actions, torch::Tensor& labels,
+                                 motion::RootEncoding root);
 
 // |heading change| in degrees an in-betweening window asks for: from its
 // last start frame (first + t_s - 1) to its first end frame (first + t_s + t_b).

@@ -396,11 +396,38 @@ Clip DecodeFeatures(const float* features, int frames, const Skeleton& skeleton,
   return Clip::Create(std::move(d), "decoded features");
 }
 
-FeatureStats FeatureStats::Compute(const Dataset& d, const std::vector<ClipWindow>& windows, int reference) {
+const char* RootEncodingName(RootEncoding e) { return e == RootEncoding::kVelocity ? "velocity" : "position"; }
+
+RootEncoding RootEncodingFromName(const std::string& name, const std::string& what) {
+  if (name == RootEncodingName(RootEncoding::kPosition)) return RootEncoding::kPosition;
+  if (name == RootEncodingName(RootEncoding::kVelocity)) return RootEncoding::kVelocity;
+  throw Error(what + ": unknown root encoding '" + name + "' (" + RootEncodingName(RootEncoding::kPosition) + " or " +
+              RootEncodingName(RootEncoding::kVelocity) + ")");
+}
+
+namespace {
+constexpr int kRootX = kFeatureDim - 3, kRootZ = kFeatureDim - 1;
+}  // namespace
+
+void RootPositionsToVelocities(float* features, int frames) {
+  // Backwards, so each frame still sees its predecessor's position.
+  for (int f = frames - 1; f >= 1; --f)
+    for (int k : {kRootX, kRootZ})
+      features[static_cast<size_t>(f) * kFeatureDim + k] -= features[static_cast<size_t>(f - 1) * kFeatureDim + k];
+}
+
+void RootVelocitiesToPositions(float* features, int frames) {
+  for (int f = 1; f < frames; ++f)
+    for (int k : {kRootX, kRootZ})
+      features[static_cast<size_t>(f) * kFeatureDim + k] += features[static_cast<size_t>(f - 1) * kFeatureDim + k];
+}
+
+FeatureStats FeatureStats::Compute(const Dataset& d, const std::vector<ClipWindow>& windows, int reference, RootEncoding root) {
   std::vector<double> sum(kFeatureDim, 0.0), sq(kFeatureDim, 0.0);
   double count = 0.0;
   for (const ClipWindow& w : windows) {
-    const std::vector<float> f = EncodeWindow(d.clips[w.clip_index].clip, w.first, w.length, reference);
+    std::vector<float> f = EncodeWindow(d.clips[w.clip_index].clip, w.first, w.length, reference);
+    if (root == RootEncoding::kVelocity) RootPositionsToVelocities(f.data(), w.length);
     for (int t = 0; t < w.length; ++t)
       for (int k = 0; k < kFeatureDim; ++k) {
         const double v = f[static_cast<size_t>(t) * kFeatureDim + k];

@@ -109,12 +109,31 @@ std::vector<float> EncodeWindow(const Clip& clip, int first, int length, int ref
 // Inverse of EncodeWindow (in the canonical frame), on `skeleton`'s offsets.
 Clip DecodeFeatures(const float* features, int frames, const Skeleton& skeleton, float fps);
 
+// How a model's features hold the root's horizontal translation (the last 3
+// features are root X, Y, Z; Y is always the height in metres).
+// kPosition: X/Z are positions (m) in the window's canonical frame, as
+//   EncodeWindow writes them.
+// kVelocity: X/Z of frame t are its displacement (m per frame) from frame
+//   t - 1, frame 0's from the canonical origin; decoding integrates them, so
+//   a model's frame-to-frame error moves the root smoothly instead of
+//   jittering it.
+enum class RootEncoding { kPosition, kVelocity };
+const char* RootEncodingName(RootEncoding e);  // "position" / "velocity"
+// Throws Error naming `what` for any other name.
+RootEncoding RootEncodingFromName(const std::string& name, const std::string& what);
+// In place on `frames` frames of kFeatureDim features (denormalised):
+// positions -> displacements, and back (exact inverses up to rounding).
+void RootPositionsToVelocities(float* features, int frames);
+void RootVelocitiesToPositions(float* features, int frames);
+
 // Per-dimension mean/std of features (the "per-joint" statistics: each of a
 // joint's 6 numbers and each root coordinate has its own).
 struct FeatureStats {
   std::vector<float> mean, std;  // kFeatureDim each
   // Computes from windows of a split; std floored at 1e-3.
-  static FeatureStats Compute(const Dataset& d, const std::vector<ClipWindow>& windows, int reference = 0);
+  // `root`: the encoding the statistics describe.
+  static FeatureStats Compute(const Dataset& d, const std::vector<ClipWindow>& windows, int reference = 0,
+                              RootEncoding root = RootEncoding::kPosition);
   void Normalize(float* features, int frames) const;
   void Denormalize(float* features, int frames) const;
   std::string ToJson() const;

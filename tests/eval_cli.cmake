@@ -40,11 +40,11 @@ string(JSON v ERROR_VARIABLE e GET "${m}" inbetweening T40 ainb unreachable_rati
 if(NOT e)
   message(FATAL_ERROR "metrics.json has an out-of-reach share for the raw ainb row\nreproduce: ${cmd_text}")
 endif()
-# The MDM's root jitters more than real motion's (the MDM card, session 15):
-# the figure must show it.
+# Real roots jitter under 1 cm, and so do the velocity-encoded MDM's (the
+# position-encoded MDM before it: 1.7 cm on validation; its card, session 16).
 string(JSON mdm_jitter GET "${m}" prediction_targets T40 mdm root_jitter_cm)
 string(JSON real_jitter GET "${m}" prediction_targets T40 real root_jitter_cm)
-if(NOT real_jitter LESS mdm_jitter OR NOT real_jitter LESS 1)
+if(NOT mdm_jitter LESS 1 OR NOT real_jitter LESS 1 OR NOT real_jitter GREATER 0)
   message(FATAL_ERROR "root jitter: mdm ${mdm_jitter} cm, real ${real_jitter} cm\nreproduce: ${cmd_text}")
 endif()
 # Interpolation is deterministic: one sample, so its diversity is zero; the

@@ -13,6 +13,7 @@
 #include "ml/train_sampler.h"
 #include "ml/train_vae.h"
 #include "ml/wat.h"
+#include "motion/dataset.h"
 #include "motion/error.h"
 #include "motion/training_data.h"
 
@@ -33,6 +34,7 @@ struct TrainArgs {
   bool only_contact_head = false;
   double cfg_dropout = 0.1;
   double foot_min_alpha_bar = ml::MdmTrainOptions{}.foot_min_alpha_bar, w_vel = 0.0;  // mdm
+  std::string root_encoding;  // mdm; empty = the init's (from scratch: velocity)
   double w_div = 200.0, sigma = 20.0;  // sampler
   uint64_t seed = 1;
   bool resume = false, no_mirror = false;
@@ -146,6 +148,7 @@ void RunTrainMdm(const TrainArgs& a, int frames) {
   o.w_foot = a.w_foot;
   o.foot_min_alpha_bar = a.foot_min_alpha_bar;
   o.w_vel = a.w_vel;
+  if (!a.root_encoding.empty()) o.root = motion::RootEncodingFromName(a.root_encoding, "--root-encoding");
   o.w_root = a.w_root;
   o.cfg_dropout = a.cfg_dropout;
   o.device = a.device;
@@ -289,6 +292,11 @@ void AddTrainCommand(CLI::App& app, int argc, char** argv) {
                   "Weight of the velocity term: MSE of the x0 estimate's frame-to-frame differences against the real "
                   "window's, at every noise level (MDM's L_vel; 0 = off)")
       ->check(FiniteNonNegative());
+  mdm->add_option("--root-encoding", m->root_encoding,
+                  "How the features hold the root's horizontal translation: position, or velocity (per-frame "
+                  "displacements, integrated when decoding); default: the --init model's, else velocity")
+      ->check(CLI::IsMember({std::string(motion::RootEncodingName(motion::RootEncoding::kPosition)),
+                              std::string(motion::RootEncodingName(motion::RootEncoding::kVelocity))}));
   mdm->add_option("--w-root", m->w_root, "Weight of the 3 root-translation features in the MSE (1 = plain mean)")
       ->check(FinitePositive());
   mdm->add_option("--cfg-dropout", m->cfg_dropout,

@@ -317,7 +317,7 @@ TEST(Cli, TrainSettingsAreFiniteAndInRange) {
   fs::remove("/tmp/never_train.safetensors");
   for (const char* bad : {"mdm --lr nan", "mdm --lr inf", "mdm --w-vel nan", "mdm --w-vel -1", "mdm --w-foot nan",
                           "mdm --w-foot -1", "mdm --foot-min-alpha-bar 1", "mdm --foot-min-alpha-bar nan", "mdm --cfg-dropout nan",
-                          "mdm --w-root nan", "mdm --w-contact nan", "mdm --max-minutes nan", "mdm --checkpoint-minutes -1",
+                          "mdm --w-root nan", "mdm --root-encoding sideways", "mdm --w-contact nan", "mdm --max-minutes nan", "mdm --checkpoint-minutes -1",
                           "vae --w-kl nan", "vae --w-mse inf", "vae --w-foot nan", "vae --max-minutes -1", "sampler --sigma nan",
                           "sampler --w-div nan", "rmi --target-noise nan", "wat --lr nan", "recognizer --lr nan"}) {
     const std::string b(bad);

@@ -2,6 +2,7 @@
 #include <cmath>
 
 #include <gtest/gtest.h>
+#include <nlohmann/json.hpp>
 #include <torch/torch.h>
 
 #include "ml/ainb_vae.h"
@@ -159,6 +160,15 @@ TEST(Mdm, GuidanceScalesInterpolateBetweenNullAndActionPredictions) {
   EXPECT_TRUE(MdmConfig::FromJson(c.ToJson(), "cfg").null_action);
   c.null_action = false;
   EXPECT_FALSE(MdmConfig::FromJson(c.ToJson(), "cfg").null_action);
+  // The root encoding round trips; older configs (no key) hold positions.
+  c.root = motion::RootEncoding::kVelocity;
+  EXPECT_EQ(MdmConfig::FromJson(c.ToJson(), "cfg").root, motion::RootEncoding::kVelocity);
+  nlohmann::json old = nlohmann::json::parse(c.ToJson());
+  old.erase("root_encoding");
+  EXPECT_EQ(MdmConfig::FromJson(old.dump(), "cfg").root, motion::RootEncoding::kPosition);
+  old["root_encoding"] = "sideways";
+  EXPECT_THROW(MdmConfig::FromJson(old.dump(), "cfg"), motion::Error);
+  c.root = motion::RootEncoding::kPosition;
   EXPECT_DOUBLE_EQ(DefaultGuidance(c), 1.0);
   MdmDenoiser unguided(c);
   o.guidance = 2.0;

@@ -40,6 +40,20 @@ TEST(TorchFk, FeaturePositionsMatchTheClipsForwardKinematics) {
   EXPECT_THROW(FeaturePositions(torch::zeros({2, 10}), walk.GetSkeleton()), motion::Error);
 }
 
+// The torch integration of velocity-encoded roots is motion's, and
+// positions pass through unchanged.
+TEST(TorchFk, RootAsPositionsIntegratesVelocityFeaturesAsMotionDoes) {
+  const motion::Clip walk = motion::MakeBuiltinWalk();
+  const int length = 16;
+  std::vector<float> pos = motion::EncodeWindow(walk, 30, length, 0), vel = pos;
+  motion::RootPositionsToVelocities(vel.data(), length);
+  const torch::Tensor p = torch::from_blob(pos.data(), {1, length, motion::kFeatureDim}).clone();
+  const torch::Tensor v = torch::from_blob(vel.data(), {1, length, motion::kFeatureDim}).clone();
+  EXPECT_TRUE(torch::allclose(RootAsPositions(v, motion::RootEncoding::kVelocity), p, 1e-5, 1e-5));
+  EXPECT_TRUE(RootAsPositions(p, motion::RootEncoding::kPosition).equal(p));
+  EXPECT_FALSE(torch::allclose(v, p, 1e-3, 1e-3)) << "the walk's root moves, so the encodings differ";
+}
+
 TEST(TorchFk, FootContactLossIsTheFootSpeedWhereTheRealFootIsPlanted) {
   // Real: every joint still on the floor. Predicted: the same, sliding
   // along x at 0.3 m/s (0.01 m per frame at 30 fps).

@@ -131,6 +131,39 @@ TEST(Features, EncodeDecodeRoundTripAndCanonicalFrame) {
   EXPECT_THROW(EncodeWindow(walk, 170, 50, 0), Error);
 }
 
+// The velocity root encoding: frame t's X/Z are its displacement from
+// frame t - 1 (frame 0's from the origin it is canonicalised to), Y and the
+// rotations untouched, and decoding back is exact.
+TEST(Features, RootVelocityEncodingIsTheFrameDisplacementAndRoundTrips) {
+  const Clip walk = MakeBuiltinWalk();
+  const int n = 40;
+  const std::vector<float> pos = EncodeWindow(walk, 60, n, 0);
+  std::vector<float> vel = pos;
+  RootPositionsToVelocities(vel.data(), n);
+  auto at = [](const std::vector<float>& f, int t, int k) { return f[static_cast<size_t>(t) * kFeatureDim + k]; };
+  float speed = 0.0f;
+  for (int t = 0; t < n; ++t) {
+    for (int k : {kFeatureDim - 3, kFeatureDim - 1}) {
+      const float expected = t == 0 ? at(pos, 0, k) : at(pos, t, k) - at(pos, t - 1, k);
+      ASSERT_NEAR(at(vel, t, k), expected, 1e-6f) << "frame " << t << " feature " << k;
+    }
+    speed += std::hypot(at(vel, t, kFeatureDim - 3), at(vel, t, kFeatureDim - 1)) * 30.0f / n;
+    for (int k = 0; k < kFeatureDim - 3; ++k) ASSERT_EQ(at(vel, t, k), at(pos, t, k));
+    ASSERT_EQ(at(vel, t, kFeatureDim - 2), at(pos, t, kFeatureDim - 2)) << "the height stays a position";
+  }
+  EXPECT_GT(speed, 0.5f) << "the built-in walk moves (m/s)";
+  RootVelocitiesToPositions(vel.data(), n);
+  for (size_t i = 0; i < vel.size(); ++i) ASSERT_NEAR(vel[i], pos[i], 1e-5f);
+  for (RootEncoding e : {RootEncoding::kPosition, RootEncoding::kVelocity})
+    EXPECT_EQ(RootEncodingFromName(RootEncodingName(e), "cfg"), e);
+  try {
+    RootEncodingFromName("sideways", "mdm.safetensors");
+    FAIL();
+  } catch (const Error& e) {
+    EXPECT_NE(std::string(e.what()).find("mdm.safetensors"), std::string::npos);
+  }
+}
+
 TEST(Features, StatsNormaliseAndSerialise) {
   const std::string dir = ainb::test::ScratchDir("stats_dataset");
   DatasetOptions o;
@@ -151,6 +184,11 @@ TEST(Features, StatsNormaliseAndSerialise) {
   const FeatureStats back = FeatureStats::FromJson(s.ToJson(), "stats.json");
   EXPECT_EQ(back.mean, s.mean);
   EXPECT_THROW(FeatureStats::FromJson("{\"mean\": [1]}", "stats.json"), Error);
+  // Velocity statistics describe the displacements: the same but for root X/Z.
+  const FeatureStats v = FeatureStats::Compute(d, windows, 0, RootEncoding::kVelocity);
+  for (int k = 0; k < kFeatureDim; ++k)
+    if (k != kFeatureDim - 3 && k != kFeatureDim - 1) ASSERT_EQ(v.mean[k], s.mean[k]) << k;
+  EXPECT_LT(v.std[kFeatureDim - 1], 0.5f * s.std[kFeatureDim - 1]) << "a frame's step varies less than the window's positions";
 }
 
 TEST(Dataset, SharedDataLoadsLabelsSplitAndCache) {
