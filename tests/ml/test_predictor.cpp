@@ -244,3 +244,30 @@ TEST(ShippedModels, TargetsStandOnTheFloorTheHistoryStandsOn) {
                                           << " cm from the history's";
   }
 }
+
+TEST(ShippedModels, WalkTargetsTravelAtWalkingSpeed) {
+  // The shipped MDM holds the root as per-frame displacements (its card,
+  // session 16): the predictor integrates them. Read as positions, a walk's
+  // root would stay within a few centimetres of where the target starts.
+  const std::string dir = ShippedDir();
+  ASSERT_TRUE(std::filesystem::exists(dir + "/mdm.safetensors")) << "shipped MDM missing: train it (assets/models/*.md)";
+  auto p = Predictor::Load(dir + "/mdm.safetensors", dir + "/ainb_vae_t40.safetensors");
+  const motion::Clip walk = motion::MakeBuiltinWalk();
+  PredictOptions o;
+  o.samples = 4;
+  o.seed = 1;
+  o.diffusion_steps = 10;
+  const Prediction pred = p->Predict(walk.Slice(walk.FrameCount() - 10, 10), "walk", motion::Gait::kWalk, o);
+  for (const PredictedSample& s : pred.samples) {
+    const PredictedSegment& target = s.segments[2];
+    float path_m = 0.0f;
+    for (int f = target.first + 1; f < target.first + target.count; ++f) {
+      const glm::vec3 d = s.clip.RootTranslation(f) - s.clip.RootTranslation(f - 1);
+      path_m += std::hypot(d.x, d.z);
+    }
+    const float speed = path_m * s.clip.Fps() / static_cast<float>(target.count - 1);
+    std::printf("walk target: root %.2f m/s\n", speed);
+    EXPECT_GT(speed, 0.5f) << "a walking target's root should travel (real walks: about 1.2 m/s)";
+    EXPECT_LT(speed, 2.5f);
+  }
+}
