@@ -186,8 +186,11 @@ TEST(Features, StatsNormaliseAndSerialise) {
   EXPECT_THROW(FeatureStats::FromJson("{\"mean\": [1]}", "stats.json"), Error);
   // Velocity statistics describe the displacements: the same but for root X/Z.
   const FeatureStats v = FeatureStats::Compute(d, windows, 0, RootEncoding::kVelocity);
-  for (int k = 0; k < kFeatureDim; ++k)
-    if (k != kFeatureDim - 3 && k != kFeatureDim - 1) ASSERT_EQ(v.mean[k], s.mean[k]) << k;
+  for (int k = 0; k < kFeatureDim; ++k) {
+    if (k != kFeatureDim - 3 && k != kFeatureDim - 1) {
+      ASSERT_EQ(v.mean[k], s.mean[k]) << k;
+    }
+  }
   EXPECT_LT(v.std[kFeatureDim - 1], 0.5f * s.std[kFeatureDim - 1]) << "a frame's step varies less than the window's positions";
 }
 
