@@ -186,6 +186,10 @@ RmiTrainReport TrainRmi(const RmiTrainOptions& o) {
   if (o.max_windows > 0 && static_cast<int>(train.size()) > o.max_windows) train.resize(o.max_windows);
   if (test.size() > 1000) test.resize(1000);
   const motion::FeatureStats stats = motion::FeatureStats::Compute(data, train, static_cast<int>(c.t_s - 1));
+  std::vector<int> bins_before, bins_after;
+  train = BalanceTurns(data, train, static_cast<int>(c.t_s), static_cast<int>(c.t_b), o.balance_turns, &bins_before, &bins_after);
+  const std::string balance_text = BalanceTurnsText(bins_before, bins_after, o.balance_turns);
+  run.Log("train rmi: " + balance_text);
   const WindowTensor tw = BuildInbetweenWindows(data, train, stats, windows);
   const torch::Tensor gait_ids = tw.gait.argmax(1);
   run.Log("train rmi: " + std::to_string(train.size()) + " windows of " + std::to_string(c.t_s) + " + " + std::to_string(c.t_b) +
@@ -235,7 +239,7 @@ RmiTrainReport TrainRmi(const RmiTrainOptions& o) {
   f.metadata = {{"model", "ainb_rmi"}, {"config", c.ToJson()}, {"feature_stats", stats.ToJson()},
                 {"epochs_done", std::to_string(rep.epochs_done)}, {"command", o.command_line}};
   WriteSafetensors(o.out, f);
-  char card[4096];
+  char card[6144];
   std::snprintf(card, sizeof card,
                 "# RMI-style learned in-betweening (baseline, T_b = %lld)\n\n"
                 "- Weights: `%s` (safetensors, F16; metadata holds the config and feature statistics)\n"
@@ -248,7 +252,7 @@ RmiTrainReport TrainRmi(const RmiTrainOptions& o) {
                 "- Not in this version: the quaternion/FK-position/contact losses and the two adversarial critics of RMI "
                 "(L1 on the 147 features and on their frame steps instead)\n"
                 "- Data: %s, gait clips (Walk/Jog/Run/Step), train split by style%s; %d windows of %lld + %lld + 1 frames at "
-                "stride %d (the AinB-VAE's windows), canonicalised on the last start frame\n"
+                "stride %d (the AinB-VAE's windows), canonicalised on the last start frame; %s\n"
                 "- Loss: L1 (root translation x%g) on the transition and target frames + %g * L1 on their frame-to-frame steps\n"
                 "- Training: Adam lr %g, batch %d, seed %llu, %d of %d epochs, %.1f min on %d CPU threads; final loss %.4f; "
                 "validation-split mean |error| %.4f (normalised transition features, no noise)\n"
@@ -259,7 +263,7 @@ RmiTrainReport TrainRmi(const RmiTrainOptions& o) {
                 static_cast<long long>(c.TargetDim()), static_cast<long long>(kTtaMax), c.target_noise,
                 static_cast<long long>(kNoiseFullTta), static_cast<long long>(kNoiseZeroTta), static_cast<long long>(c.hidden),
                 data.root.c_str(), MirrorNote(o.mirror), rep.windows, static_cast<long long>(c.t_s), static_cast<long long>(c.t_b), o.stride,
-                o.w_root, o.w_velocity, o.lr, o.batch, static_cast<unsigned long long>(o.seed), rep.epochs_done, o.epochs,
+                balance_text.c_str(), o.w_root, o.w_velocity, o.lr, o.batch, static_cast<unsigned long long>(o.seed), rep.epochs_done, o.epochs,
                 rep.seconds / 60.0, Threads(), rep.final_loss, rep.test_l1, o.command_line.c_str());
   motion::WriteFileAtomic(o.out + ".md", card);
   return rep;

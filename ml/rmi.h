@@ -34,13 +34,14 @@ struct RmiTrainOptions : TrainRunOptions {  // the shared fields: ml/train_optio
   double w_velocity = 1.0;        // weight of the L1 loss on frame-to-frame differences
   double target_noise = 0.5;      // std of the scheduled target noise (normalised units)
   bool mirror = true;              // add left-right mirrored copies of the train clips (motion/mirror.h)
+  int balance_turns = 1;           // > 1: turn-balanced windows (ml::BalanceTurns), as the AinB-VAE's
 };
 
 struct RmiTrainReport {
   int epochs_done = 0;
   int windows = 0;
   double seconds = 0.0, final_loss = 0.0;
-  double test_l1 = 0.0;           // mean |error| of the normalised transition features, test split, no noise
+  double test_l1 = 0.0;           // mean |error| of the normalised transition features, validation split, no noise
 };
 
 // Trains on the gait in-betweening windows of the train split (the

@@ -104,16 +104,7 @@ VaeTrainReport TrainVae(const VaeTrainOptions& options) {
   const float turn_p95_deg = turns[std::min(turns.size() - 1, static_cast<size_t>(0.95 * turns.size()))];
   std::vector<int> bins_before, bins_after;
   train = BalanceTurns(data, train, static_cast<int>(c.t_s), static_cast<int>(c.t_b), o.balance_turns, &bins_before, &bins_after);
-  auto bin_text = [](const std::vector<int>& n) {
-    std::string t;
-    for (size_t b = 0; b < n.size(); ++b) t += (b ? " / " : "") + std::to_string(n[b]);
-    return t;
-  };
-  const std::string balance_text =
-      "windows per heading-change bin (0-45 / 45-90 / 90-180 deg): " + bin_text(bins_before) +
-      (o.balance_turns > 1 ? ", balanced to " + bin_text(bins_after) + " (each window at most " +
-                                 std::to_string(o.balance_turns) + "x per epoch)"
-                           : " (not balanced)");
+  const std::string balance_text = BalanceTurnsText(bins_before, bins_after, o.balance_turns);
   log(balance_text);
   // The windows move to the device once, so a step's batch is gathered there.
   WindowTensor tw = BuildInbetweenWindows(data, train, stats, c);

@@ -75,6 +75,18 @@ std::vector<motion::ClipWindow> BalanceTurns(const motion::Dataset& d, const std
   return out;
 }
 
+std::string BalanceTurnsText(const std::vector<int>& per_bin_before, const std::vector<int>& per_bin_after, int max_repeat) {
+  auto counts = [](const std::vector<int>& n) {
+    std::string t;
+    for (size_t b = 0; b < n.size(); ++b) t += (b ? " / " : "") + std::to_string(n[b]);
+    return t;
+  };
+  return "windows per heading-change bin (0-45 / 45-90 / 90-180 deg): " + counts(per_bin_before) +
+         (max_repeat > 1 ? ", balanced to " + counts(per_bin_after) + " (each window at most " + std::to_string(max_repeat) +
+                               "x per epoch)"
+                         : " (not balanced)");
+}
+
 void AppendTransitionWindow(const motion::Clip& history, const motion::Clip& target, int t_s, int t_b, int t_e,
                             const motion::FeatureStats& stats, std::vector<float>& out) {
   const motion::Clip start_ctx = history.Slice(history.FrameCount() - t_s, t_s);

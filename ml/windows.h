@@ -1,6 +1,7 @@
 // Training windows as tensors. ml-internal (torch).
 #pragma once
 
+#include <string>
 #include <vector>
 
 #include "motion/join.h"
@@ -46,6 +47,11 @@ float InbetweenTurnDeg(const motion::Dataset& d, const motion::ClipWindow& w, in
 std::vector<motion::ClipWindow> BalanceTurns(const motion::Dataset& d, const std::vector<motion::ClipWindow>& windows,
                                              int t_s, int t_b, int max_repeat, std::vector<int>* per_bin_before,
                                              std::vector<int>* per_bin_after);
+
+// "windows per heading-change bin (0-45 / 45-90 / 90-180 deg): a / b / c"
+// plus ", balanced to ..." (max_repeat > 1) or " (not balanced)": the line a
+// training log and model card give for BalanceTurns' counts.
+std::string BalanceTurnsText(const std::vector<int>& per_bin_before, const std::vector<int>& per_bin_after, int max_repeat);
 
 // Inference input of a transition model: the history's last t_s frames,
 // t_b copies of its last frame (placeholders) and the target's first t_e

@@ -38,7 +38,7 @@ struct TrainArgs {
   double w_div = 200.0, sigma = 20.0;  // sampler
   uint64_t seed = 1;
   bool resume = false, no_mirror = false;
-  int balance_turns = 1;  // vae
+  int balance_turns = 1;  // vae, rmi
   std::string command_line;
 };
 
@@ -68,6 +68,14 @@ void FillCheckpointing(ml::CheckpointedTrainOptions& o, const TrainArgs& a) {
 // The generative models' data augmentation (the recognisers train without).
 void AddMirrorOption(CLI::App* cmd, TrainArgs* a) {
   cmd->add_flag("--no-mirror", a->no_mirror, "Train without the left-right mirrored copies of the train clips");
+}
+
+// The learned in-betweeners' turn balance (vae, rmi: ml::BalanceTurns).
+void AddBalanceTurnsOption(CLI::App* cmd, TrainArgs* a) {
+  cmd->add_option("--balance-turns", a->balance_turns,
+                  "Repeat windows of rarer heading-change bins (0-45/45-90/90-180 deg) towards the largest bin's count, "
+                  "each at most this many times per epoch (1 = off)")
+      ->check(CLI::Range(1, 64));
 }
 
 // The models that train on a GPU (vae, mdm).
@@ -240,10 +248,7 @@ void AddTrainCommand(CLI::App& app, int argc, char** argv) {
   AddDeviceOption(vae, a.get());
   AddContactOptions(vae, a.get());
   AddMirrorOption(vae, a.get());
-  vae->add_option("--balance-turns", a->balance_turns,
-                  "Repeat windows of rarer heading-change bins (0-45/45-90/90-180 deg) towards the largest bin's count, "
-                  "each at most this many times per epoch (1 = off)")
-      ->check(CLI::Range(1, 64));
+  AddBalanceTurnsOption(vae, a.get());
   vae->add_option("--max-minutes", a->max_minutes, "Stop after this much time (0 = no limit)")->check(FiniteNonNegative());
   vae->add_option("--max-windows", a->max_windows, "Use at most this many training windows (0 = all)");
   vae->callback([a, refuse_train_options] {
@@ -386,7 +391,7 @@ void AddTrainCommand(CLI::App& app, int argc, char** argv) {
     o.transition_frames = wa->tb;
     o.mirror = !wa->no_mirror;
     const ml::WatTrainReport r = ml::TrainWat(o);
-    std::printf("wrote %s (+ %s.md): %d epochs, %.1f min, loss %.4f, test reconstruction %.4f\n", wa->out.c_str(),
+    std::printf("wrote %s (+ %s.md): %d epochs, %.1f min, loss %.4f, validation reconstruction %.4f\n", wa->out.c_str(),
                 wa->out.c_str(), r.epochs_done, r.seconds / 60.0, r.final_loss, r.test_rec);
   });
 
@@ -411,6 +416,7 @@ void AddTrainCommand(CLI::App& app, int argc, char** argv) {
   rmi->add_option("--max-minutes", ia->max_minutes, "Stop after this much time (0 = no limit)")->check(FiniteNonNegative());
   rmi->add_option("--max-windows", ia->max_windows, "Use at most this many training windows (0 = all)");
   AddMirrorOption(rmi, ia.get());
+  AddBalanceTurnsOption(rmi, ia.get());
   rmi->callback([ia, noise, refuse_train_options] {
     refuse_train_options();
     ml::RmiTrainOptions o;
@@ -418,10 +424,11 @@ void AddTrainCommand(CLI::App& app, int argc, char** argv) {
     o.hidden = ia->dim;
     o.transition_frames = ia->tb;
     o.mirror = !ia->no_mirror;
+    o.balance_turns = ia->balance_turns;
     o.w_root = ia->w_root;
     o.target_noise = *noise;
     const ml::RmiTrainReport r = ml::TrainRmi(o);
-    std::printf("wrote %s (+ %s.md): %d epochs, %.1f min, loss %.4f, test L1 %.4f\n", ia->out.c_str(), ia->out.c_str(),
+    std::printf("wrote %s (+ %s.md): %d epochs, %.1f min, loss %.4f, validation L1 %.4f\n", ia->out.c_str(), ia->out.c_str(),
                 r.epochs_done, r.seconds / 60.0, r.final_loss, r.test_l1);
   });
 

@@ -163,17 +163,19 @@ std::string Departures(const json& meta) {
   s << "  The paper trains the VAE for 500 epochs, the MDM (as MDM does) for far longer, the sampler for 30.\n";
   // Which generative models saw mirrored / turn-balanced data (their cards'
   // Data lines), so a comparison across the two recipes is read as such.
-  std::string augmented, plain;
+  std::string augmented, plain, balanced;
+  auto add = [](std::string& list, const std::string& file) { list += (list.empty() ? "`" : ", `") + file + "`"; };
   for (const std::string& file : ml::GenerativeModelFiles()) {
     const std::string data = CardLine(dir, file, "Data");
     if (data.empty()) continue;
-    std::string& list = data.find("mirrored") != std::string::npos ? augmented : plain;
-    list += (list.empty() ? "`" : ", `") + file + "`";
+    add(data.find("mirrored") != std::string::npos ? augmented : plain, file);
+    if (data.find("balanced to") != std::string::npos) add(balanced, file);
   }
   if (!augmented.empty())
-    s << "- **Training data augmentation**: left-right mirrored train clips (and, for the AinB-VAE, turn-balanced "
-         "windows; docs/data.md) for " << augmented << "; without: " << (plain.empty() ? "none" : plain)
-      << ". Differences between models of the two groups mix the method with the recipe.\n";
+    s << "- **Training data augmentation**: left-right mirrored train clips for " << augmented
+      << "; turn-balanced in-betweening windows (docs/data.md) for " << (balanced.empty() ? "none" : balanced)
+      << "; not mirrored: " << (plain.empty() ? "none" : plain)
+      << ". Differences between models of different recipes mix the method with the recipe.\n";
   s << "- **Sampling**: the MDM samples with " << meta.value("diffusion_steps", 50)
     << " respaced DDIM steps (not the 1000-step DDPM chain) and classifier-free guidance "
     << (meta.contains("guidance") ? meta["guidance"].dump() : std::string("(none)")) << ".\n"

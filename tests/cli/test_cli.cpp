@@ -86,6 +86,7 @@ TEST(Cli, HelpIsCompleteForEverySubcommand) {
     EXPECT_NE(r.out.find("--seed"), std::string::npos) << sub;
   }
   EXPECT_NE(Ainb("train rmi --help").out.find("--target-noise"), std::string::npos);
+  EXPECT_NE(Ainb("train rmi --help").out.find("--balance-turns"), std::string::npos);  // the AinB-VAE's data recipe
   EXPECT_NE(Ainb("train vae --help").out.find("--w-foot"), std::string::npos);
   EXPECT_NE(Ainb("nonsense").code, 0);
   // Usage names the tool, not the build path, and every option shows its default.
@@ -319,7 +320,7 @@ TEST(Cli, TrainSettingsAreFiniteAndInRange) {
                           "mdm --w-foot -1", "mdm --foot-min-alpha-bar 1", "mdm --foot-min-alpha-bar nan", "mdm --cfg-dropout nan",
                           "mdm --w-root nan", "mdm --root-encoding sideways", "mdm --w-contact nan", "mdm --max-minutes nan", "mdm --checkpoint-minutes -1",
                           "vae --w-kl nan", "vae --w-mse inf", "vae --w-foot nan", "vae --max-minutes -1", "sampler --sigma nan",
-                          "sampler --w-div nan", "rmi --target-noise nan", "wat --lr nan", "recognizer --lr nan"}) {
+                          "sampler --w-div nan", "rmi --target-noise nan", "rmi --balance-turns 0", "vae --balance-turns 65", "wat --lr nan", "recognizer --lr nan"}) {
     const std::string b(bad);
     const std::string flag = b.substr(b.find(' ') + 1, b.rfind(' ') - b.find(' ') - 1);
     const CliRun r = Ainb("train " + b + " --out /tmp/never_train.safetensors --data /nonexistent_data_dir");

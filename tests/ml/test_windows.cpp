@@ -62,4 +62,10 @@ TEST(Windows, BalanceTurnsRepeatsRareBinsUpToItsCapAndLeavesTheInputAloneAtOne) 
   const auto n = Counts(balanced);
   for (const auto& [window, count] : n) EXPECT_LE(count, 3);
   EXPECT_EQ(n.size(), Counts(w).size()) << "every window kept";
+  // The card's line gives both counts in bin order, or says it is off.
+  EXPECT_EQ(BalanceTurnsText({5, 2, 1}, {5, 4, 2}, 2),
+            "windows per heading-change bin (0-45 / 45-90 / 90-180 deg): 5 / 2 / 1, balanced to 5 / 4 / 2 (each window "
+            "at most 2x per epoch)");
+  EXPECT_EQ(BalanceTurnsText({5, 2, 1}, {5, 2, 1}, 1),
+            "windows per heading-change bin (0-45 / 45-90 / 90-180 deg): 5 / 2 / 1 (not balanced)");
 }
