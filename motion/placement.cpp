@@ -21,8 +21,10 @@ float GaitSpeedMS(Gait g) {
   }
 }
 
-float DefaultPlacementDistanceM(Gait gait, int transition_frames, float fps) {
-  return GaitSpeedMS(gait) * static_cast<float>(transition_frames + 1) / fps;
+float DefaultPlacementDistanceM(Gait gait, int transition_frames, float turn_deg, float fps) {
+  const float path = GaitSpeedMS(gait) * static_cast<float>(transition_frames + 1) / fps;
+  const float half = 0.5f * std::fabs(turn_deg) * kDegToRad;
+  return half < 1e-4f ? path : path * std::sin(half) / half;
 }
 
 PlacedStart PlacementStart(const glm::vec3& root, float yaw, const TargetPlacement& p) {

@@ -23,10 +23,15 @@ struct TargetPlacement {
 // Typical ground speed of a gait (m/s), measured on the shared mocap's gait
 // clips: Walk 1.2, Jog 2.4, Run 3.6, Step 0.6.
 float GaitSpeedMS(Gait gait);
-// The default distance: the gait's speed over the transition's frames plus
-// the one step from the last history frame to the target's first frame.
-// transition_frames comes from the transition model (never typed).
-float DefaultPlacementDistanceM(Gait gait, int transition_frames, float fps = 30.0f);
+// The default distance: where a walk at the gait's speed gets in the
+// transition's frames plus the one step from the last history frame to the
+// target's first frame, turning at a constant rate by turn_deg on the way.
+// That path is a circular arc of length L = speed * (frames + 1) / fps; its
+// chord, L * sin(t / 2) / (t / 2) for a turn of t radians, lies along
+// yaw + t / 2, the direction PlacementStart uses, so the start is the arc's
+// end (a 180-degree turn: 2L / pi, not L). transition_frames comes from the
+// transition model (never typed).
+float DefaultPlacementDistanceM(Gait gait, int transition_frames, float turn_deg, float fps = 30.0f);
 
 // Where the target's first root goes (on the ground, y = 0) and its heading.
 struct PlacedStart {

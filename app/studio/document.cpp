@@ -232,9 +232,10 @@ bool StudioDocument::PlaceTargetAt(const glm::vec3& ground_point) {
 
 motion::PlacedStart StudioDocument::PlacementPreview(int transition_frames) const {
   const auto [first, count] = HistoryRange();
-  const float dist = session_.auto_distance ? motion::DefaultPlacementDistanceM(GaitOrThrow(session_.gait), transition_frames)
+  const float turn = session_.random_turn ? 0.0f : session_.turn_deg;
+  const float dist = session_.auto_distance ? motion::DefaultPlacementDistanceM(GaitOrThrow(session_.gait), transition_frames, turn)
                                             : session_.distance_m;
-  return motion::PlacementStartAfter(*source_, first + count - 1, {session_.random_turn ? 0.0f : session_.turn_deg, dist});
+  return motion::PlacementStartAfter(*source_, first + count - 1, {turn, dist});
 }
 
 // ------------------------------------------------------------------ display

@@ -1,6 +1,7 @@
 // Target placement and its inverse (motion/placement.h).
 #include <gtest/gtest.h>
 
+#include <cmath>
 #include <cstring>
 
 #include "motion/builtin_clip.h"
@@ -10,10 +11,38 @@
 using namespace ainb::motion;
 
 TEST(Placement, DefaultDistanceIsTheGaitOverTheTransition) {
-  EXPECT_FLOAT_EQ(DefaultPlacementDistanceM(Gait::kWalk, 40), 1.2f * 41.0f / 30.0f);
-  EXPECT_FLOAT_EQ(DefaultPlacementDistanceM(Gait::kRun, 20), 3.6f * 21.0f / 30.0f);
-  EXPECT_FLOAT_EQ(DefaultPlacementDistanceM(Gait::kStep, 40, 60.0f), 0.6f * 41.0f / 60.0f);
+  EXPECT_FLOAT_EQ(DefaultPlacementDistanceM(Gait::kWalk, 40, 0.0f), 1.2f * 41.0f / 30.0f);
+  EXPECT_FLOAT_EQ(DefaultPlacementDistanceM(Gait::kRun, 20, 0.0f), 3.6f * 21.0f / 30.0f);
+  EXPECT_FLOAT_EQ(DefaultPlacementDistanceM(Gait::kStep, 40, 0.0f, 60.0f), 0.6f * 41.0f / 60.0f);
   EXPECT_FLOAT_EQ(GaitSpeedMS(Gait::kJog), 2.4f);
+  // Turning, the same path length covers less ground: 2 / pi of it at 180
+  // degrees, either way round.
+  const float path = 1.2f * 41.0f / 30.0f;
+  EXPECT_NEAR(DefaultPlacementDistanceM(Gait::kWalk, 40, 180.0f), path * 2.0f / 3.14159265f, 1e-5f);
+  EXPECT_FLOAT_EQ(DefaultPlacementDistanceM(Gait::kWalk, 40, -90.0f), DefaultPlacementDistanceM(Gait::kWalk, 40, 90.0f));
+  EXPECT_LT(DefaultPlacementDistanceM(Gait::kWalk, 40, 90.0f), path);
+  EXPECT_NEAR(DefaultPlacementDistanceM(Gait::kWalk, 40, 1e-4f), path, 1e-5f);
+}
+
+TEST(Placement, DefaultStartIsWhereAWalkTurningAtAConstantRateArrives) {
+  // Walk the path in small steps at the gait's speed, the heading turning
+  // evenly from the history's to the target's: the default placement puts
+  // the target's start at its end, for any turn and history heading.
+  const glm::vec3 root(0.4f, 0.9f, -1.0f);
+  for (float yaw : {0.0f, 2.0f, -1.2f})
+    for (float turn : {-180.0f, -135.0f, -60.0f, 0.0f, 30.0f, 90.0f, 170.0f}) {
+      SCOPED_TRACE(testing::Message() << "yaw " << yaw << " turn " << turn);
+      const int T = 40, n = 20000;
+      const float length = GaitSpeedMS(Gait::kWalk) * (T + 1) / 30.0f, t = turn * 3.14159265f / 180.0f;
+      glm::vec3 p = root;
+      for (int k = 0; k < n; ++k) {
+        const float heading = yaw + t * (static_cast<float>(k) + 0.5f) / n;
+        p += glm::vec3(std::sin(heading), 0.0f, std::cos(heading)) * (length / n);
+      }
+      const PlacedStart s = PlacementStart(root, yaw, {turn, DefaultPlacementDistanceM(Gait::kWalk, T, turn)});
+      EXPECT_NEAR(s.position.x, p.x, 1e-3f);
+      EXPECT_NEAR(s.position.z, p.z, 1e-3f);
+    }
 }
 
 TEST(Placement, StartLiesAlongTheMeanHeading) {
