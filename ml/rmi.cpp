@@ -232,7 +232,7 @@ RmiTrainReport TrainRmi(const RmiTrainOptions& o) {
     torch::NoGradGuard ng;
     net->eval();
     const WindowTensor vw = BuildInbetweenWindows(data, test, stats, windows);
-    loss_of(vw.x, vw.gait.argmax(1), torch::zeros({vw.x.size(0), c.NoiseDim()}), &rep.test_l1);
+    loss_of(vw.x, vw.gait.argmax(1), torch::zeros({vw.x.size(0), c.NoiseDim()}), &rep.val_l1);
   }
   rep.seconds = run.Seconds();
   SafetensorsFile f = ModuleToSafetensors(*net, true);
@@ -264,7 +264,7 @@ RmiTrainReport TrainRmi(const RmiTrainOptions& o) {
                 static_cast<long long>(kNoiseFullTta), static_cast<long long>(kNoiseZeroTta), static_cast<long long>(c.hidden),
                 data.root.c_str(), MirrorNote(o.mirror), rep.windows, static_cast<long long>(c.t_s), static_cast<long long>(c.t_b), o.stride,
                 balance_text.c_str(), o.w_root, o.w_velocity, o.lr, o.batch, static_cast<unsigned long long>(o.seed), rep.epochs_done, o.epochs,
-                rep.seconds / 60.0, Threads(), rep.final_loss, rep.test_l1, o.command_line.c_str());
+                rep.seconds / 60.0, Threads(), rep.final_loss, rep.val_l1, o.command_line.c_str());
   motion::WriteFileAtomic(o.out + ".md", card);
   return rep;
 }

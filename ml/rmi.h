@@ -41,7 +41,7 @@ struct RmiTrainReport {
   int epochs_done = 0;
   int windows = 0;
   double seconds = 0.0, final_loss = 0.0;
-  double test_l1 = 0.0;           // mean |error| of the normalised transition features, validation split, no noise
+  double val_l1 = 0.0;           // mean |error| of the normalised transition features, validation split, no noise
 };
 
 // Trains on the gait in-betweening windows of the train split (the

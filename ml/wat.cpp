@@ -281,7 +281,7 @@ WatTrainReport TrainWat(const WatTrainOptions& o) {
       encode(test[i], test[i], tx.data_ptr<float>() + i * L * Fd);
       tl[i] = label_of(test[i].clip_index);
     }
-    loss_of(tx, tl, torch::ones({M, T, 1}), &rep.test_rec);
+    loss_of(tx, tl, torch::ones({M, T, 1}), &rep.val_rec);
   }
   rep.seconds = run.Seconds();
   SafetensorsFile f = ModuleToSafetensors(*net, true);
@@ -308,7 +308,7 @@ WatTrainReport TrainWat(const WatTrainOptions& o) {
                 data.root.c_str(), c.actions.size(), MirrorNote(o.mirror), rep.windows, th, T, o.stride, 100.0 * o.repair_fraction, o.w_rec,
                 static_cast<long long>(c.transition), o.w_kl, o.w_dct, o.dct_keep, o.w_last, o.lr, o.batch,
                 static_cast<unsigned long long>(o.seed), rep.epochs_done, o.epochs, rep.seconds / 60.0, Threads(),
-                rep.final_loss, rep.test_rec, o.command_line.c_str());
+                rep.final_loss, rep.val_rec, o.command_line.c_str());
   motion::WriteFileAtomic(o.out + ".md", card);
   return rep;
 }

@@ -37,7 +37,7 @@ struct WatTrainOptions : TrainRunOptions {  // the shared fields: ml/train_optio
 struct WatTrainReport {
   int epochs_done = 0;
   int windows = 0;
-  double seconds = 0.0, final_loss = 0.0, test_rec = 0.0;  // test_rec: reconstruction MSE on the validation split
+  double seconds = 0.0, final_loss = 0.0, val_rec = 0.0;  // val_rec: reconstruction MSE, validation split
 };
 
 // Throws motion::Error on bad data or an unwritable output.

@@ -392,7 +392,7 @@ void AddTrainCommand(CLI::App& app, int argc, char** argv) {
     o.mirror = !wa->no_mirror;
     const ml::WatTrainReport r = ml::TrainWat(o);
     std::printf("wrote %s (+ %s.md): %d epochs, %.1f min, loss %.4f, validation reconstruction %.4f\n", wa->out.c_str(),
-                wa->out.c_str(), r.epochs_done, r.seconds / 60.0, r.final_loss, r.test_rec);
+                wa->out.c_str(), r.epochs_done, r.seconds / 60.0, r.final_loss, r.val_rec);
   });
 
   auto ia = std::make_shared<TrainArgs>(*a);
@@ -429,7 +429,7 @@ void AddTrainCommand(CLI::App& app, int argc, char** argv) {
     o.target_noise = *noise;
     const ml::RmiTrainReport r = ml::TrainRmi(o);
     std::printf("wrote %s (+ %s.md): %d epochs, %.1f min, loss %.4f, validation L1 %.4f\n", ia->out.c_str(), ia->out.c_str(),
-                r.epochs_done, r.seconds / 60.0, r.final_loss, r.test_l1);
+                r.epochs_done, r.seconds / 60.0, r.final_loss, r.val_l1);
   });
 
   rec->callback([ra, kind, refuse_train_options] {

@@ -34,7 +34,7 @@ TEST(Rmi, TrainsLoadsAndSamplesTransitionsBetweenHistoryAndTarget) {
   EXPECT_EQ(r.epochs_done, 1);
   EXPECT_EQ(r.windows, 128);
   EXPECT_TRUE(std::isfinite(r.final_loss));
-  EXPECT_GT(r.test_l1, 0.0);
+  EXPECT_GT(r.val_l1, 0.0);
   EXPECT_TRUE(std::filesystem::exists(o.out + ".md"));
 
   auto m = RmiModel::Load(o.out);
