@@ -120,6 +120,7 @@ motion::FootLockParams LockParams(const EvalOptions& o) {
   if (std::isfinite(o.foot_lock_speed)) p.contact_speed_m_s = static_cast<float>(o.foot_lock_speed);
   if (std::isfinite(o.foot_lock_release)) p.release_reach_fraction = static_cast<float>(o.foot_lock_release);
   if (o.foot_lock_lookahead >= 0) p.release_lookahead_frames = o.foot_lock_lookahead;
+  if (o.foot_lock_landing >= 0) p.landing_frames = o.foot_lock_landing;
   if (std::isfinite(o.foot_lock_clearance)) p.swing_clearance_m = static_cast<float>(o.foot_lock_clearance);
   if (std::isfinite(o.foot_lock_step_height)) p.step_height_m = static_cast<float>(o.foot_lock_step_height);
   if (std::isfinite(o.foot_lock_end_slide)) p.end_slide_limit_m = static_cast<float>(o.foot_lock_end_slide);
@@ -588,6 +589,7 @@ void PredictionTable(const EvalOptions& o, const motion::Dataset& data, const st
     meta["foot_lock_contact_speed_m_s"] = lock.contact_speed_m_s;
     meta["foot_lock_release_reach_fraction"] = lock.release_reach_fraction;
     meta["foot_lock_release_lookahead_frames"] = lock.release_lookahead_frames;
+    meta["foot_lock_landing_frames"] = lock.landing_frames;
     meta["foot_lock_step_height_m"] = lock.step_height_m;
     meta["foot_lock_end_slide_limit_m"] = lock.end_slide_limit_m;
     meta["foot_lock_steps"] = lock.steps;

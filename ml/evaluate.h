@@ -39,6 +39,9 @@ struct EvalOptions {
   double foot_lock_release = NAN;
   // The foot lock's release lookahead (frames; -1 = motion::FootLockParams').
   int foot_lock_lookahead = -1;
+  // The foot lock's landing frames (motion::FootLockParams::landing_frames;
+  // -1 = its own).
+  int foot_lock_landing = -1;
   // The foot lock as before steps and swing lift (motion::FootLockParams::
   // steps = false, swing_clearance_m = 0), to compare with.
   bool foot_lock_hold = false;

@@ -118,7 +118,9 @@ class TwoStagePredictor final : public Predictor {
               .Slice(0, target_len),
           leg_scale);
       const float turn_deg = std::isnan(o.turn_deg) ? turn_dist(rng) : o.turn_deg;
-      const float dist = std::isnan(o.distance_m) ? motion::DefaultPlacementDistanceM(gait, t_b, turn_deg) : o.distance_m;
+      const float dist = std::isnan(o.distance_m)
+                             ? motion::DefaultPlacementDistanceM(gait, t_b, turn_deg, motion::TransitionEndSpeeds(history, last, target))
+                             : o.distance_m;
       // Exactly at the origin facing +Z first (the model's frame 0 is only
       // nearly canonical), then placed.
       as_made.push_back(target);

@@ -107,7 +107,7 @@ bool FootLockJob::Validate() const {
   if (!skeleton || !IsCanonicalTopology(*skeleton) || frame_count < 1 || params.blend_frames < 0 || !(fps > 0.0f) ||
       !(params.max_catch_up_m_s > 0.0f) ||
       !(params.max_reach_fraction > 0.0f && params.max_reach_fraction <= 1.0f) || !(params.end_slide_limit_m >= 0.0f) ||
-      params.release_lookahead_frames < 0)
+      params.release_lookahead_frames < 0 || params.landing_frames < 0)
     return false;
   const size_t f = static_cast<size_t>(frame_count), n = kCanonicalJointCount;
   return first_editable >= 0 && (end_editable < 0 || (end_editable >= first_editable && end_editable <= frame_count)) &&
@@ -353,7 +353,34 @@ bool FootLockJob::Run() const {
 std::vector<uint8_t> LockContacts(const Clip& clip, const FootLockParams& params) {
   ContactParams rule;
   rule.contact_speed_threshold_m_s = params.contact_speed_m_s;
-  return AnalyzeContacts(clip, rule).contact;
+  std::vector<uint8_t> contact = AnalyzeContacts(clip, rule).contact;
+  if (params.landing_frames <= 0) return contact;
+  const int frames = clip.FrameCount();
+  const std::vector<glm::vec3> pos = GlobalPositions(clip);
+  const float settled = kRule.contact_speed_threshold_m_s;
+  std::vector<float> speed(static_cast<size_t>(frames));
+  for (int slot = 0; slot < kFootSlotCount; ++slot) {
+    const int joint = FootSlotJoint(slot);
+    // The rule's speed: central difference over the neighbouring frames.
+    for (int f = 0; f < frames; ++f) {
+      const int a = std::max(f - 1, 0), b = std::min(f + 1, frames - 1);
+      const glm::vec3 d = pos[static_cast<size_t>(b) * kCanonicalJointCount + joint] - pos[static_cast<size_t>(a) * kCanonicalJointCount + joint];
+      speed[f] = b > a ? Flat(d) * clip.Fps() / static_cast<float>(b - a) : 0.0f;
+    }
+    auto in = [&](int f) -> uint8_t& { return contact[static_cast<size_t>(f) * kFootSlotCount + slot]; };
+    for (int f = 0; f < frames;) {
+      if (!in(f)) {
+        ++f;
+        continue;
+      }
+      int last = f;
+      while (last + 1 < frames && in(last + 1)) ++last;
+      // Landing: still at or above the rule's speed and slowing down.
+      for (int g = f; g < last && g - f < params.landing_frames && speed[g] >= settled && speed[g + 1] < speed[g]; ++g) in(g) = 0;
+      f = last + 1;
+    }
+  }
+  return contact;
 }
 
 FootLockResult LockFeet(const Clip& clip, int first_editable, const std::vector<uint8_t>& contact, const FootLockParams& params,

@@ -71,8 +71,9 @@ struct FootLockParams {
   // most this far away horizontally (m, >= 0); farther, the foot stays held
   // and steps there instead, landing just before the end context (with
   // `steps` only): a foot does not skate across the floor to meet it.
-  // Chosen on the validation split (README, "Foot lock").
-  float end_slide_limit_m = 0.1f;
+  // Chosen on the validation split (README, "Foot lock", "End steps" and
+  // "Landing frames": 10 cm before the landing frames, 5 cm with them).
+  float end_slide_limit_m = 0.05f;
   // A toe not held that moves over the floor faster than the skating speed
   // is lifted up to this height (m, >= 0; 0 = never), fully from the
   // contact speed on (motion/contacts.h's thresholds): a swing foot does not
@@ -83,6 +84,14 @@ struct FootLockParams {
   // generated feet skate faster than real planted ones ever move, and a low
   // toe is planted, not flying. Chosen on the validation split (README).
   float contact_speed_m_s = 2.0f;
+  // ... and each of those runs begins after its landing: up to this many of
+  // its first frames (>= 0) where the foot is still slowing down from the
+  // rule's own contact speed (1 m/s) or faster are the foot coming down, not
+  // planted, so the hold starts where it settles instead of short of it (a
+  // real foot lands in 1-2 frames at 30 fps; one that keeps slowing longer
+  // skates and is held). 0 = runs as the speed limit gives them. Chosen on
+  // the validation split (README, "Landing frames").
+  int landing_frames = 2;
 };
 
 // One clip through the lock. Allocates nothing.
@@ -115,7 +124,8 @@ struct FootLockResult {
   int unreachable_frames = 0;  // frames where either leg could not reach its lock
 };
 // The contacts LockFeet finds without flags: motion/contacts.h's rule with
-// the lock's speed limit (params.contact_speed_m_s). frames * 4.
+// the lock's speed limit (params.contact_speed_m_s), each run without its
+// landing frames (params.landing_frames). frames * 4.
 std::vector<uint8_t> LockContacts(const Clip& clip, const FootLockParams& params = {});
 
 // The job on a whole clip (allocating wrapper). `contact` as for the job;

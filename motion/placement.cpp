@@ -21,8 +21,26 @@ float GaitSpeedMS(Gait g) {
   }
 }
 
-float DefaultPlacementDistanceM(Gait gait, int transition_frames, float turn_deg, float fps) {
-  const float path = GaitSpeedMS(gait) * static_cast<float>(transition_frames + 1) / fps;
+float GroundSpeedMS(const Clip& clip, int first, int last) {
+  if (first >= last) return 0.0f;
+  float d = 0.0f;
+  for (int f = first + 1; f <= last; ++f) {
+    const glm::vec3 step = clip.RootTranslation(f) - clip.RootTranslation(f - 1);
+    d += std::sqrt(step.x * step.x + step.z * step.z);
+  }
+  return d / static_cast<float>(last - first) * clip.Fps();
+}
+
+PlacementSpeeds TransitionEndSpeeds(const Clip& history, int last, const Clip& target) {
+  return {GroundSpeedMS(history, std::max(last - kPlacementSpeedPairs, 0), last),
+          GroundSpeedMS(target, 0, std::min(kPlacementSpeedPairs, target.FrameCount() - 1))};
+}
+
+float DefaultPlacementDistanceM(Gait gait, int transition_frames, float turn_deg, PlacementSpeeds ends, float fps) {
+  const float v_gait = GaitSpeedMS(gait);
+  const float v_from = std::isnan(ends.history_m_s) ? v_gait : ends.history_m_s;
+  const float v_to = std::isnan(ends.target_m_s) ? v_gait : ends.target_m_s;
+  const float path = (v_from + v_gait + v_to) / 3.0f * static_cast<float>(transition_frames + 1) / fps;
   const float half = 0.5f * std::fabs(turn_deg) * kDegToRad;
   return half < 1e-4f ? path : path * std::sin(half) / half;
 }

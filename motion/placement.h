@@ -4,6 +4,8 @@
 // yaw about +Y in radians, 0 = facing +Z, as motion/kinematics.h).
 #pragma once
 
+#include <cmath>
+
 #include <glm/vec3.hpp>
 
 #include "motion/clip.h"
@@ -23,15 +25,38 @@ struct TargetPlacement {
 // Typical ground speed of a gait (m/s), measured on the shared mocap's gait
 // clips: Walk 1.2, Jog 2.4, Run 3.6, Step 0.6.
 float GaitSpeedMS(Gait gait);
-// The default distance: where a walk at the gait's speed gets in the
-// transition's frames plus the one step from the last history frame to the
-// target's first frame, turning at a constant rate by turn_deg on the way.
-// That path is a circular arc of length L = speed * (frames + 1) / fps; its
-// chord, L * sin(t / 2) / (t / 2) for a turn of t radians, lies along
-// yaw + t / 2, the direction PlacementStart uses, so the start is the arc's
-// end (a 180-degree turn: 2L / pi, not L). transition_frames comes from the
-// transition model (never typed).
-float DefaultPlacementDistanceM(Gait gait, int transition_frames, float turn_deg, float fps = 30.0f);
+// Ground speeds at a transition's two ends (m/s, >= 0): the history's over
+// its last frames and the target's over its first (GroundSpeedMS, over
+// kPlacementSpeedPairs frame pairs: the transition model's context). NaN =
+// not known (before the target exists): the gait's speed.
+struct PlacementSpeeds {
+  float history_m_s = NAN;
+  float target_m_s = NAN;
+};
+// Frame pairs GroundSpeedMS averages at each end of a transition.
+constexpr int kPlacementSpeedPairs = 5;
+// Mean horizontal root speed (m/s) over the frame pairs (first, last] of a
+// clip (0 <= first < last < frames); 0 when first >= last.
+float GroundSpeedMS(const Clip& clip, int first, int last);
+// The ends' speeds of a transition from frame `last` of `history` into
+// `target` (its frame 0 on), each over up to kPlacementSpeedPairs pairs.
+PlacementSpeeds TransitionEndSpeeds(const Clip& history, int last, const Clip& target);
+
+// The default distance: where a body walking from the history's speed up
+// towards the gait's and down to the target's gets in the transition's
+// frames plus the one step from the last history frame to the target's
+// first frame, turning at a constant rate by turn_deg on the way. Its speed
+// profile is the quadratic Bezier from the history's speed through the
+// gait's to the target's, whose mean is (v_history + v_gait + v_target) / 3
+// (the gait's speed when both ends move at it); the path is a circular arc
+// of length L = that mean * (frames + 1) / fps, and its chord,
+// L * sin(t / 2) / (t / 2) for a turn of t radians, lies along yaw + t / 2,
+// the direction PlacementStart uses, so the start is the arc's end (a
+// 180-degree turn: 2L / pi, not L). Chosen on the validation split over the
+// gait's speed alone (README, "Prediction"). transition_frames comes from
+// the transition model (never typed).
+float DefaultPlacementDistanceM(Gait gait, int transition_frames, float turn_deg, PlacementSpeeds ends = {},
+                                float fps = 30.0f);
 
 // Where the target's first root goes (on the ground, y = 0) and its heading.
 struct PlacedStart {

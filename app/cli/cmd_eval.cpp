@@ -252,6 +252,10 @@ void AddEvalCommand(CLI::App& app, int argc, char** argv) {
   cmd->add_option("--foot-lock-lookahead", a->o.foot_lock_lookahead,
                   "The foot lock also lets a planted foot go when it will be that far within this many frames (default: its own)")
       ->check(CLI::Range(0, 30));
+  cmd->add_option("--foot-lock-landing", a->o.foot_lock_landing,
+                  "The foot lock starts a hold after up to this many landing frames of its contact run, where the foot still slows "
+                  "down from 1 m/s or faster (0 = none; default: its own)")
+      ->check(CLI::Range(0, 30));
   cmd->add_option("--foot-lock-step-height", a->o.foot_lock_step_height,
                   "How high the foot lock lifts a stepping foot at the middle of its step, m (default: its own)")
       ->check(FiniteIn(0.0, 0.3));

@@ -233,9 +233,15 @@ bool StudioDocument::PlaceTargetAt(const glm::vec3& ground_point) {
 motion::PlacedStart StudioDocument::PlacementPreview(int transition_frames) const {
   const auto [first, count] = HistoryRange();
   const float turn = session_.random_turn ? 0.0f : session_.turn_deg;
-  const float dist = session_.auto_distance ? motion::DefaultPlacementDistanceM(GaitOrThrow(session_.gait), transition_frames, turn)
-                                            : session_.distance_m;
-  return motion::PlacementStartAfter(*source_, first + count - 1, {turn, dist});
+  // Before predicting, the targets' start speeds are not known yet: the
+  // gait's stands in for them, so each sample's start lies near the arrow.
+  const int last = first + count - 1;
+  motion::PlacementSpeeds ends;
+  ends.history_m_s = motion::GroundSpeedMS(*source_, std::max(last - motion::kPlacementSpeedPairs, first), last);
+  const float dist = session_.auto_distance
+                         ? motion::DefaultPlacementDistanceM(GaitOrThrow(session_.gait), transition_frames, turn, ends)
+                         : session_.distance_m;
+  return motion::PlacementStartAfter(*source_, last, {turn, dist});
 }
 
 // ------------------------------------------------------------------ display

@@ -49,8 +49,10 @@ class FakePredictor : public ml::Predictor {
     for (int s = 0; s < o.samples; ++s) {
       // Each sample draws its own turn from the seed when asked to.
       const float turn = std::isnan(o.turn_deg) ? std::fmod(static_cast<float>(o.seed * 37 + s * 53), 148.0f) - 74.0f : o.turn_deg;
-      const float dist = std::isnan(o.distance_m) ? motion::DefaultPlacementDistanceM(gait, kTransitionFrames, turn) : o.distance_m;
       const motion::Clip piece = walk_.Slice(static_cast<int>((o.seed * 7 + s * 5) % 20), kTargetFrames);
+      const float dist = std::isnan(o.distance_m)
+                             ? motion::DefaultPlacementDistanceM(gait, kTransitionFrames, turn, motion::TransitionEndSpeeds(history, last, piece))
+                             : o.distance_m;
       const motion::Clip target = motion::PlaceTarget(piece, motion::PlacementStartAfter(history, last, {turn, dist}));
       p.samples.push_back(Assemble(history, target, turn, dist));
       p.samples.back().target_as_made = piece;

@@ -2,6 +2,7 @@
 // selection and compare refused without a prediction, exports of the source.
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <cmath>
 #include <cstdlib>
 #include <filesystem>
@@ -9,6 +10,7 @@
 
 #include "app/studio/document.h"
 #include "motion/error.h"
+#include "motion/placement.h"
 #include "test_support.h"
 
 using namespace ainb::studio;
@@ -131,7 +133,11 @@ TEST_F(DocumentTest, SelectionAndPlacementNeedAPrediction) {
   const auto [first, count] = doc.HistoryRange();
   const glm::vec3 p = doc.Source().RootTranslation(first + count - 1);
   const glm::vec3 ahead = doc.PlacementPreview(40).position;  // auto distance, no turn
-  EXPECT_NEAR(glm::length(glm::vec2(ahead.x - p.x, ahead.z - p.z)), 1.2f * 41.0f / 30.0f, 1e-4f);
+  // From the history's speed over its last frames via the gait's (Walk),
+  // the gait's standing in for the target's, not known yet.
+  const int last = first + count - 1;
+  const float from = ainb::motion::GroundSpeedMS(doc.Source(), std::max(last - ainb::motion::kPlacementSpeedPairs, first), last);
+  EXPECT_NEAR(glm::length(glm::vec2(ahead.x - p.x, ahead.z - p.z)), (from + 2.4f) / 3.0f * 41.0f / 30.0f, 1e-4f);
   EXPECT_TRUE(doc.PlaceTargetAt(ahead));
   EXPECT_NEAR(doc.Session().turn_deg, 0.0f, 0.05f);
   EXPECT_FALSE(doc.Session().auto_distance);

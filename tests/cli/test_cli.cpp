@@ -302,7 +302,8 @@ TEST(Cli, EvalFootLockSettingsHaveRanges) {
   // before any data loads, each naming its flag, nothing written.
   fs::remove_all("/tmp/never_eval");
   for (const char* bad : {"--foot-lock-lookahead -1", "--foot-lock-lookahead 31", "--foot-lock-step-height 0.5",
-                          "--foot-lock-step-height nan", "--foot-lock-release 1.5"}) {
+                          "--foot-lock-step-height nan", "--foot-lock-release 1.5", "--foot-lock-landing -1",
+                          "--foot-lock-landing 31"}) {
     const CliRun r = Ainb(std::string("eval --out /tmp/never_eval --foot-lock ") + bad);
     EXPECT_NE(r.code, 0) << bad << ": " << r.out;
     EXPECT_NE(r.out.find(std::string(bad).substr(0, std::string(bad).find(' '))), std::string::npos) << bad << ": " << r.out;

@@ -79,6 +79,53 @@ TEST(FootLock, ASlidingPlantedFootEndsStill) {
   EXPECT_LT(AnalyzeContacts(r.clip).stats.mean_sliding_cm_s, 0.3f * before.stats.mean_sliding_cm_s);
 }
 
+// One standing pose (the built-in walk's first, 6 cm lower) carried over
+// the floor at speed(f) m/s between frames f and f + 1, 20 frames.
+static Clip Carried(float (*speed)(int)) {
+  ClipData d = MakeBuiltinWalk().Slice(0, 20).Data();
+  float x = 0.0f;
+  for (int f = 0; f < 20; ++f) {
+    for (int j = 0; j < 24; ++j) d.local_rotations[f * 24 + j] = d.local_rotations[j];
+    d.root_translation_m[f] = d.root_translation_m[0] + glm::vec3(x, -0.06f, 0.0f);
+    x += speed(f) / d.fps;
+  }
+  return Clip::Create(std::move(d));
+}
+
+TEST(FootLock, AContactRunBeginsAfterItsLanding) {
+  // Carried at 1.8, 1.6, 1.4, 0.5 m/s, then still: every low foot joint
+  // comes down slowing from above the rule's 1 m/s, under the lock's 2 m/s.
+  const Clip c = Carried([](int f) {
+    const float steps[] = {1.8f, 1.6f, 1.4f, 0.5f};
+    return f < 4 ? steps[f] : 0.0f;
+  });
+  FootLockParams none, more;
+  none.landing_frames = 0;
+  more.landing_frames = 5;
+  const std::vector<uint8_t> whole = LockContacts(c, none), trimmed = LockContacts(c), longer = LockContacts(c, more);
+  int planted = 0;
+  for (int slot = 0; slot < 4; ++slot) {
+    if (!whole[10 * 4 + slot]) continue;  // a foot joint up in this pose
+    ++planted;
+    SCOPED_TRACE(testing::Message() << "slot " << slot);
+    // The speed limit alone: in contact from frame 0 (1.8 m/s).
+    for (int f = 0; f < 20; ++f) EXPECT_TRUE(whole[f * 4 + slot]) << f;
+    // Frames 0 and 1 (1.8, 1.7 m/s, slowing) are the landing; the hold
+    // starts at frame 2 (at most landing_frames = 2 of them).
+    EXPECT_FALSE(trimmed[0 * 4 + slot]);
+    EXPECT_FALSE(trimmed[1 * 4 + slot]);
+    for (int f = 2; f < 20; ++f) EXPECT_TRUE(trimmed[f * 4 + slot]) << f;
+    // With more allowed, it ends where the foot is below 1 m/s (frame 3: 0.95).
+    EXPECT_FALSE(longer[2 * 4 + slot]);
+    for (int f = 3; f < 20; ++f) EXPECT_TRUE(longer[f * 4 + slot]) << f;
+  }
+  EXPECT_GT(planted, 0);
+  // Carried at a steady 1.5 m/s: not slowing down, so no landing, the
+  // skating foot is held from its first frame.
+  const Clip skating = Carried([](int) { return 1.5f; });
+  EXPECT_EQ(LockContacts(skating), LockContacts(skating, none));
+}
+
 TEST(FootLock, BonesKeepTheirLengthsAndTheRootIsAsGenerated) {
   const Clip in = Drifting(0.6f);
   const Clip out = LockFeet(in, 0).clip;

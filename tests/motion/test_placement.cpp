@@ -13,7 +13,7 @@ using namespace ainb::motion;
 TEST(Placement, DefaultDistanceIsTheGaitOverTheTransition) {
   EXPECT_FLOAT_EQ(DefaultPlacementDistanceM(Gait::kWalk, 40, 0.0f), 1.2f * 41.0f / 30.0f);
   EXPECT_FLOAT_EQ(DefaultPlacementDistanceM(Gait::kRun, 20, 0.0f), 3.6f * 21.0f / 30.0f);
-  EXPECT_FLOAT_EQ(DefaultPlacementDistanceM(Gait::kStep, 40, 0.0f, 60.0f), 0.6f * 41.0f / 60.0f);
+  EXPECT_FLOAT_EQ(DefaultPlacementDistanceM(Gait::kStep, 40, 0.0f, {}, 60.0f), 0.6f * 41.0f / 60.0f);
   EXPECT_FLOAT_EQ(GaitSpeedMS(Gait::kJog), 2.4f);
   // Turning, the same path length covers less ground: 2 / pi of it at 180
   // degrees, either way round.
@@ -22,6 +22,41 @@ TEST(Placement, DefaultDistanceIsTheGaitOverTheTransition) {
   EXPECT_FLOAT_EQ(DefaultPlacementDistanceM(Gait::kWalk, 40, -90.0f), DefaultPlacementDistanceM(Gait::kWalk, 40, 90.0f));
   EXPECT_LT(DefaultPlacementDistanceM(Gait::kWalk, 40, 90.0f), path);
   EXPECT_NEAR(DefaultPlacementDistanceM(Gait::kWalk, 40, 1e-4f), path, 1e-5f);
+}
+
+TEST(Placement, DefaultDistanceRisesFromTheHistorysSpeedViaTheGaitsToTheTargets) {
+  const float path = 1.2f * 41.0f / 30.0f;
+  // Both ends at the gait's speed, or not known: the gait's speed throughout.
+  EXPECT_FLOAT_EQ(DefaultPlacementDistanceM(Gait::kWalk, 40, 0.0f, {1.2f, 1.2f}), path);
+  EXPECT_FLOAT_EQ(DefaultPlacementDistanceM(Gait::kWalk, 40, 0.0f, {NAN, 1.2f}), path);
+  // From standing to standing: the Bezier profile 0 -> 1.2 -> 0 averages a third.
+  EXPECT_NEAR(DefaultPlacementDistanceM(Gait::kWalk, 40, 0.0f, {0.0f, 0.0f}), path / 3.0f, 1e-6f);
+  // A run into a walk into a standing target: (3.6 + 1.2 + 0) / 3 of the time.
+  EXPECT_NEAR(DefaultPlacementDistanceM(Gait::kWalk, 40, 0.0f, {3.6f, 0.0f}), 1.6f * 41.0f / 30.0f, 1e-5f);
+  // The turn's chord applies to that path as to any.
+  EXPECT_NEAR(DefaultPlacementDistanceM(Gait::kWalk, 40, 180.0f, {0.6f, 0.3f}), 0.7f * 41.0f / 30.0f * 2.0f / 3.14159265f, 1e-5f);
+}
+
+TEST(Placement, EndSpeedsAreTheRootsGroundSpeedOverTheContextFrames) {
+  // A root whose ground speed steps from 1 to 2 m/s at frame 20 (and moves
+  // up and down, which does not count).
+  ClipData d = MakeBuiltinWalk().Slice(0, 40).Data();
+  float x = 0.0f;
+  for (size_t f = 0; f < d.root_translation_m.size(); ++f) {
+    d.root_translation_m[f] = glm::vec3(x, 0.9f + 0.05f * (f % 2), 0.0f);
+    x += (f < 20 ? 1.0f : 2.0f) / d.fps;
+  }
+  const Clip c = Clip::Create(std::move(d));
+  EXPECT_NEAR(GroundSpeedMS(c, 0, 10), 1.0f, 1e-4f);
+  EXPECT_NEAR(GroundSpeedMS(c, 30, 39), 2.0f, 1e-4f);
+  EXPECT_NEAR(GroundSpeedMS(c, 18, 22), 1.5f, 1e-4f);  // pairs 19, 20 at 1; 21, 22 at 2
+  EXPECT_EQ(GroundSpeedMS(c, 5, 5), 0.0f);
+  // The history's last kPlacementSpeedPairs pairs, the target's first.
+  const PlacementSpeeds s = TransitionEndSpeeds(c.Slice(0, 20), 19, c.Slice(20, 20));
+  EXPECT_NEAR(s.history_m_s, 1.0f, 1e-4f);
+  EXPECT_NEAR(s.target_m_s, 2.0f, 1e-4f);
+  // A history shorter than the context: what it has.
+  EXPECT_NEAR(TransitionEndSpeeds(c.Slice(0, 3), 2, c.Slice(20, 2)).history_m_s, 1.0f, 1e-4f);
 }
 
 TEST(Placement, DefaultStartIsWhereAWalkTurningAtAConstantRateArrives) {
