@@ -353,10 +353,10 @@ bool FootLockJob::Run() const {
 std::vector<uint8_t> LockContacts(const Clip& clip, const FootLockParams& params) {
   ContactParams rule;
   rule.contact_speed_threshold_m_s = params.contact_speed_m_s;
-  std::vector<uint8_t> contact = AnalyzeContacts(clip, rule).contact;
-  if (params.landing_frames <= 0) return contact;
   const int frames = clip.FrameCount();
   const std::vector<glm::vec3> pos = GlobalPositions(clip);
+  std::vector<uint8_t> contact = AnalyzeContacts(Span<const glm::vec3>(pos), frames, clip.Fps(), rule).contact;
+  if (params.landing_frames <= 0) return contact;
   const float settled = kRule.contact_speed_threshold_m_s;
   std::vector<float> speed(static_cast<size_t>(frames));
   for (int slot = 0; slot < kFootSlotCount; ++slot) {
