@@ -19,6 +19,7 @@ using namespace ainb::ml;
 #include "ml/predictor.h"
 #include "motion/builtin_clip.h"
 #include "motion/kinematics.h"
+#include "motion/placement.h"
 #include "motion/rotation.h"
 #include "motion/contacts.h"
 #include "motion/contact_heights.h"
@@ -58,6 +59,21 @@ TEST(Predictor, PipelineShapesPlacementDeterminismAndErrors) {
   const glm::vec3 d = s.clip.RootTranslation(20) - history.RootTranslation(9);
   EXPECT_NEAR(std::sqrt(d.x * d.x + d.z * d.z), 2.0f, 0.02f);
   EXPECT_NEAR(motion::WrapAngle(motion::RootHeadingRad(s.clip, 20) - motion::RootHeadingRad(history, 9)), 1.5708f, 0.05f);
+  {
+    // The default distance: each sample's from the history's end speed and
+    // its own target's start speed (motion::DefaultPlacementDistanceM).
+    PredictOptions od = o;
+    od.distance_m = NAN;
+    const Prediction def = p->Predict(history, "kick", motion::Gait::kWalk, od);
+    for (const PredictedSample& t : def.samples) {
+      ASSERT_TRUE(t.target_as_made.has_value());
+      const float want = motion::DefaultPlacementDistanceM(motion::Gait::kWalk, 10, 90.0f,
+                                                           motion::TransitionEndSpeeds(history, 9, *t.target_as_made));
+      EXPECT_NEAR(t.distance_m, want, 1e-5f);
+      const glm::vec3 dd = t.clip.RootTranslation(20) - history.RootTranslation(9);
+      EXPECT_NEAR(std::sqrt(dd.x * dd.x + dd.z * dd.z), want, 0.02f);
+    }
+  }
   // Reproducible from the seed, different with another.
   const Prediction b = p->Predict(history, "kick", motion::Gait::kWalk, o);
   EXPECT_EQ(b.samples[2].clip.RootTranslation(30), a.samples[2].clip.RootTranslation(30));
