@@ -33,7 +33,8 @@ foreach(f builtin.json builtin.png bvh/sample_0.bvh bvh/sample_2.bvh)
 endforeach()
 file(READ ${OUT}/builtin.json report)
 foreach(key segments transition_heading_change_deg mean_sliding_cm_s timings_ms
-            transition_sliding_raw target_sliding target_sliding_raw foot_lock_unreachable_frames)
+            transition_sliding_raw target_sliding target_sliding_raw foot_lock_unreachable_frames
+            default_distance history_speed_m_s target_speed_m_s)
   string(FIND "${report}" "\"${key}\"" at)
   if(at LESS 0)
     message(FATAL_ERROR "report lacks ${key}")

@@ -16,6 +16,7 @@
 #include "motion/file_util.h"
 #include "motion/foot_lock.h"
 #include "motion/gltf_export.h"
+#include "motion/placement.h"
 #include "renderer/clip_view.h"
 #include "renderer/render_job.h"
 #include "renderer/surface.h"
@@ -184,7 +185,17 @@ void RunPredict(const PredictArgs& a) {
     for (const auto& s : p.samples) {
       nlohmann::ordered_json js;
       for (const auto& seg : s.segments) js["segments"].push_back({{"name", motion::SegmentName(seg.kind)}, {"first", seg.first}, {"count", seg.count}});
-      js["placement"] = {{"turn_deg", s.turn_deg}, {"distance_m", s.distance_m}};
+      js["placement"] = {{"turn_deg", s.turn_deg}, {"distance_m", s.distance_m}, {"default_distance", std::isnan(a.distance)}};
+      // The ground speeds at the last transition's ends, the ones the
+      // default distance follows (motion::DefaultPlacementDistanceM).
+      if (const int t = ml::LastTransitionSegment(s); t >= 0) {
+        const motion::Segment& tr = s.segments[t];
+        const int target_first = tr.first + tr.count;
+        const motion::PlacementSpeeds ends = motion::TransitionEndSpeeds(
+            s.clip, tr.first - 1, s.clip.Slice(target_first, s.clip.FrameCount() - target_first));
+        js["placement"]["history_speed_m_s"] = ends.history_m_s;
+        js["placement"]["target_speed_m_s"] = ends.target_m_s;
+      }
       js["transition_heading_change_deg"] = s.transition_heading_change_deg;
       js["raw_join_gap_m"] = {{"start", s.raw_start_gap_m}, {"end", s.raw_end_gap_m}};
       const Feet& ft = feet[j["samples"].size()];
