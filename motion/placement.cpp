@@ -31,9 +31,12 @@ float GroundSpeedMS(const Clip& clip, int first, int last) {
   return d / static_cast<float>(last - first) * clip.Fps();
 }
 
+float HistoryEndSpeedMS(const Clip& history, int last, int first) {
+  return GroundSpeedMS(history, std::max(last - kPlacementSpeedPairs, first), last);
+}
+
 PlacementSpeeds TransitionEndSpeeds(const Clip& history, int last, const Clip& target) {
-  return {GroundSpeedMS(history, std::max(last - kPlacementSpeedPairs, 0), last),
-          GroundSpeedMS(target, 0, std::min(kPlacementSpeedPairs, target.FrameCount() - 1))};
+  return {HistoryEndSpeedMS(history, last), GroundSpeedMS(target, 0, std::min(kPlacementSpeedPairs, target.FrameCount() - 1))};
 }
 
 float DefaultPlacementDistanceM(Gait gait, int transition_frames, float turn_deg, PlacementSpeeds ends, float fps) {

@@ -38,6 +38,9 @@ constexpr int kPlacementSpeedPairs = 5;
 // Mean horizontal root speed (m/s) over the frame pairs (first, last] of a
 // clip (0 <= first < last < frames); 0 when first >= last.
 float GroundSpeedMS(const Clip& clip, int first, int last);
+// The ground speed at frame `last` of a history, over its last
+// kPlacementSpeedPairs frame pairs, or as many as there are from `first` on.
+float HistoryEndSpeedMS(const Clip& history, int last, int first = 0);
 // The ends' speeds of a transition from frame `last` of `history` into
 // `target` (its frame 0 on), each over up to kPlacementSpeedPairs pairs.
 PlacementSpeeds TransitionEndSpeeds(const Clip& history, int last, const Clip& target);

@@ -237,7 +237,7 @@ motion::PlacedStart StudioDocument::PlacementPreview(int transition_frames) cons
   // gait's stands in for them, so each sample's start lies near the arrow.
   const int last = first + count - 1;
   motion::PlacementSpeeds ends;
-  ends.history_m_s = motion::GroundSpeedMS(*source_, std::max(last - motion::kPlacementSpeedPairs, first), last);
+  ends.history_m_s = motion::HistoryEndSpeedMS(*source_, last, first);
   const float dist = session_.auto_distance
                          ? motion::DefaultPlacementDistanceM(GaitOrThrow(session_.gait), transition_frames, turn, ends)
                          : session_.distance_m;

@@ -2,7 +2,6 @@
 // selection and compare refused without a prediction, exports of the source.
 #include <gtest/gtest.h>
 
-#include <algorithm>
 #include <cmath>
 #include <cstdlib>
 #include <filesystem>
@@ -136,7 +135,7 @@ TEST_F(DocumentTest, SelectionAndPlacementNeedAPrediction) {
   // From the history's speed over its last frames via the gait's (Walk),
   // the gait's standing in for the target's, not known yet.
   const int last = first + count - 1;
-  const float from = ainb::motion::GroundSpeedMS(doc.Source(), std::max(last - ainb::motion::kPlacementSpeedPairs, first), last);
+  const float from = ainb::motion::HistoryEndSpeedMS(doc.Source(), last, first);
   EXPECT_NEAR(glm::length(glm::vec2(ahead.x - p.x, ahead.z - p.z)), (from + 2.4f) / 3.0f * 41.0f / 30.0f, 1e-4f);
   EXPECT_TRUE(doc.PlaceTargetAt(ahead));
   EXPECT_NEAR(doc.Session().turn_deg, 0.0f, 0.05f);

@@ -55,8 +55,10 @@ TEST(Placement, EndSpeedsAreTheRootsGroundSpeedOverTheContextFrames) {
   const PlacementSpeeds s = TransitionEndSpeeds(c.Slice(0, 20), 19, c.Slice(20, 20));
   EXPECT_NEAR(s.history_m_s, 1.0f, 1e-4f);
   EXPECT_NEAR(s.target_m_s, 2.0f, 1e-4f);
-  // A history shorter than the context: what it has.
+  // A history shorter than the context: what it has; not before `first`.
   EXPECT_NEAR(TransitionEndSpeeds(c.Slice(0, 3), 2, c.Slice(20, 2)).history_m_s, 1.0f, 1e-4f);
+  EXPECT_NEAR(HistoryEndSpeedMS(c, 30), 2.0f, 1e-4f);
+  EXPECT_NEAR(HistoryEndSpeedMS(c, 22, 18), 1.5f, 1e-4f);  // 4 pairs from frame 18, not 5
 }
 
 TEST(Placement, DefaultStartIsWhereAWalkTurningAtAConstantRateArrives) {
