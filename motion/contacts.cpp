@@ -21,6 +21,15 @@ int FootSlotJoint(int slot) {
   return joints[slot];
 }
 
+float FootSpeedMS(Span<const glm::vec3> positions, int frame_count, float fps, int frame, int slot) {
+  const int a = std::max(frame - 1, 0), b = std::min(frame + 1, frame_count - 1);
+  if (b <= a) return 0.0f;
+  const int j = FootSlotJoint(slot);
+  return HorizontalDistance(positions[static_cast<size_t>(b) * kCanonicalJointCount + j],
+                            positions[static_cast<size_t>(a) * kCanonicalJointCount + j]) *
+         fps / static_cast<float>(b - a);
+}
+
 bool FootContactJob::Validate() const {
   const size_t frames = static_cast<size_t>(frame_count);
   return fps > 0.0f && frame_count >= 1 && global_positions_m.size() == frames * kCanonicalJointCount &&
@@ -34,8 +43,7 @@ bool FootContactJob::Run() const {
   };
   for (int f = 0; f < frame_count; ++f) {
     for (int s = 0; s < kFootSlotCount; ++s) {
-      const int a = std::max(f - 1, 0), b = std::min(f + 1, frame_count - 1);
-      const float speed = b > a ? HorizontalDistance(pos(b, s), pos(a, s)) * fps / (b - a) : 0.0f;
+      const float speed = FootSpeedMS(global_positions_m, frame_count, fps, f, s);
       const float height = pos(f, s).y - params.floor_height_m;
       const float limit = IsToe(s) ? params.toe_height_threshold_m : params.ankle_height_threshold_m;
       contact[static_cast<size_t>(f) * kFootSlotCount + s] =

@@ -14,6 +14,11 @@ enum FootJointSlot : int { kLeftAnkleSlot = 0, kLeftToeSlot, kRightAnkleSlot, kR
 // Canonical joint index of each slot (left_ankle, left_foot, right_ankle,
 // right_foot).
 int FootSlotJoint(int slot);
+// The horizontal speed (m/s) of foot slot `slot` at frame `frame` that the
+// contact rule compares with its speed limit: the central difference over
+// the neighbouring frames (one-sided at the clip's ends, 0 for one frame).
+// global_positions_m: frame_count * 24, canonical order.
+float FootSpeedMS(Span<const glm::vec3> global_positions_m, int frame_count, float fps, int frame, int slot);
 
 // Thresholds of the contact and sliding measures. Heights are above the
 // floor plane y = floor_height_m.

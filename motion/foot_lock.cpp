@@ -358,15 +358,8 @@ std::vector<uint8_t> LockContacts(const Clip& clip, const FootLockParams& params
   std::vector<uint8_t> contact = AnalyzeContacts(Span<const glm::vec3>(pos), frames, clip.Fps(), rule).contact;
   if (params.landing_frames <= 0) return contact;
   const float settled = kRule.contact_speed_threshold_m_s;
-  std::vector<float> speed(static_cast<size_t>(frames));
   for (int slot = 0; slot < kFootSlotCount; ++slot) {
-    const int joint = FootSlotJoint(slot);
-    // The rule's speed: central difference over the neighbouring frames.
-    for (int f = 0; f < frames; ++f) {
-      const int a = std::max(f - 1, 0), b = std::min(f + 1, frames - 1);
-      const glm::vec3 d = pos[static_cast<size_t>(b) * kCanonicalJointCount + joint] - pos[static_cast<size_t>(a) * kCanonicalJointCount + joint];
-      speed[f] = b > a ? Flat(d) * clip.Fps() / static_cast<float>(b - a) : 0.0f;
-    }
+    auto speed = [&](int f) { return FootSpeedMS(Span<const glm::vec3>(pos), frames, clip.Fps(), f, slot); };
     auto in = [&](int f) -> uint8_t& { return contact[static_cast<size_t>(f) * kFootSlotCount + slot]; };
     for (int f = 0; f < frames;) {
       if (!in(f)) {
@@ -376,7 +369,7 @@ std::vector<uint8_t> LockContacts(const Clip& clip, const FootLockParams& params
       int last = f;
       while (last + 1 < frames && in(last + 1)) ++last;
       // Landing: still at or above the rule's speed and slowing down.
-      for (int g = f; g < last && g - f < params.landing_frames && speed[g] >= settled && speed[g + 1] < speed[g]; ++g) in(g) = 0;
+      for (int g = f; g < last && g - f < params.landing_frames && speed(g) >= settled && speed(g + 1) < speed(g); ++g) in(g) = 0;
       f = last + 1;
     }
   }
