@@ -67,4 +67,29 @@ torch::Tensor FootContactLoss(const torch::Tensor& predicted, const torch::Tenso
   return (horizontal_speed(p) * in_contact).sum() / (in_contact.sum() + 1.0);
 }
 
+torch::Tensor StanceFootLoss(const torch::Tensor& positions, const torch::Tensor& grounded, float fps) {
+  const motion::ContactParams c;
+  const int64_t T = positions.size(1);
+  if (positions.dim() != 4 || T < 2 || grounded.dim() != 1 || grounded.size(0) != positions.size(0))
+    throw motion::Error("StanceFootLoss: needs (B, T >= 2, joints, 3) positions and (B) grounded flags");
+  constexpr double kGateWidthM = 0.01;
+  // Metres of hovering weigh as much as this many m/s of sliding.
+  constexpr double kFloorWeight = 10.0;
+  const std::vector<int64_t> joints = {motion::kLeftAnkle, motion::kRightAnkle, motion::kLeftFoot, motion::kRightFoot};
+  const std::vector<double> heights = {c.ankle_height_threshold_m, c.ankle_height_threshold_m, c.toe_height_threshold_m,
+                                       c.toe_height_threshold_m};
+  const torch::Tensor idx = torch::tensor(joints, torch::TensorOptions(torch::kLong).device(positions.device()));
+  const torch::Tensor p = positions.index_select(-2, idx);  // (B, T, 4, 3)
+  const torch::Tensor y = p.select(-1, 1) - c.floor_height_m;  // (B, T, 4)
+  const torch::Tensor limit = torch::tensor(heights, positions.options());
+  const torch::Tensor step_y = torch::maximum(y.narrow(1, 0, T - 1), y.narrow(1, 1, T - 1));
+  const torch::Tensor down = torch::sigmoid((limit - step_y) / kGateWidthM);
+  const torch::Tensor v = (p.narrow(1, 1, T - 1) - p.narrow(1, 0, T - 1)) * fps;
+  const torch::Tensor speed = (v.select(-1, 0).pow(2) + v.select(-1, 2).pow(2) + 1e-10).sqrt();
+  const torch::Tensor planted = (down * speed).sum(-1).mean();
+  const torch::Tensor lower_toe = torch::minimum(y.select(-1, 2), y.select(-1, 3));  // (B, T)
+  const torch::Tensor hover = torch::relu(lower_toe - c.toe_height_threshold_m).mean(1);
+  return planted + kFloorWeight * (grounded.to(positions.scalar_type()) * hover).mean();
+}
+
 }  // namespace ainb::ml

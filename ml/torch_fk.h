@@ -27,4 +27,18 @@ torch::Tensor RootAsPositions(const torch::Tensor& features, motion::RootEncodin
 // threshold). Positions (B, T, 24, 3), T >= 2, the same frames for both.
 torch::Tensor FootContactLoss(const torch::Tensor& predicted_positions, const torch::Tensor& real_positions, float fps);
 
+// The stance-foot term for transitions that have no real motion to follow
+// (the imposed turns of prediction), from the generated frames alone.
+// - Planted feet stay: per velocity step, the horizontal speed (m/s) of
+//   each ankle and toe, weighted by how far below its contact height
+//   (motion::ContactParams) it is, softly (sigmoid, 1 cm wide, at the
+//   threshold, on the higher of the step's two frames); summed over the four
+//   joints, meaned over steps and batch. A foot that moves must lift.
+// - For the windows with `grounded` (B) = 1 (gaits that always have a foot
+//   down: Walk, Step), a foot is down: the lower toe's height above its
+//   contact height (0 below it), in metres, times kFloorWeight, meaned over
+//   frames: without it, feet escape the first part by hovering.
+// Positions (B, T, 24, 3), T >= 2.
+torch::Tensor StanceFootLoss(const torch::Tensor& positions, const torch::Tensor& grounded, float fps);
+
 }  // namespace ainb::ml

@@ -35,6 +35,16 @@ using VaeForward = std::function<VaeOutput(const torch::Tensor&, const torch::Te
 VaeStepLoss VaeTrainingLoss(const VaeForward& model, const VaeTrainOptions& o, const FeatureScale& scale,
                             const torch::Tensor& x, const torch::Tensor& g, const torch::Tensor& contacts = {});
 
+// The imposed-turn term of a step: the transitions `model` decodes from its
+// learnable prior with `noise` (B, latent; the latents detached, so the
+// term trains the decoder and the condition encoders, never the prior) for
+// the normalised conditions x
+// (B, T_s + T_b + T_e, features; middles are placeholders) and gaits g,
+// framed by the last start frame and the first end frame, through
+// ml::StanceFootLoss (Walk and Step windows grounded).
+torch::Tensor ImposedTurnLoss(AinbVaeImpl& model, const VaeConfig& c, const FeatureScale& scale, const torch::Tensor& x,
+                              const torch::Tensor& g, const torch::Tensor& noise);
+
 struct MdmStepLoss {
   torch::Tensor total, mse;
   torch::Tensor vel;   // defined with o.w_vel > 0

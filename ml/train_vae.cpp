@@ -71,6 +71,21 @@ VaeStepLoss VaeTrainingLoss(const VaeForward& model, const VaeTrainOptions& o, c
   return l;
 }
 
+torch::Tensor ImposedTurnLoss(AinbVaeImpl& model, const VaeConfig& c, const FeatureScale& scale, const torch::Tensor& x,
+                              const torch::Tensor& g, const torch::Tensor& noise) {
+  const torch::Tensor start = x.narrow(1, 0, c.t_s), end = x.narrow(1, c.t_s + c.t_b, c.t_e);
+  const torch::Tensor cond = model.Condition(start, end, g);
+  const auto [mu, logvar] = model.Prior(cond);
+  // The prior learns from the KL term alone: this term shapes the decoder
+  // for the latents the prior gives, not the prior itself.
+  const torch::Tensor z = (mu + noise * (0.5 * logvar).exp()).detach();
+  const torch::Tensor made = model.Decode(z, cond, start, end);
+  const torch::Tensor framed = torch::cat({start.narrow(1, c.t_s - 1, 1), made, end.narrow(1, 0, 1)}, 1);
+  // Walk and Step always have a foot down (Jog and Run fly).
+  const torch::Tensor grounded = g.select(1, static_cast<int64_t>(motion::Gait::kWalk)) + g.select(1, static_cast<int64_t>(motion::Gait::kStep));
+  return StanceFootLoss(FeaturePositions(framed * scale.std + scale.mean, motion::CanonicalSkeleton()), grounded, 30.0f);
+}
+
 VaeTrainReport TrainVae(const VaeTrainOptions& options) {
   CheckContactOptions("train vae", options.w_contact, options.init, options.only_contact_head);
   // With --init the architecture and the normalisation are the file's.
@@ -130,7 +145,11 @@ VaeTrainReport TrainVae(const VaeTrainOptions& options) {
   EpochLoop loop = CheckpointedEpochLoop(o, steps_per_epoch, ckpt, {"mse", "kl"});
   const bool foot_term = o.w_foot > 0.0 && !o.only_contact_head;
   if (foot_term) loop.term_names.push_back("foot");
+  const bool turn_term = o.w_turn > 0.0 && !o.only_contact_head;
+  if (turn_term) loop.term_names.push_back("turn");
   if (c.contact_head) loop.term_names.push_back("contact");
+  const int64_t turn_batch = std::max<int64_t>(1, o.batch / 2);
+  WindowTensor turned;  // this epoch's imposed-turn conditions
   const VaeForward forward = [&](const torch::Tensor& s, const torch::Tensor& e, const torch::Tensor& m, const torch::Tensor& g) {
     return model->Forward(s, e, m, g);
   };
@@ -142,13 +161,25 @@ VaeTrainReport TrainVae(const VaeTrainOptions& options) {
         if (o.only_contact_head) model->eval();
         else model->train();
         perm = torch::tensor(ShuffledIndices(N, rng), torch::kLong).to(device);
+        if (turn_term) {
+          turned = BuildImposedTurnWindows(data, train, stats, c, static_cast<int>(steps_per_epoch * turn_batch), kImposedTurnMaxDeg, rng);
+          turned = {turned.x.to(device), turned.gait.to(device)};
+        }
       },
       [&](int64_t s) {
         const torch::Tensor idx = perm.narrow(0, s * o.batch, std::min<int64_t>(o.batch, N - s * o.batch));
         const VaeStepLoss loss = VaeTrainingLoss(forward, o, scale, tw.x.index_select(0, idx), tw.gait.index_select(0, idx),
                                                  contacts.defined() ? contacts.index_select(0, idx) : torch::Tensor());
-        StepLosses l = {TrainStep(opt, *model, loss.total), loss.mse.item<double>(), loss.kl.item<double>()};
+        torch::Tensor total = loss.total, turn;
+        if (turn_term) {
+          const torch::Tensor noise = torch::randn({turn_batch, c.latent}, tw.x.options());
+          turn = ImposedTurnLoss(*model, c, scale, turned.x.narrow(0, s * turn_batch, turn_batch),
+                                 turned.gait.narrow(0, s * turn_batch, turn_batch), noise);
+          total = total + o.w_turn * turn;
+        }
+        StepLosses l = {TrainStep(opt, *model, total), loss.mse.item<double>(), loss.kl.item<double>()};
         if (foot_term) l.push_back(loss.foot.item<double>());
+        if (turn_term) l.push_back(turn.item<double>());
         if (c.contact_head) l.push_back(loss.contact.item<double>());
         return l;
       });
@@ -158,6 +189,7 @@ VaeTrainReport TrainVae(const VaeTrainOptions& options) {
   rep.final_mse = FinalTerm(loop, done, "mse");
   rep.final_kl = FinalTerm(loop, done, "kl");
   rep.final_foot_m_s = FinalTerm(loop, done, "foot");
+  rep.final_turn = FinalTerm(loop, done, "turn");
   rep.final_contact = FinalTerm(loop, done, "contact");
   // Held-out reconstruction error (posterior z), in normalised units.
   if (vw.x.defined() && vw.x.size(0) > 0) {
@@ -179,6 +211,10 @@ VaeTrainReport TrainVae(const VaeTrainOptions& options) {
   meta["turn_range_deg"] = num;
   meta["mirror"] = o.mirror ? "true" : "false";
   meta["balance_turns"] = std::to_string(o.balance_turns);
+  if (turn_term) {
+    std::snprintf(num, sizeof num, "%g", o.w_turn);
+    meta["w_turn"] = num;
+  }
   if (!o.init.empty()) meta["init"] = std::filesystem::path(o.init).filename().string();
   std::snprintf(num, sizeof num, "%.6f", rep.final_loss);
   meta["final_loss"] = num;
@@ -191,6 +227,13 @@ VaeTrainReport TrainVae(const VaeTrainOptions& options) {
     std::snprintf(f, sizeof f, " + %g*foot contact (FK on the canonical skeleton: ankle/toe speed where the real foot is planted, "
                   "last epoch %.1f cm/s)", o.w_foot, 100.0 * rep.final_foot_m_s);
     foot_text = f;
+  }
+  if (turn_term) {
+    char f[256];
+    std::snprintf(f, sizeof f, " + %g*imposed-turn stance foot (prior samples into start contexts turned by up to %.0f deg, "
+                  "batch %lld per step: ml::StanceFootLoss, the planted feet's speed + their hovering, last epoch %.4f)",
+                  o.w_turn, kImposedTurnMaxDeg, static_cast<long long>(turn_batch), rep.final_turn);
+    foot_text += f;
   }
   std::string card = "# AinB-VAE (" + c.VariantName() + ", T_b = " + std::to_string(c.t_b) + ")\n\n";
   char buf[8192];

@@ -16,12 +16,21 @@
 
 namespace ainb::ml {
 
+// The largest heading change the imposed-turn term asks for, degrees: the
+// prediction's whole range (the evaluation's turns span -180..180).
+constexpr float kImposedTurnMaxDeg = 180.0f;
+
 struct VaeTrainOptions : CheckpointedTrainOptions {  // the shared fields: ml/train_options.h
   VaeTrainOptions() { stride = 5; }
   VaeConfig config;
   double w_mse = 100.0, w_kl = 0.001;  // the paper's weights
   double w_root = 1.0;           // weight of the root-translation features in the MSE (1 = plain MSE)
   double w_foot = 0.0;           // weight of the foot-contact term (m/s of the feet where the real ones are planted; 0 = off)
+  // > 0: every step also decodes batch / 2 conditions with imposed turns
+  // (ml::BuildImposedTurnWindows, up to kImposedTurnMaxDeg either way, drawn
+  // anew each epoch) from the learnable prior and adds this weight times
+  // their stance-foot term (ml::StanceFootLoss); 0 = off.
+  double w_turn = 0.0;
   // > 0: the model gets a contact head (ml/contact_head.h) trained with
   // this weight on its cross-entropy against the rule's contacts.
   double w_contact = 0.0;
@@ -47,6 +56,7 @@ struct VaeTrainReport {
   double seconds = 0.0;
   double final_loss = 0.0, final_mse = 0.0, final_kl = 0.0;  // mean over the last epoch
   double final_foot_m_s = 0.0;   // foot-contact term, last epoch mean (computed only with w_foot > 0)
+  double final_turn = 0.0;       // imposed-turn stance-foot term, last epoch mean (computed only with w_turn > 0)
   double test_mse = 0.0;         // reconstruction MSE on the validation split (posterior z)
   double final_contact = 0.0;    // contact cross-entropy, last epoch mean (with a head)
   ContactAgreement val_contacts;  // the head against the rule on validation windows (with a head)

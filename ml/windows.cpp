@@ -5,6 +5,7 @@
 
 #include "ml/metrics.h"
 #include "motion/kinematics.h"
+#include "motion/placement.h"
 #include "motion/rotation.h"
 #include "motion/transitions.h"
 
@@ -99,6 +100,38 @@ void AppendTransitionWindow(const motion::Clip& history, const motion::Clip& tar
   std::vector<float> f = motion::EncodeWindow(window, 0, window.FrameCount(), t_s - 1);
   stats.Normalize(f.data(), window.FrameCount());
   out.insert(out.end(), f.begin(), f.end());
+}
+
+WindowTensor BuildImposedTurnWindows(const motion::Dataset& d, const std::vector<motion::ClipWindow>& windows,
+                                     const motion::FeatureStats& stats, const VaeConfig& c, int count, float max_turn_deg,
+                                     std::mt19937_64& rng) {
+  const int t_s = static_cast<int>(c.t_s), t_b = static_cast<int>(c.t_b), t_e = static_cast<int>(c.t_e);
+  // The end context and the frame pairs the target's start speed is over.
+  const int target_frames = std::max(t_e, motion::kPlacementSpeedPairs + 1);
+  std::vector<int> sources;
+  for (size_t i = 0; i < d.clips.size(); ++i)
+    if (d.clips[i].split == motion::Split::kTrain && d.clips[i].clip.FrameCount() >= target_frames) sources.push_back(static_cast<int>(i));
+  if (windows.empty() || sources.empty() || count <= 0) return {};
+  std::uniform_int_distribution<size_t> pick_window(0, windows.size() - 1), pick_source(0, sources.size() - 1);
+  std::uniform_real_distribution<float> turn(-max_turn_deg, max_turn_deg);
+  WindowTensor w;
+  w.gait = torch::zeros({count, c.gaits});
+  std::vector<float> features;
+  for (int i = 0; i < count; ++i) {
+    const motion::ClipWindow& cw = windows[pick_window(rng)];
+    const motion::DatasetClip& from = d.clips[cw.clip_index];
+    const motion::Clip history = from.clip.Slice(cw.first, t_s);
+    const motion::Clip& source = d.clips[sources[pick_source(rng)]].clip;
+    const int first = std::uniform_int_distribution<int>(0, source.FrameCount() - target_frames)(rng);
+    const motion::Clip target = source.Slice(first, target_frames);
+    const float turn_deg = turn(rng);
+    const float dist = motion::DefaultPlacementDistanceM(*from.gait, t_b, turn_deg, motion::TransitionEndSpeeds(history, t_s - 1, target));
+    AppendTransitionWindow(history, motion::PlaceTarget(target, motion::PlacementStartAfter(history, t_s - 1, {turn_deg, dist})),
+                           t_s, t_b, t_e, stats, features);
+    w.gait[i][static_cast<int>(*from.gait)] = 1.0f;
+  }
+  w.x = torch::from_blob(features.data(), {count, t_s + t_b + t_e, c.feature_dim}, torch::kFloat32).clone();
+  return w;
 }
 
 motion::Clip TransitionToWorld(std::vector<float> features, int t_b, const motion::Clip& history, const motion::Clip& target,

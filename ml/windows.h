@@ -1,6 +1,7 @@
 // Training windows as tensors. ml-internal (torch).
 #pragma once
 
+#include <random>
 #include <string>
 #include <vector>
 
@@ -59,6 +60,17 @@ std::string BalanceTurnsText(const std::vector<int>& per_bin_before, const std::
 // (t_s + t_b + t_e) * kFeatureDim floats to `out`.
 void AppendTransitionWindow(const motion::Clip& history, const motion::Clip& target, int t_s, int t_b, int t_e,
                             const motion::FeatureStats& stats, std::vector<float>& out);
+
+// Conditions with imposed turns, as prediction makes them, for a training
+// term that has no real transition to follow (ml::StanceFootLoss): each
+// pairs the start context of a random window of `windows` (its gait) with
+// t_e frames of a random train-split clip of any content, placed by the
+// predictor's rule (motion::PlaceTarget, the default distance) at a heading
+// change drawn uniformly from -max_turn_deg..max_turn_deg. `count` windows,
+// inputs as AppendTransitionWindow makes them (placeholder middles).
+WindowTensor BuildImposedTurnWindows(const motion::Dataset& d, const std::vector<motion::ClipWindow>& windows,
+                                     const motion::FeatureStats& stats, const VaeConfig& c, int count, float max_turn_deg,
+                                     std::mt19937_64& rng);
 
 // A model's normalised transition features (t_b frames, the canonical frame
 // of the history's last frame) back in the world: denormalised, decoded on

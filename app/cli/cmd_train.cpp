@@ -29,7 +29,7 @@ struct TrainArgs {
   int dim = 128, layers = 2, heads = 4, ffn = 256, latent = 64;
   double lr = 1e-3, checkpoint_minutes = 10.0, max_minutes = 0.0;
   int64_t max_steps = 0;
-  double w_mse = 100.0, w_kl = 0.001, w_root = 1.0, w_foot = 0.0, w_contact = 0.0;
+  double w_mse = 100.0, w_kl = 0.001, w_root = 1.0, w_foot = 0.0, w_contact = 0.0, w_turn = 0.0;
   std::string init;
   bool only_contact_head = false;
   double cfg_dropout = 0.1;
@@ -124,6 +124,7 @@ void RunTrainVae(const TrainArgs& a) {
   o.w_kl = a.w_kl;
   o.w_root = a.w_root;
   o.w_foot = a.w_foot;
+  o.w_turn = a.w_turn;
   o.mirror = !a.no_mirror;
   o.balance_turns = a.balance_turns;
   o.device = a.device;
@@ -235,6 +236,11 @@ void AddTrainCommand(CLI::App& app, int argc, char** argv) {
   vae->add_option("--w-kl", a->w_kl, "Weight of KL(posterior || learnable prior) (paper: 0.001)")->check(FiniteNonNegative());
   vae->add_option("--w-foot", a->w_foot,
                   "Weight of the foot-contact term: speed (m/s) of the generated ankles and toes where the real ones are planted (0 = off)")
+      ->check(FiniteNonNegative());
+  vae->add_option("--w-turn", a->w_turn,
+                  "Weight of the imposed-turn term: the speed of the feet that are down, and the hovering of a walk's lower toe, "
+                  "in transitions decoded from the prior into conditions turned by up to " +
+                      std::to_string(static_cast<int>(ml::kImposedTurnMaxDeg)) + " degrees, as prediction makes them (0 = off)")
       ->check(FiniteNonNegative());
   vae->add_option("--w-root", a->w_root, "Weight of the 3 root-translation features in the MSE (1 = plain MSE)")
       ->check(FinitePositive());

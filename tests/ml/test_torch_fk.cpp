@@ -1,5 +1,6 @@
 // Forward kinematics in torch and the foot-contact loss built on it.
 #include <cmath>
+#include <tuple>
 
 #include <gtest/gtest.h>
 #include <torch/torch.h>
@@ -17,6 +18,7 @@ using namespace ainb::ml;
 
 #include "ml/torch_fk.h"
 #include "motion/builtin_clip.h"
+#include "motion/contacts.h"
 #include "motion/kinematics.h"
 #include "motion/dataset.h"
 
@@ -71,4 +73,50 @@ TEST(TorchFk, FootContactLossIsTheFootSpeedWhereTheRealFootIsPlanted) {
   predicted.requires_grad_(true);
   FootContactLoss(predicted, real, 30.0f).backward();
   EXPECT_GT(predicted.grad().abs().sum().item<float>(), 0.0f);
+}
+
+namespace {
+
+// Positions (1, T, 24, 3) with the left foot (ankle and toe) at height
+// left_y moving along x at left_m_s, and the right foot likewise.
+torch::Tensor TwoFeet(int T, float left_y, float left_m_s, float right_y, float right_m_s) {
+  const motion::ContactParams c;
+  torch::Tensor p = torch::zeros({1, T, motion::kCanonicalJointCount, 3});
+  for (int t = 0; t < T; ++t)
+    for (const auto& [ankle, toe, y, v] : {std::tuple{motion::kLeftAnkle, motion::kLeftFoot, left_y, left_m_s},
+                                           std::tuple{motion::kRightAnkle, motion::kRightFoot, right_y, right_m_s}}) {
+      // The ankle stands the gap between the two thresholds above the toe, as a planted foot's does.
+      p[0][t][ankle][1] = y + (c.ankle_height_threshold_m - c.toe_height_threshold_m);
+      p[0][t][toe][1] = y;
+      p[0][t][ankle][0] = v * t / 30.0f;
+      p[0][t][toe][0] = v * t / 30.0f;
+    }
+  return p;
+}
+
+}  // namespace
+
+TEST(TorchFk, StanceFootLossIsThePlantedFeetsSpeedAndTheHoveringOfTheLowerToe) {
+  const int T = 8;
+  const torch::Tensor walk = torch::ones({1}), flight = torch::zeros({1});
+  auto loss = [&](const torch::Tensor& p, const torch::Tensor& grounded) { return StanceFootLoss(p, grounded, 30.0f).item<float>(); };
+  // Walking: a planted left foot while the right swings 30 cm up at 2 m/s.
+  EXPECT_LT(loss(TwoFeet(T, 0.0f, 0.0f, 0.30f, 2.0f), walk), 0.001f);
+  // A foot on the floor sliding at 0.4 m/s costs its two joints' speed
+  // (each 4 cm under its contact height: gate sigmoid(4)), whichever foot.
+  const float gate = 1.0f / (1.0f + std::exp(-4.0f));
+  EXPECT_NEAR(loss(TwoFeet(T, 0.02f, 0.4f, 0.30f, 0.0f), walk), 2 * 0.4f * gate, 1e-3f);
+  EXPECT_NEAR(loss(TwoFeet(T, 0.30f, 2.0f, 0.02f, 0.4f), walk), 2 * 0.4f * gate, 1e-3f);
+  // Both feet down and sliding (the body turned rigidly): all four joints.
+  EXPECT_NEAR(loss(TwoFeet(T, 0.02f, 0.5f, 0.02f, 0.5f), walk), 4 * 0.5f * gate, 2e-3f);
+  // A run's flight, both feet 30 cm up: nothing. A walk may not fly: the
+  // lower toe's 24 cm above its contact height, x10.
+  EXPECT_LT(loss(TwoFeet(T, 0.30f, 3.0f, 0.35f, 3.0f), flight), 0.001f);
+  EXPECT_NEAR(loss(TwoFeet(T, 0.30f, 3.0f, 0.35f, 3.0f), walk), 10 * 0.24f, 1e-3f);
+  // Differentiable in the positions.
+  torch::Tensor p = TwoFeet(T, 0.02f, 0.4f, 0.30f, 0.0f).requires_grad_(true);
+  StanceFootLoss(p, walk, 30.0f).backward();
+  EXPECT_GT(p.grad().abs().sum().item<float>(), 0.0f);
+  EXPECT_THROW(StanceFootLoss(torch::zeros({1, 1, motion::kCanonicalJointCount, 3}), walk, 30.0f), motion::Error);
+  EXPECT_THROW(StanceFootLoss(TwoFeet(T, 0.0f, 0.0f, 0.0f, 0.0f), torch::ones({2}), 30.0f), motion::Error);
 }

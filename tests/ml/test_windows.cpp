@@ -1,11 +1,16 @@
-// Training windows (ml/windows.h): turn balancing.
+// Training windows (ml/windows.h): turn balancing, imposed-turn conditions.
+#include <algorithm>
+#include <cmath>
 #include <map>
+#include <random>
 
 #include <gtest/gtest.h>
 
 #include "ml/windows.h"
 #include "motion/builtin_clip.h"
 #include "motion/dataset.h"
+#include "motion/kinematics.h"
+#include "motion/rotation.h"
 
 using namespace ainb;
 using namespace ainb::ml;
@@ -68,4 +73,47 @@ TEST(Windows, BalanceTurnsRepeatsRareBinsUpToItsCapAndLeavesTheInputAloneAtOne) 
             "at most 2x per epoch)");
   EXPECT_EQ(BalanceTurnsText({5, 2, 1}, {5, 2, 1}, 1),
             "windows per heading-change bin (0-45 / 45-90 / 90-180 deg): 5 / 2 / 1 (not balanced)");
+}
+
+// Imposed-turn conditions: the start context is a window's, the middle its
+// last frame held, the end context a train clip placed as prediction places
+// a target (heading changed by the drawn turn, at the default distance).
+TEST(Windows, ImposedTurnWindowsPlaceTheEndContextAsPredictionPlacesATarget) {
+  const motion::Dataset d = TurningWalks();
+  VaeConfig c;
+  c.t_s = 5;
+  c.t_b = 20;
+  c.t_e = 5;
+  const int t_s = 5, t_b = 20, L = 30;
+  const std::vector<motion::ClipWindow> w = motion::InbetweenWindows(d, motion::Split::kTrain, t_s, t_b, 5, 10);
+  ASSERT_FALSE(w.empty());
+  const motion::FeatureStats stats = motion::FeatureStats::Compute(d, w, t_s - 1);
+  auto turns_of = [&](float max_turn_deg) {
+    std::mt19937_64 rng(7);
+    const WindowTensor x = BuildImposedTurnWindows(d, w, stats, c, 16, max_turn_deg, rng);
+    EXPECT_EQ(x.x.sizes(), (std::vector<int64_t>{16, L, c.feature_dim}));
+    EXPECT_TRUE(x.gait.sum(1).eq(1).all().item<bool>());
+    std::vector<float> turns;
+    for (int i = 0; i < 16; ++i) {
+      std::vector<float> f(x.x[i].data_ptr<float>(), x.x[i].data_ptr<float>() + L * c.feature_dim);
+      stats.Denormalize(f.data(), L);
+      const motion::Clip clip = motion::DecodeFeatures(f.data(), L, motion::CanonicalSkeleton(), 30.0f);
+      // The middle holds the last start frame.
+      EXPECT_LT(glm::length(clip.RootTranslation(t_s + t_b - 1) - clip.RootTranslation(t_s - 1)), 1e-4f);
+      // The end context starts ahead of the start's end, on the ground plane's arc.
+      const glm::vec3 gap = clip.RootTranslation(t_s + t_b) - clip.RootTranslation(t_s - 1);
+      EXPECT_GT(std::hypot(gap.x, gap.z), 0.1f) << "window " << i;
+      turns.push_back(motion::WrapAngle(motion::RootHeadingRad(clip, t_s + t_b) - motion::RootHeadingRad(clip, t_s - 1)) *
+                      57.2957795f);
+    }
+    return turns;
+  };
+  for (float t : turns_of(0.0f)) EXPECT_NEAR(t, 0.0f, 0.5f);
+  const std::vector<float> wide = turns_of(180.0f);
+  const auto [lo, hi] = std::minmax_element(wide.begin(), wide.end());
+  EXPECT_LT(*lo, -45.0f);
+  EXPECT_GT(*hi, 45.0f);
+  for (float t : wide) EXPECT_LE(std::fabs(t), 180.0f);
+  std::mt19937_64 rng(1);
+  EXPECT_FALSE(BuildImposedTurnWindows(d, {}, stats, c, 4, 90.0f, rng).x.defined());
 }
