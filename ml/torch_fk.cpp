@@ -47,47 +47,55 @@ torch::Tensor FeaturePositions(const torch::Tensor& features, const motion::Skel
   return torch::stack(pos, -2);
 }
 
-torch::Tensor FootContactLoss(const torch::Tensor& predicted, const torch::Tensor& real, float fps) {
-  const motion::ContactParams c;
-  const std::vector<int64_t> joints = {motion::kLeftAnkle, motion::kRightAnkle, motion::kLeftFoot, motion::kRightFoot};
-  const std::vector<double> heights = {c.ankle_height_threshold_m, c.ankle_height_threshold_m, c.toe_height_threshold_m,
-                                       c.toe_height_threshold_m};
-  const torch::Tensor idx = torch::tensor(joints, torch::TensorOptions(torch::kLong).device(predicted.device()));
-  const torch::Tensor p = predicted.index_select(-2, idx), r = real.index_select(-2, idx);  // (B, T, 4, 3)
-  const int64_t T = p.size(1);
-  auto horizontal_speed = [&](const torch::Tensor& x) {
-    const torch::Tensor v = (x.narrow(1, 1, T - 1) - x.narrow(1, 0, T - 1)) * fps;
-    return (v.select(-1, 0).pow(2) + v.select(-1, 2).pow(2) + 1e-10).sqrt();  // (B, T-1, 4)
-  };
-  const torch::Tensor height_limit = torch::tensor(heights, real.options());
-  const torch::Tensor real_y =
-      torch::maximum(r.narrow(1, 0, T - 1).select(-1, 1), r.narrow(1, 1, T - 1).select(-1, 1)) - c.floor_height_m;
-  const torch::Tensor in_contact =
-      ((real_y < height_limit) & (horizontal_speed(r) < c.contact_speed_threshold_m_s)).to(real.scalar_type()).detach();
-  return (horizontal_speed(p) * in_contact).sum() / (in_contact.sum() + 1.0);
-}
+namespace {
 
-torch::Tensor StanceFootLoss(const torch::Tensor& positions, const torch::Tensor& grounded, float fps) {
+// The four foot joints the contact rule measures (ankles, then toes), their
+// contact heights, and per velocity step their horizontal speed (m/s) and
+// the higher of the step's two heights above the floor.
+struct FootSteps {
+  torch::Tensor limit;   // (4) contact heights, m
+  torch::Tensor y;       // (B, T, 4) heights above the floor, m
+  torch::Tensor step_y;  // (B, T-1, 4)
+  torch::Tensor speed;   // (B, T-1, 4)
+};
+FootSteps MeasureFootSteps(const torch::Tensor& positions, float fps) {
   const motion::ContactParams c;
-  const int64_t T = positions.size(1);
-  if (positions.dim() != 4 || T < 2 || grounded.dim() != 1 || grounded.size(0) != positions.size(0))
-    throw motion::Error("StanceFootLoss: needs (B, T >= 2, joints, 3) positions and (B) grounded flags");
-  constexpr double kGateWidthM = 0.01;
-  // Metres of hovering weigh as much as this many m/s of sliding.
-  constexpr double kFloorWeight = 10.0;
   const std::vector<int64_t> joints = {motion::kLeftAnkle, motion::kRightAnkle, motion::kLeftFoot, motion::kRightFoot};
   const std::vector<double> heights = {c.ankle_height_threshold_m, c.ankle_height_threshold_m, c.toe_height_threshold_m,
                                        c.toe_height_threshold_m};
   const torch::Tensor idx = torch::tensor(joints, torch::TensorOptions(torch::kLong).device(positions.device()));
   const torch::Tensor p = positions.index_select(-2, idx);  // (B, T, 4, 3)
-  const torch::Tensor y = p.select(-1, 1) - c.floor_height_m;  // (B, T, 4)
-  const torch::Tensor limit = torch::tensor(heights, positions.options());
-  const torch::Tensor step_y = torch::maximum(y.narrow(1, 0, T - 1), y.narrow(1, 1, T - 1));
-  const torch::Tensor down = torch::sigmoid((limit - step_y) / kGateWidthM);
+  const int64_t T = p.size(1);
+  FootSteps m;
+  m.limit = torch::tensor(heights, positions.options());
+  m.y = p.select(-1, 1) - c.floor_height_m;
+  m.step_y = torch::maximum(m.y.narrow(1, 0, T - 1), m.y.narrow(1, 1, T - 1));
   const torch::Tensor v = (p.narrow(1, 1, T - 1) - p.narrow(1, 0, T - 1)) * fps;
-  const torch::Tensor speed = (v.select(-1, 0).pow(2) + v.select(-1, 2).pow(2) + 1e-10).sqrt();
-  const torch::Tensor planted = (down * speed).sum(-1).mean();
-  const torch::Tensor lower_toe = torch::minimum(y.select(-1, 2), y.select(-1, 3));  // (B, T)
+  m.speed = (v.select(-1, 0).pow(2) + v.select(-1, 2).pow(2) + 1e-10).sqrt();
+  return m;
+}
+
+}  // namespace
+
+torch::Tensor FootContactLoss(const torch::Tensor& predicted, const torch::Tensor& real, float fps) {
+  const motion::ContactParams c;
+  const FootSteps r = MeasureFootSteps(real, fps);
+  const torch::Tensor in_contact =
+      ((r.step_y < r.limit) & (r.speed < c.contact_speed_threshold_m_s)).to(real.scalar_type()).detach();
+  return (MeasureFootSteps(predicted, fps).speed * in_contact).sum() / (in_contact.sum() + 1.0);
+}
+
+torch::Tensor StanceFootLoss(const torch::Tensor& positions, const torch::Tensor& grounded, float fps) {
+  const motion::ContactParams c;
+  if (positions.dim() != 4 || positions.size(1) < 2 || grounded.dim() != 1 || grounded.size(0) != positions.size(0))
+    throw motion::Error("StanceFootLoss: needs (B, T >= 2, joints, 3) positions and (B) grounded flags");
+  constexpr double kGateWidthM = 0.01;
+  // Metres of hovering weigh as much as this many m/s of sliding.
+  constexpr double kFloorWeight = 10.0;
+  const FootSteps m = MeasureFootSteps(positions, fps);
+  const torch::Tensor down = torch::sigmoid((m.limit - m.step_y) / kGateWidthM);
+  const torch::Tensor planted = (down * m.speed).sum(-1).mean();
+  const torch::Tensor lower_toe = torch::minimum(m.y.select(-1, 2), m.y.select(-1, 3));  // (B, T)
   const torch::Tensor hover = torch::relu(lower_toe - c.toe_height_threshold_m).mean(1);
   return planted + kFloorWeight * (grounded.to(positions.scalar_type()) * hover).mean();
 }

@@ -76,14 +76,16 @@ float TotalHeadingChangeRad(const Clip& clip) {
   return total;
 }
 
-float MeanRootSpeedMS(const Clip& clip) {
-  if (clip.FrameCount() < 2) return 0.0f;
+float MeanRootSpeedMS(const Clip& clip) { return MeanRootSpeedMS(clip, 0, clip.FrameCount() - 1); }
+
+float MeanRootSpeedMS(const Clip& clip, int first, int last) {
+  if (first >= last) return 0.0f;
   double dist = 0.0;
-  for (int f = 1; f < clip.FrameCount(); ++f) {
-    glm::vec3 d = clip.RootTranslation(f) - clip.RootTranslation(f - 1);
+  for (int f = first + 1; f <= last; ++f) {
+    const glm::vec3 d = clip.RootTranslation(f) - clip.RootTranslation(f - 1);
     dist += std::sqrt(d.x * d.x + d.z * d.z);
   }
-  return static_cast<float>(dist / clip.DurationS());
+  return static_cast<float>(dist * clip.Fps() / (last - first));
 }
 
 Clip TransformClip(const Clip& clip, float yaw_rad, const glm::vec3& offset_m) {

@@ -37,6 +37,9 @@ float RootHeadingRad(const Clip& clip, int frame);
 float TotalHeadingChangeRad(const Clip& clip);
 // Mean horizontal (XZ) root speed over the clip, m/s; 0 for one frame.
 float MeanRootSpeedMS(const Clip& clip);
+// The same over the frame pairs (first, last] (0 <= first, last < frames);
+// 0 when first >= last.
+float MeanRootSpeedMS(const Clip& clip, int first, int last);
 
 // Moves the whole clip rigidly so that at `frame` the root is at the origin
 // in X and Z (height kept) and its heading is 0 (facing +Z).

@@ -21,22 +21,12 @@ float GaitSpeedMS(Gait g) {
   }
 }
 
-float GroundSpeedMS(const Clip& clip, int first, int last) {
-  if (first >= last) return 0.0f;
-  float d = 0.0f;
-  for (int f = first + 1; f <= last; ++f) {
-    const glm::vec3 step = clip.RootTranslation(f) - clip.RootTranslation(f - 1);
-    d += std::sqrt(step.x * step.x + step.z * step.z);
-  }
-  return d / static_cast<float>(last - first) * clip.Fps();
-}
-
 float HistoryEndSpeedMS(const Clip& history, int last, int first) {
-  return GroundSpeedMS(history, std::max(last - kPlacementSpeedPairs, first), last);
+  return MeanRootSpeedMS(history, std::max(last - kPlacementSpeedPairs, first), last);
 }
 
 PlacementSpeeds TransitionEndSpeeds(const Clip& history, int last, const Clip& target) {
-  return {HistoryEndSpeedMS(history, last), GroundSpeedMS(target, 0, std::min(kPlacementSpeedPairs, target.FrameCount() - 1))};
+  return {HistoryEndSpeedMS(history, last), MeanRootSpeedMS(target, 0, std::min(kPlacementSpeedPairs, target.FrameCount() - 1))};
 }
 
 float DefaultPlacementDistanceM(Gait gait, int transition_frames, float turn_deg, PlacementSpeeds ends, float fps) {

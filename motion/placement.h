@@ -26,18 +26,15 @@ struct TargetPlacement {
 // clips: Walk 1.2, Jog 2.4, Run 3.6, Step 0.6.
 float GaitSpeedMS(Gait gait);
 // Ground speeds at a transition's two ends (m/s, >= 0): the history's over
-// its last frames and the target's over its first (GroundSpeedMS, over
-// kPlacementSpeedPairs frame pairs: the transition model's context). NaN =
+// its last frames and the target's over its first (motion::MeanRootSpeedMS
+// over kPlacementSpeedPairs frame pairs: the transition model's context). NaN =
 // not known (before the target exists): the gait's speed.
 struct PlacementSpeeds {
   float history_m_s = NAN;
   float target_m_s = NAN;
 };
-// Frame pairs GroundSpeedMS averages at each end of a transition.
+// Frame pairs the end speeds average at each end of a transition.
 constexpr int kPlacementSpeedPairs = 5;
-// Mean horizontal root speed (m/s) over the frame pairs (first, last] of a
-// clip (0 <= first < last < frames); 0 when first >= last.
-float GroundSpeedMS(const Clip& clip, int first, int last);
 // The ground speed at frame `last` of a history, over its last
 // kPlacementSpeedPairs frame pairs, or as many as there are from `first` on.
 float HistoryEndSpeedMS(const Clip& history, int last, int first = 0);

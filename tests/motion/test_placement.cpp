@@ -47,10 +47,10 @@ TEST(Placement, EndSpeedsAreTheRootsGroundSpeedOverTheContextFrames) {
     x += (f < 20 ? 1.0f : 2.0f) / d.fps;
   }
   const Clip c = Clip::Create(std::move(d));
-  EXPECT_NEAR(GroundSpeedMS(c, 0, 10), 1.0f, 1e-4f);
-  EXPECT_NEAR(GroundSpeedMS(c, 30, 39), 2.0f, 1e-4f);
-  EXPECT_NEAR(GroundSpeedMS(c, 18, 22), 1.5f, 1e-4f);  // pairs 19, 20 at 1; 21, 22 at 2
-  EXPECT_EQ(GroundSpeedMS(c, 5, 5), 0.0f);
+  EXPECT_NEAR(MeanRootSpeedMS(c, 0, 10), 1.0f, 1e-4f);
+  EXPECT_NEAR(MeanRootSpeedMS(c, 30, 39), 2.0f, 1e-4f);
+  EXPECT_NEAR(MeanRootSpeedMS(c, 18, 22), 1.5f, 1e-4f);  // pairs 19, 20 at 1; 21, 22 at 2
+  EXPECT_EQ(MeanRootSpeedMS(c, 5, 5), 0.0f);
   // The history's last kPlacementSpeedPairs pairs, the target's first.
   const PlacementSpeeds s = TransitionEndSpeeds(c.Slice(0, 20), 19, c.Slice(20, 20));
   EXPECT_NEAR(s.history_m_s, 1.0f, 1e-4f);
