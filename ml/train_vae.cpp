@@ -119,16 +119,32 @@ VaeTrainReport TrainVae(const VaeTrainOptions& options) {
   const float turn_p95_deg = turns[std::min(turns.size() - 1, static_cast<size_t>(0.95 * turns.size()))];
   std::vector<int> bins_before, bins_after;
   train = BalanceTurns(data, train, static_cast<int>(c.t_s), static_cast<int>(c.t_b), o.balance_turns, &bins_before, &bins_after);
-  const std::string balance_text = BalanceTurnsText(bins_before, bins_after, o.balance_turns);
-  log(balance_text);
+  std::string balance_text = BalanceTurnsText(bins_before, bins_after, o.balance_turns);
   // The windows move to the device once, so a step's batch is gathered there.
   WindowTensor tw = BuildInbetweenWindows(data, train, stats, c);
+  // The rule's contacts of the transition frames, the head's labels.
+  torch::Tensor contacts = c.contact_head ? WindowContacts(data, train, c.t_s, c.t_b) : torch::Tensor();
+  if (o.turn_warp > 0.0) {
+    std::vector<motion::ClipWindow> warped_windows;
+    const motion::Dataset warped = TurnWarpedWindows(data, train, o.turn_warp, kImposedTurnMaxDeg, static_cast<int>(c.t_s),
+                                                     static_cast<int>(c.t_b), rng, warped_windows);
+    if (!warped_windows.empty()) {
+      const WindowTensor ww = BuildInbetweenWindows(warped, warped_windows, stats, c);
+      tw = {torch::cat({tw.x, ww.x}), torch::cat({tw.gait, ww.gait})};
+      if (contacts.defined()) contacts = torch::cat({contacts, WindowContacts(warped, warped_windows, c.t_s, c.t_b)});
+    }
+    char t[256];
+    std::snprintf(t, sizeof t, "; plus %zu pivot-turned copies of %.0f%% of them (turns of up to %.0f deg either way added "
+                  "over the transition frames about the planted foot, motion::WarpTurn)",
+                  warped_windows.size(), 100.0 * o.turn_warp, kImposedTurnMaxDeg);
+    balance_text += t;
+  }
+  log(balance_text);
   tw = {tw.x.to(device), tw.gait.to(device)};
+  if (contacts.defined()) contacts = contacts.to(device);
   const FeatureScale scale{torch::tensor(stats.mean).to(device), torch::tensor(stats.std).to(device)};
   WindowTensor vw = test.empty() ? WindowTensor{} : BuildInbetweenWindows(data, test, stats, c);
   if (vw.x.defined()) vw = {vw.x.to(device), vw.gait.to(device)};
-  // The rule's contacts of the transition frames, the head's labels.
-  const torch::Tensor contacts = c.contact_head ? WindowContacts(data, train, c.t_s, c.t_b).to(device) : torch::Tensor();
   const torch::Tensor val_contacts =
       c.contact_head && !test.empty() ? WindowContacts(data, test, c.t_s, c.t_b).to(device) : torch::Tensor();
   log("train vae (" + c.VariantName() + ", T_b=" + std::to_string(c.t_b) + "): " + std::to_string(train.size()) +
@@ -211,6 +227,10 @@ VaeTrainReport TrainVae(const VaeTrainOptions& options) {
   meta["turn_range_deg"] = num;
   meta["mirror"] = o.mirror ? "true" : "false";
   meta["balance_turns"] = std::to_string(o.balance_turns);
+  if (o.turn_warp > 0.0) {
+    std::snprintf(num, sizeof num, "%g", o.turn_warp);
+    meta["turn_warp"] = num;
+  }
   if (turn_term) {
     std::snprintf(num, sizeof num, "%g", o.w_turn);
     meta["w_turn"] = num;

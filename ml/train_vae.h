@@ -16,8 +16,9 @@
 
 namespace ainb::ml {
 
-// The largest heading change the imposed-turn term asks for, degrees: the
-// prediction's whole range (the evaluation's turns span -180..180).
+// The largest heading change the imposed-turn term and the pivot-turned
+// windows ask for, degrees: the prediction's whole range (the evaluation's
+// turns span -180..180).
 constexpr float kImposedTurnMaxDeg = 180.0f;
 
 struct VaeTrainOptions : CheckpointedTrainOptions {  // the shared fields: ml/train_options.h
@@ -31,6 +32,12 @@ struct VaeTrainOptions : CheckpointedTrainOptions {  // the shared fields: ml/tr
   // anew each epoch) from the learnable prior and adds this weight times
   // their stance-foot term (ml::StanceFootLoss); 0 = off.
   double w_turn = 0.0;
+  // > 0: this fraction (0..1) of the (balanced) train windows gets a
+  // pivot-turned copy (ml::TurnWarpedWindows: a turn up to
+  // kImposedTurnMaxDeg either way added over the transition frames about the
+  // planted foot), built once before the first epoch and trained as real
+  // windows are; 0 = off.
+  double turn_warp = 0.0;
   // > 0: the model gets a contact head (ml/contact_head.h) trained with
   // this weight on its cross-entropy against the rule's contacts.
   double w_contact = 0.0;

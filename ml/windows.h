@@ -61,6 +61,17 @@ std::string BalanceTurnsText(const std::vector<int>& per_bin_before, const std::
 void AppendTransitionWindow(const motion::Clip& history, const motion::Clip& target, int t_s, int t_b, int t_e,
                             const motion::FeatureStats& stats, std::vector<float>& out);
 
+// Pivot-turned copies of windows (motion::WarpTurn), training data that
+// turns as far as prediction asks: a random `fraction` (0..1) of `windows`,
+// each a slice of its clip with a turn drawn uniformly from
+// -max_turn_deg..max_turn_deg added over its t_b transition frames (the end
+// context moves rigidly with it). The returned dataset holds one clip per
+// copy (the source's labels and split); `out` receives their windows.
+// Windows with no frame to turn on (both feet down throughout) are left out.
+motion::Dataset TurnWarpedWindows(const motion::Dataset& d, const std::vector<motion::ClipWindow>& windows, double fraction,
+                                  float max_turn_deg, int t_s, int t_b, std::mt19937_64& rng,
+                                  std::vector<motion::ClipWindow>& out);
+
 // Conditions with imposed turns, as prediction makes them, for a training
 // term that has no real transition to follow (ml::StanceFootLoss): each
 // pairs the start context of a random window of `windows` (its gait) with

@@ -73,24 +73,29 @@ void BarChart(const std::string& path, const std::string& title, const std::stri
     char b[32];
     std::snprintf(b, sizeof b, "%.3g", vmax * i / 5.0);
     cairo_set_source_rgb(cr, 0.2, 0.2, 0.2);
-    cairo_move_to(cr, 8, y + 4);
+    cairo_text_extents_t e;
+    cairo_text_extents(cr, b, &e);
+    cairo_move_to(cr, left - 6 - e.x_advance, y + 4);  // right-aligned, clear of the axis label
     cairo_show_text(cr, b);
   }
   cairo_save(cr);
-  cairo_move_to(cr, 20, top + ph / 2 + 40);
+  cairo_move_to(cr, 18, top + ph / 2 + 60);
   cairo_rotate(cr, -M_PI / 2);
   cairo_show_text(cr, y_label.c_str());
   cairo_restore(cr);
   static const double palette[][3] = {{0.20, 0.40, 0.75}, {0.85, 0.45, 0.10}, {0.30, 0.65, 0.30}, {0.60, 0.35, 0.70},
                                       {0.55, 0.55, 0.55}, {0.80, 0.25, 0.30}, {0.20, 0.65, 0.70}, {0.75, 0.70, 0.20},
-                                      {0.45, 0.30, 0.20}, {0.10, 0.10, 0.10}, {0.95, 0.60, 0.75}};
+                                      {0.45, 0.30, 0.20}, {0.10, 0.10, 0.10}, {0.95, 0.60, 0.75}, {0.55, 0.75, 0.95},
+                                      {0.98, 0.80, 0.45}, {0.65, 0.85, 0.55}};
+  // One colour per series up to the most a table has (13 with every method locked).
+  const size_t colours = sizeof palette / sizeof palette[0];
   const double gw = pw / std::max<size_t>(groups.size(), 1), bw = gw * 0.8 / std::max<size_t>(series.size(), 1);
   for (size_t g = 0; g < groups.size(); ++g) {
     for (size_t s = 0; s < series.size(); ++s) {
       const double v = values[s][g];
       if (!std::isfinite(v)) continue;
       const double x = left + g * gw + gw * 0.1 + s * bw, h = ph * v / vmax;
-      const double* c = palette[s % 11];
+      const double* c = palette[s % colours];
       cairo_set_source_rgb(cr, c[0], c[1], c[2]);
       cairo_rectangle(cr, x, top + ph - h, bw * 0.9, h);
       cairo_fill(cr);
@@ -102,7 +107,7 @@ void BarChart(const std::string& path, const std::string& title, const std::stri
     cairo_show_text(cr, groups[g].c_str());
   }
   for (size_t s = 0; s < series.size(); ++s) {
-    const double* c = palette[s % 11];
+    const double* c = palette[s % colours];
     cairo_set_source_rgb(cr, c[0], c[1], c[2]);
     cairo_rectangle(cr, W - right + 15, top + 20 * s, 14, 14);
     cairo_fill(cr);

@@ -29,7 +29,7 @@ struct TrainArgs {
   int dim = 128, layers = 2, heads = 4, ffn = 256, latent = 64;
   double lr = 1e-3, checkpoint_minutes = 10.0, max_minutes = 0.0;
   int64_t max_steps = 0;
-  double w_mse = 100.0, w_kl = 0.001, w_root = 1.0, w_foot = 0.0, w_contact = 0.0, w_turn = 0.0;
+  double w_mse = 100.0, w_kl = 0.001, w_root = 1.0, w_foot = 0.0, w_contact = 0.0, w_turn = 0.0, turn_warp = 0.0;
   std::string init;
   bool only_contact_head = false;
   double cfg_dropout = 0.1;
@@ -125,6 +125,7 @@ void RunTrainVae(const TrainArgs& a) {
   o.w_root = a.w_root;
   o.w_foot = a.w_foot;
   o.w_turn = a.w_turn;
+  o.turn_warp = a.turn_warp;
   o.mirror = !a.no_mirror;
   o.balance_turns = a.balance_turns;
   o.device = a.device;
@@ -242,6 +243,12 @@ void AddTrainCommand(CLI::App& app, int argc, char** argv) {
                   "in transitions decoded from the prior into conditions turned by up to " +
                       std::to_string(static_cast<int>(ml::kImposedTurnMaxDeg)) + " degrees, as prediction makes them (0 = off)")
       ->check(FiniteNonNegative());
+  vae->add_option("--turn-warp", a->turn_warp,
+                  "Fraction (0..1) of the train windows that also train as pivot-turned copies: a turn of up to " +
+                      std::to_string(static_cast<int>(ml::kImposedTurnMaxDeg)) +
+                      " degrees either way added over the transition frames about the planted foot (0 = off)")
+      ->check(FiniteNonNegative())
+      ->check(CLI::Range(0.0, 1.0));
   vae->add_option("--w-root", a->w_root, "Weight of the 3 root-translation features in the MSE (1 = plain MSE)")
       ->check(FinitePositive());
   vae->add_option("--stride", a->stride, "Frames between training windows")->check(CLI::PositiveNumber);

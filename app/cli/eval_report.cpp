@@ -9,6 +9,7 @@
 #include "ml/metrics.h"
 #include "ml/predictor.h"
 #include "ml/stats.h"
+#include "ml/train_vae.h"
 
 namespace ainb::cli {
 namespace {
@@ -163,18 +164,21 @@ std::string Departures(const json& meta) {
   s << "  The paper trains the VAE for 500 epochs, the MDM (as MDM does) for far longer, the sampler for 30.\n";
   // Which generative models saw mirrored / turn-balanced data (their cards'
   // Data lines), so a comparison across the two recipes is read as such.
-  std::string augmented, plain, balanced;
+  std::string augmented, plain, balanced, pivoted;
   auto add = [](std::string& list, const std::string& file) { list += (list.empty() ? "`" : ", `") + file + "`"; };
   for (const std::string& file : ml::GenerativeModelFiles()) {
     const std::string data = CardLine(dir, file, "Data");
     if (data.empty()) continue;
     add(data.find("mirrored") != std::string::npos ? augmented : plain, file);
     if (data.find("balanced to") != std::string::npos) add(balanced, file);
+    if (data.find("pivot-turned") != std::string::npos) add(pivoted, file);
   }
   if (!augmented.empty())
     s << "- **Training data augmentation**: left-right mirrored train clips for " << augmented
       << "; turn-balanced in-betweening windows (docs/data.md) for " << (balanced.empty() ? "none" : balanced)
-      << "; not mirrored: " << (plain.empty() ? "none" : plain)
+      << "; pivot-turned copies of the in-betweening windows (turns up to " << ml::kImposedTurnMaxDeg
+      << " degrees added about the planted foot: `ainb train vae --turn-warp`, README \"Training\") for "
+      << (pivoted.empty() ? "none" : pivoted) << "; not mirrored: " << (plain.empty() ? "none" : plain)
       << ". Differences between models of different recipes mix the method with the recipe.\n";
   s << "- **Sampling**: the MDM samples with " << meta.value("diffusion_steps", 50)
     << " respaced DDIM steps (not the 1000-step DDPM chain) and classifier-free guidance "

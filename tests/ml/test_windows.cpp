@@ -117,3 +117,37 @@ TEST(Windows, ImposedTurnWindowsPlaceTheEndContextAsPredictionPlacesATarget) {
   std::mt19937_64 rng(1);
   EXPECT_FALSE(BuildImposedTurnWindows(d, {}, stats, c, 4, 90.0f, rng).x.defined());
 }
+
+TEST(Windows, TurnWarpedWindowsCopyAFractionWithTurnsBothWays) {
+  const motion::Dataset d = TurningWalks();
+  const int t_s = 5, t_b = 20;
+  const std::vector<motion::ClipWindow> w = motion::InbetweenWindows(d, motion::Split::kTrain, t_s, t_b, 5, 5);
+  ASSERT_GE(w.size(), 20u);
+  std::mt19937_64 rng(3);
+  std::vector<motion::ClipWindow> out;
+  const motion::Dataset warped = TurnWarpedWindows(d, w, 0.5, 180.0f, t_s, t_b, rng, out);
+  // Every window of a walk has a foot to turn on, so half of them are copied.
+  ASSERT_EQ(out.size(), (w.size() + 1) / 2);
+  ASSERT_EQ(warped.clips.size(), out.size());
+  float lo = 0.0f, hi = 0.0f;
+  for (size_t i = 0; i < out.size(); ++i) {
+    EXPECT_EQ(out[i].clip_index, static_cast<int>(i));
+    EXPECT_EQ(out[i].first, 0);
+    EXPECT_EQ(out[i].length, w[0].length);
+    EXPECT_EQ(warped.clips[i].gait, motion::Gait::kWalk);
+    EXPECT_EQ(warped.clips[i].split, motion::Split::kTrain);
+    EXPECT_EQ(warped.clips[i].clip.FrameCount(), w[0].length);
+    // The heading change the copy asks for differs from its source's by the added turn.
+    const float turn = InbetweenTurnDeg(warped, out[i], t_s, t_b);
+    EXPECT_LE(turn, 180.0f);
+    const float added = motion::WrapAngle(motion::RootHeadingRad(warped.clips[i].clip, t_s + t_b) -
+                                          motion::RootHeadingRad(warped.clips[i].clip, t_s - 1)) * 57.2957795f;
+    lo = std::min(lo, added);
+    hi = std::max(hi, added);
+  }
+  EXPECT_LT(lo, -45.0f);
+  EXPECT_GT(hi, 45.0f);
+  std::mt19937_64 rng2(3);
+  EXPECT_TRUE(TurnWarpedWindows(d, w, 0.0, 180.0f, t_s, t_b, rng2, out).clips.empty());
+  EXPECT_TRUE(out.empty());
+}
