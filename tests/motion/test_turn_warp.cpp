@@ -69,7 +69,9 @@ TEST(TurnWarp, AddsTheTurnOverTheRangeAndKeepsTheRestRigid) {
     EXPECT_NEAR(change, turn_deg * kDeg, 1e-3f) << turn_deg;
     for (int f = first; f < n; ++f) {
       EXPECT_GE(std::fabs(r.added_heading_rad[f]) + 1e-6f, std::fabs(r.added_heading_rad[f - 1]));
-      if (f >= first + count) EXPECT_NEAR(r.added_heading_rad[f], turn_deg * kDeg, 1e-5f);
+      if (f >= first + count) {
+        EXPECT_NEAR(r.added_heading_rad[f], turn_deg * kDeg, 1e-5f);
+      }
     }
     // After the range the clip moves rigidly: root steps keep their length.
     for (int f = first + count + 1; f < n; ++f)
