@@ -119,7 +119,8 @@ VaeTrainReport TrainVae(const VaeTrainOptions& options) {
   const float turn_p95_deg = turns[std::min(turns.size() - 1, static_cast<size_t>(0.95 * turns.size()))];
   std::vector<int> bins_before, bins_after;
   train = BalanceTurns(data, train, static_cast<int>(c.t_s), static_cast<int>(c.t_b), o.balance_turns, &bins_before, &bins_after);
-  std::string balance_text = BalanceTurnsText(bins_before, bins_after, o.balance_turns);
+  // The card's and the log's line on the windows: their turn bins and any pivot-turned copies.
+  std::string windows_text = BalanceTurnsText(bins_before, bins_after, o.balance_turns);
   // The windows move to the device once, so a step's batch is gathered there.
   WindowTensor tw = BuildInbetweenWindows(data, train, stats, c);
   // The rule's contacts of the transition frames, the head's labels.
@@ -137,9 +138,9 @@ VaeTrainReport TrainVae(const VaeTrainOptions& options) {
     std::snprintf(t, sizeof t, "; plus %zu pivot-turned copies of %.0f%% of them (turns of up to %.0f deg either way added "
                   "over the transition frames about the planted foot, motion::WarpTurn)",
                   warped_windows.size(), 100.0 * o.turn_warp, kImposedTurnMaxDeg);
-    balance_text += t;
+    windows_text += t;
   }
-  log(balance_text);
+  log(windows_text);
   tw = {tw.x.to(device), tw.gait.to(device)};
   if (contacts.defined()) contacts = contacts.to(device);
   const FeatureScale scale{torch::tensor(stats.mean).to(device), torch::tensor(stats.std).to(device)};
@@ -278,7 +279,7 @@ VaeTrainReport TrainVae(const VaeTrainOptions& options) {
                                                     : "OWM without orientation feature extractors (ablation w.o. OFE) + cross-attention decoder",
                 static_cast<long long>(c.feature_dim), data.root.c_str(),
                 MirrorNote(o.mirror), rep.windows, static_cast<long long>(c.t_s),
-                static_cast<long long>(c.t_b), static_cast<long long>(c.t_e), o.stride, balance_text.c_str(), o.lr, o.batch, o.w_mse, o.w_kl, o.w_root,
+                static_cast<long long>(c.t_b), static_cast<long long>(c.t_e), o.stride, windows_text.c_str(), o.lr, o.batch, o.w_mse, o.w_kl, o.w_root,
                 foot_text.c_str(), static_cast<unsigned long long>(o.seed), rep.epochs_done, o.epochs,
                 rep.epochs_done < o.epochs ? " (stopped by --max-minutes)" : "", static_cast<long long>(rep.steps),
                 rep.seconds / 60.0, DeviceDescription(device).c_str(), turn_p95_deg, rep.final_loss, rep.final_mse, rep.final_kl, rep.test_mse, o.command_line.c_str());

@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <numeric>
 
 #include "ml/metrics.h"
 #include "motion/kinematics.h"
@@ -112,7 +113,7 @@ motion::Dataset TurnWarpedWindows(const motion::Dataset& d, const std::vector<mo
   const size_t count = static_cast<size_t>(std::llround(std::clamp(fraction, 0.0, 1.0) * static_cast<double>(windows.size())));
   if (count == 0) return warped;
   std::vector<size_t> order(windows.size());
-  for (size_t i = 0; i < order.size(); ++i) order[i] = i;
+  std::iota(order.begin(), order.end(), size_t{0});
   std::shuffle(order.begin(), order.end(), rng);
   std::uniform_real_distribution<float> turn(-max_turn_deg, max_turn_deg);
   for (size_t k = 0; k < count; ++k) {
