@@ -15,6 +15,9 @@
 
 namespace ainb::ml {
 
+// The largest |EvalOptions::end_shift|, frames (half the shorter transition).
+constexpr int kMaxEndShift = 10;
+
 struct EvalOptions {
   std::string data_dir;            // "" = motion::DefaultDataRoot()
   std::string model_dir;           // "" = DefaultModelDir()
@@ -25,6 +28,13 @@ struct EvalOptions {
   std::vector<uint64_t> seeds = {1};
   int max_conditions = 0;          // > 0: at most this many per setting (evenly spread)
   int stride = 20;                 // frames between in-betweening conditions
+  // In-betweening: the end context taken this many frames after the real
+  // one (before it when < 0; |end_shift| <= kMaxEndShift): a mis-timed end,
+  // as a placed target makes, so the transition must cover more or less
+  // ground than the performer did. The truth-based metrics (ADE, L2P, L2Q,
+  // NPSS) and the real row then compare with motion that does not reach the
+  // end. 0 = the real window.
+  int end_shift = 0;
   int diffusion_steps = 50;        // MDM sampling steps (prediction table)
   double guidance = NAN;           // MDM guidance scale (NaN: the model's default)
   std::vector<std::string> methods;  // empty = every available one

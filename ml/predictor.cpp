@@ -68,18 +68,11 @@ class TwoStagePredictor final : public Predictor {
     RequireAction(action);
     const auto& acts = mdm_config_.actions;
     const auto it = std::find(acts.begin(), acts.end(), action);
-    if (!motion::IsCanonicalTopology(history.GetSkeleton()))
-      throw motion::Error("history: not on the canonical skeleton");
-    const int t_s = transitions_->ContextFrames(), t_b = transitions_->TransitionFrames();
-    if (history.FrameCount() < t_s)
-      throw motion::Error("history has " + std::to_string(history.FrameCount()) + " frames; the transition model needs at least " +
-                          std::to_string(t_s));
-    if (std::fabs(history.Fps() - 30.0f) > 1e-3f) throw motion::Error("history must be at 30 fps (resample it first)");
+    RequireHistory(history);
     const int S = std::max(o.samples, 1);
     Prediction pred;
     pred.future_action = action;
     pred.transition_gait = gait;
-    std::mt19937_64 rng(o.seed);
 
     // 1. Targets from the MDM (batched), in their own canonical frame.
     const auto t_mdm = Clock::now();
@@ -94,16 +87,9 @@ class TwoStagePredictor final : public Predictor {
     const torch::Tensor targets = SampleMdm(mdm_, schedule_, std::vector<int64_t>(S, it - acts.begin()), so);
     pred.mdm_ms = Ms(t_mdm);
     const int target_len = o.target_frames > 0 ? std::min<int>(o.target_frames, mdm_config_.frames) : mdm_config_.frames;
-
-    // 2. Placement relative to the last history frame (motion/placement.h).
-    const int last = history.FrameCount() - 1;
-    const float range = std::isnan(o.max_random_turn_deg) ? DefaultTurnRangeDeg() : o.max_random_turn_deg;
-    std::uniform_real_distribution<float> turn_dist(-range, range);
-
     const float leg_scale = motion::LegScaleFromSharedMocap(history.GetSkeleton());
-    std::vector<motion::Clip> target_clips, as_made;
+    std::vector<motion::Clip> as_made;
     std::vector<std::vector<uint8_t>> target_contacts(S);
-    std::vector<float> turns, distances;
     for (int s = 0; s < S; ++s) {
       torch::Tensor f = targets[s].contiguous();
       std::vector<float> v(f.data_ptr<float>(), f.data_ptr<float>() + f.numel());
@@ -112,29 +98,75 @@ class TwoStagePredictor final : public Predictor {
       // The MDM's root heights are for the shared mocap's legs: carried by
       // the history's skeleton, they scale with its legs, so the target
       // stands on the floor the history stands on (motion/skeleton.h).
-      motion::Clip target = motion::ScaleRootTranslation(
+      as_made.push_back(motion::ScaleRootTranslation(
           motion::DecodeFeatures(v.data(), mdm_config_.frames, motion::CanonicalSkeleton(), 30.0f)
               .WithSkeleton(history.GetSkeleton())
               .Slice(0, target_len),
-          leg_scale);
+          leg_scale));
+      if (target_logits.defined()) target_contacts[s] = ContactFlags(target_logits[s].narrow(0, 0, target_len));
+    }
+    PlaceAndTransition(pred, history, std::move(as_made), target_contacts, gait, o);
+    pred.total_ms = Ms(t_start);
+    return pred;
+  }
+
+  Prediction PredictTo(const motion::Clip& history, const std::vector<motion::Clip>& targets, motion::Gait gait,
+                       const PredictOptions& o) override {
+    const auto t_start = Clock::now();
+    torch::NoGradGuard no_grad;
+    RequireHistory(history);
+    if (targets.empty()) throw motion::Error("predict: no targets");
+    for (size_t i = 0; i < targets.size(); ++i) {
+      const motion::Clip& t = targets[i];
+      const std::string name = "target " + std::to_string(i + 1);
+      if (t.JointCount() != history.JointCount()) throw motion::Error(name + ": not on the history's skeleton");
+      if (std::fabs(t.Fps() - history.Fps()) > 1e-3f) throw motion::Error(name + ": not at the history's 30 fps");
+      if (t.FrameCount() < transitions_->ContextFrames())
+        throw motion::Error(name + ": has " + std::to_string(t.FrameCount()) + " frames; the transition model needs at least " +
+                            std::to_string(transitions_->ContextFrames()));
+    }
+    Prediction pred;
+    pred.transition_gait = gait;
+    PlaceAndTransition(pred, history, targets, std::vector<std::vector<uint8_t>>(targets.size()), gait, o);
+    pred.total_ms = Ms(t_start);
+    return pred;
+  }
+
+  // Throws motion::Error unless the history can start a transition.
+  void RequireHistory(const motion::Clip& history) const {
+    if (!motion::IsCanonicalTopology(history.GetSkeleton())) throw motion::Error("history: not on the canonical skeleton");
+    const int t_s = transitions_->ContextFrames();
+    if (history.FrameCount() < t_s)
+      throw motion::Error("history has " + std::to_string(history.FrameCount()) + " frames; the transition model needs at least " +
+                          std::to_string(t_s));
+    if (std::fabs(history.Fps() - 30.0f) > 1e-3f) throw motion::Error("history must be at 30 fps (resample it first)");
+  }
+
+  // Stage 2 for targets in their own frame (frame 0 about canonical): each
+  // placed after the history (motion/placement.h; a turn drawn from the
+  // seed's generator when options give none), then transitioned into.
+  void PlaceAndTransition(Prediction& pred, const motion::Clip& history, std::vector<motion::Clip> as_made,
+                          const std::vector<std::vector<uint8_t>>& target_contacts, motion::Gait gait, const PredictOptions& o) {
+    const int t_b = transitions_->TransitionFrames();
+    const int last = history.FrameCount() - 1;
+    const float range = std::isnan(o.max_random_turn_deg) ? DefaultTurnRangeDeg() : o.max_random_turn_deg;
+    std::mt19937_64 rng(o.seed);
+    std::uniform_real_distribution<float> turn_dist(-range, range);
+    std::vector<motion::Clip> target_clips;
+    std::vector<float> turns, distances;
+    for (const motion::Clip& target : as_made) {
       const float turn_deg = std::isnan(o.turn_deg) ? turn_dist(rng) : o.turn_deg;
       const float dist = std::isnan(o.distance_m)
                              ? motion::DefaultPlacementDistanceM(gait, t_b, turn_deg, motion::TransitionEndSpeeds(history, last, target))
                              : o.distance_m;
       // Exactly at the origin facing +Z first (the model's frame 0 is only
       // nearly canonical), then placed.
-      as_made.push_back(target);
-      target = motion::PlaceTarget(target, motion::PlacementStartAfter(history, last, {turn_deg, dist}));
+      target_clips.push_back(motion::PlaceTarget(target, motion::PlacementStartAfter(history, last, {turn_deg, dist})));
       turns.push_back(turn_deg);
       distances.push_back(dist);
-      target_clips.push_back(std::move(target));
-      if (target_logits.defined()) target_contacts[s] = ContactFlags(target_logits[s].narrow(0, 0, target_len));
     }
-
     TransitionsInto(pred, history, target_clips, turns, distances, gait, o.seed, o, target_contacts);
-    for (int s = 0; s < S; ++s) pred.samples[s].target_as_made = std::move(as_made[s]);
-    pred.total_ms = Ms(t_start);
-    return pred;
+    for (size_t s = 0; s < as_made.size(); ++s) pred.samples[s].target_as_made = std::move(as_made[s]);
   }
 
   // Stage 2 for S targets already placed in the world after `history`:

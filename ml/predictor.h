@@ -166,6 +166,13 @@ class Predictor {
   // valid ones) or a short history; PredictionCancelled when cancelled.
   virtual Prediction Predict(const motion::Clip& history, const std::string& future_action, motion::Gait gait,
                              const PredictOptions& options) = 0;
+  // Stage 2 alone, into targets the caller made (each in its own frame, 30
+  // fps, at least ContextFrames() frames, on the history's skeleton): one
+  // sample per target, placed as Predict places the MDM's (the options'
+  // turn, distance and seed; options.samples is not used). Throws
+  // motion::Error as Predict does, or naming the target that cannot be used.
+  virtual Prediction PredictTo(const motion::Clip& history, const std::vector<motion::Clip>& targets, motion::Gait gait,
+                               const PredictOptions& options) = 0;
   // A new transition for a sample's last transition (same target, same
   // length), with another gait and/or noise seed; the earlier segments are
   // kept. Throws motion::Error when the sample has no transition + target.

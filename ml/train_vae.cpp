@@ -21,6 +21,7 @@
 #include "ml/device.h"
 #include "ml/torch_fk.h"
 #include "ml/windows.h"
+#include "motion/tempo_warp.h"
 #include "ml/safetensors.h"
 #include "motion/error.h"
 #include "motion/kinematics.h"
@@ -91,6 +92,12 @@ VaeTrainReport TrainVae(const VaeTrainOptions& options) {
   if (!(options.turn_warp >= 0.0 && options.turn_warp <= kMaxTurnWarpFraction))
     throw motion::Error("train vae: --turn-warp must be in 0.." + std::to_string(static_cast<int>(kMaxTurnWarpFraction)));
   if (options.turn_warp_redraw && !(options.turn_warp > 0.0)) throw motion::Error("train vae: --turn-warp-redraw needs --turn-warp > 0");
+  if (!(options.tempo_warp >= 0.0 && options.tempo_warp <= motion::kMaxTempoWarpRange)) {
+    char range[64];
+    std::snprintf(range, sizeof range, "0..%g", motion::kMaxTempoWarpRange);
+    throw motion::Error(std::string("train vae: --tempo-warp must be in ") + range);
+  }
+  if (options.tempo_warp > 0.0 && !(options.turn_warp > 0.0)) throw motion::Error("train vae: --tempo-warp needs --turn-warp > 0");
   // With --init the architecture and the normalisation are the file's.
   VaeTrainOptions o = options;
   std::optional<ModelFile<VaeConfig>> init;
@@ -135,7 +142,8 @@ VaeTrainReport TrainVae(const VaeTrainOptions& options) {
   auto set_copies = [&](const std::vector<motion::ClipWindow>& from, double fraction, torch::Device to) {
     std::vector<motion::ClipWindow> warped_windows, sources;
     const motion::Dataset warped = TurnWarpedWindows(data, from, fraction, kImposedTurnMaxDeg, static_cast<int>(c.t_s),
-                                                     static_cast<int>(c.t_b), rng, warped_windows, &sources);
+                                                     static_cast<int>(c.t_b), rng, warped_windows, &sources,
+                                                     static_cast<float>(o.tempo_warp));
     if (warped_windows.empty()) return sources;
     const WindowTensor ww = BuildInbetweenWindows(warped, warped_windows, stats, c);
     tw = {torch::cat({tw.x.narrow(0, 0, real), ww.x.to(to)}), torch::cat({tw.gait.narrow(0, 0, real), ww.gait.to(to)})};
@@ -145,10 +153,14 @@ VaeTrainReport TrainVae(const VaeTrainOptions& options) {
   };
   if (o.turn_warp > 0.0) {
     warp_sources = set_copies(train, o.turn_warp, torch::kCPU);
-    char t[320];
+    char tempo[160] = "";
+    if (o.tempo_warp > 0.0)
+      std::snprintf(tempo, sizeof tempo, "; each first re-timed from %g-%g x its transition frames of real motion, motion::WarpTempo",
+                    1.0 - o.tempo_warp, 1.0 + o.tempo_warp);
+    char t[480];
     std::snprintf(t, sizeof t, "; plus %zu pivot-turned copies, %g per window (turns of up to %.0f deg either way added "
-                  "over the transition frames about the planted foot, motion::WarpTurn%s)",
-                  warp_sources.size(), o.turn_warp, kImposedTurnMaxDeg,
+                  "over the transition frames about the planted foot, motion::WarpTurn%s%s)",
+                  warp_sources.size(), o.turn_warp, kImposedTurnMaxDeg, tempo,
                   o.turn_warp_redraw ? "; the same windows turned anew each epoch" : "");
     windows_text += t;
   }
@@ -252,6 +264,10 @@ VaeTrainReport TrainVae(const VaeTrainOptions& options) {
     std::snprintf(num, sizeof num, "%g", o.turn_warp);
     meta["turn_warp"] = num;
     if (o.turn_warp_redraw) meta["turn_warp_redraw"] = "true";
+    if (o.tempo_warp > 0.0) {
+      std::snprintf(num, sizeof num, "%g", o.tempo_warp);
+      meta["tempo_warp"] = num;
+    }
   }
   if (turn_term) {
     std::snprintf(num, sizeof num, "%g", o.w_turn);

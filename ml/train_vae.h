@@ -43,6 +43,11 @@ struct VaeTrainOptions : CheckpointedTrainOptions {  // the shared fields: ml/tr
   // With turn_warp: the same windows' copies get new turns at the start of
   // every epoch (drawn from the run's generator, so resume stays exact).
   bool turn_warp_redraw = false;
+  // > 0 (at most motion::kMaxTempoWarpRange), with turn_warp: each
+  // pivot-turned copy is re-timed first (motion::WarpTempo): its transition
+  // resampled from t_b x (1 - r .. 1 + r) real frames, so it covers more or
+  // less ground in t_b frames, as placed targets ask; 0 = off.
+  double tempo_warp = 0.0;
   // > 0: the model gets a contact head (ml/contact_head.h) trained with
   // this weight on its cross-entropy against the rule's contacts.
   double w_contact = 0.0;

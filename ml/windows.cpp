@@ -9,6 +9,7 @@
 #include "motion/placement.h"
 #include "motion/rotation.h"
 #include "motion/transitions.h"
+#include "motion/tempo_warp.h"
 #include "motion/turn_warp.h"
 
 namespace ainb::ml {
@@ -106,7 +107,7 @@ void AppendTransitionWindow(const motion::Clip& history, const motion::Clip& tar
 
 motion::Dataset TurnWarpedWindows(const motion::Dataset& d, const std::vector<motion::ClipWindow>& windows, double fraction,
                                   float max_turn_deg, int t_s, int t_b, std::mt19937_64& rng,
-                                  std::vector<motion::ClipWindow>& out, std::vector<motion::ClipWindow>* sources) {
+                                  std::vector<motion::ClipWindow>& out, std::vector<motion::ClipWindow>* sources, float tempo_range) {
   motion::Dataset warped;
   warped.root = d.root;
   out.clear();
@@ -122,8 +123,19 @@ motion::Dataset TurnWarpedWindows(const motion::Dataset& d, const std::vector<mo
     const motion::ClipWindow& w = windows[order[k % order.size()]];
     const motion::DatasetClip& from = d.clips[w.clip_index];
     const float turn_rad = glm::radians(turn(rng));
-    motion::TurnWarpResult r = motion::WarpTurn(from.clip.Slice(w.first, w.length), t_s, t_b, turn_rad);
-    if (!r.warped) continue;
+    motion::Clip slice = from.clip.Slice(w.first, w.length);
+    if (tempo_range > 0.0f) {
+      // As many real frames after the window as the clip has, for the longer stretches.
+      const int t_e = w.length - t_s - t_b, avail = from.clip.FrameCount() - w.first - t_s - t_e;
+      const int lo = static_cast<int>(std::lround(t_b * (1.0f - tempo_range)));
+      const int hi = std::min(static_cast<int>(std::lround(t_b * (1.0f + tempo_range))), avail);
+      const int span = std::uniform_int_distribution<int>(lo, std::max(lo, hi))(rng);
+      slice = motion::WarpTempo(from.clip.Slice(w.first, t_s + span + t_e), t_s, t_b, span);
+    }
+    motion::TurnWarpResult r = motion::WarpTurn(slice, t_s, t_b, turn_rad);
+    // Re-timed, a copy is kept even where it cannot turn, so the count
+    // never depends on the draws.
+    if (!r.warped && !(tempo_range > 0.0f)) continue;
     motion::DatasetClip copy{from.path, from.dataset, from.content, from.style, from.gait, from.split, std::move(r.clip)};
     out.push_back({static_cast<int>(warped.clips.size()), 0, w.length});
     if (sources) sources->push_back(w);

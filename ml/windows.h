@@ -72,9 +72,15 @@ void AppendTransitionWindow(const motion::Clip& history, const motion::Clip& tar
 // Windows with no frame to turn on (both feet down throughout) are left out;
 // that depends on their contacts alone, so copying `sources` again at
 // fraction 1 gives as many copies, with new turns.
+// tempo_range > 0 (at most motion::kMaxTempoWarpRange): each copy is
+// re-timed before it is turned (motion::WarpTempo): its transition drawn
+// from a stretch of round(t_b (1 - tempo_range)) .. round(t_b (1 +
+// tempo_range)) real frames (fewer where its clip ends first), uniformly;
+// then every copy is kept, turned where it can be.
 motion::Dataset TurnWarpedWindows(const motion::Dataset& d, const std::vector<motion::ClipWindow>& windows, double fraction,
                                   float max_turn_deg, int t_s, int t_b, std::mt19937_64& rng,
-                                  std::vector<motion::ClipWindow>& out, std::vector<motion::ClipWindow>* sources = nullptr);
+                                  std::vector<motion::ClipWindow>& out, std::vector<motion::ClipWindow>* sources = nullptr,
+                                  float tempo_range = 0.0f);
 
 // Conditions with imposed turns, as prediction makes them, for a training
 // term that has no real transition to follow (ml::StanceFootLoss): each

@@ -3,7 +3,7 @@
 set(AINB_MOTION_SOURCES
   rotation.cpp skeleton.cpp clip.cpp kinematics.cpp contacts.cpp contact_heights.cpp
   file_util.cpp bvh.cpp retarget.cpp builtin_clip.cpp import.cpp dataset.cpp
-  join.cpp transitions.cpp foot_lock.cpp mirror.cpp training_data.cpp placement.cpp segment.cpp turn_warp.cpp)
+  join.cpp transitions.cpp foot_lock.cpp mirror.cpp training_data.cpp placement.cpp segment.cpp turn_warp.cpp tempo_warp.cpp)
 # The formats only the desktop tool reads and writes (the training-only
 # build leaves them out, and with them libzip and tinygltf).
 if(NOT AINB_TRAINING_ONLY)

@@ -6,7 +6,7 @@ add_executable(motion_tests
   motion/test_bvh.cpp motion/test_retarget.cpp motion/test_npz.cpp motion/test_dataset.cpp
   motion/test_fuzz_regressions.cpp motion/test_transitions.cpp motion/test_gltf_import.cpp motion/test_foot_lock.cpp
   motion/test_mirror.cpp motion/test_file_util.cpp motion/test_training_data.cpp motion/test_contact_heights.cpp
-  motion/test_placement.cpp motion/test_turn_warp.cpp)
+  motion/test_placement.cpp motion/test_turn_warp.cpp motion/test_tempo_warp.cpp)
 target_link_libraries(motion_tests PRIVATE ainb_motion GTest::gtest_main)
 
 add_executable(renderer_tests renderer/test_body_camera.cpp renderer/test_golden.cpp renderer/test_filmstrip.cpp)

@@ -29,7 +29,8 @@ foreach(path "inbetweening;T40;ainb;sliding_cm_s" "inbetweening;T40;interp;fid_t
              "prediction;T40;inertialization_lock;sliding_cm_s" "prediction_targets;T40;mdm_lock;skating_ratio"
              "inbetweening;T40;ainb_lock;unreachable_ratio" "prediction;T40;ainb_lock;unreachable_ratio"
              "prediction_targets;T40;mdm_lock;unreachable_ratio" "prediction_targets;T40;mdm;root_jitter_cm"
-             "prediction_targets;T40;real;ci95;root_jitter_cm;1")
+             "prediction_targets;T40;real;ci95;root_jitter_cm;1"
+             "prediction_real_targets;T40;ainb;sliding_cm_s" "prediction_real_targets;T40;inertialization_lock;ci95;sliding_cm_s;1")
   string(JSON v ERROR_VARIABLE e GET "${m}" ${path})
   if(e)
     message(FATAL_ERROR "metrics.json lacks ${path}: ${e}\nreproduce: ${cmd_text}")
@@ -105,12 +106,33 @@ if(NOT report MATCHES "Too few to rank" OR NOT report MATCHES "What differs from
    OR NOT report MATCHES "\\(results/sliding_vs_heading_T40.png\\)" OR NOT report MATCHES "\\[[0-9.]+, [0-9.]+\\]")
   message(FATAL_ERROR "report.md lacks the intervals, the ranking rule, the departures or the prefixed plot links\nreproduce: ${cmd_text}")
 endif()
-if(NOT report MATCHES "Table 1: in-betweening, T40" OR NOT report MATCHES "Table 2: action-driven prediction")
+if(NOT report MATCHES "Table 1: in-betweening, T40" OR NOT report MATCHES "Table 2: action-driven prediction"
+   OR NOT report MATCHES "Transitions into real action targets")
   message(FATAL_ERROR "report.md lacks its tables\nreproduce: ${cmd_text}")
 endif()
 # The departures name the recipe each model trained with (their cards' Data lines).
 if(NOT report MATCHES "pivot-turned copies of the in-betweening windows [^;]*for `ainb_vae_t40.safetensors`")
   message(FATAL_ERROR "report.md does not say which models trained on pivot-turned windows\nreproduce: ${cmd_text}")
+endif()
+# A mis-timed end context (--end-shift): recorded and said; the real
+# transition no longer reaches the end, so its seam jumps.
+set(shift_cmd ${AINB} eval --data ${DATA} --split val --samples 1 --max-conditions 4 --threads 2 --no-prediction
+    --methods interp,real --end-shift 10 --out ${OUT}/shift)
+string(REPLACE ";" " " shift_text "${shift_cmd}")
+execute_process(COMMAND ${shift_cmd} RESULT_VARIABLE rc OUTPUT_VARIABLE out ERROR_VARIABLE err TIMEOUT 600)
+if(NOT rc EQUAL 0)
+  message(FATAL_ERROR "ainb eval --end-shift failed (${rc}): ${out} ${err}\nreproduce: ${shift_text}")
+endif()
+file(READ ${OUT}/shift/metrics.json sm)
+string(JSON shift GET "${sm}" meta end_shift)
+string(JSON shifted_jump GET "${sm}" inbetweening T40 real seam_pos_jump_cm)
+file(READ ${OUT}/shift/report.md shift_report)
+if(NOT shift EQUAL 10 OR NOT shifted_jump GREATER real_jump OR NOT shift_report MATCHES "end contexts moved 10 frames")
+  message(FATAL_ERROR "--end-shift 10: meta ${shift}, real seam jump ${shifted_jump} cm (unshifted ${real_jump})\nreproduce: ${shift_text}")
+endif()
+execute_process(COMMAND ${AINB} eval --data ${DATA} --end-shift 11 --out ${OUT}/bad RESULT_VARIABLE rc ERROR_VARIABLE err)
+if(rc EQUAL 0 OR NOT err MATCHES "--end-shift")
+  message(FATAL_ERROR "ainb eval accepted --end-shift 11: ${err}")
 endif()
 execute_process(COMMAND ${AINB} eval --data ${DATA} --seeds 1,x --out ${OUT}/bad RESULT_VARIABLE rc ERROR_VARIABLE err)
 if(rc EQUAL 0 OR NOT err MATCHES "--seeds")

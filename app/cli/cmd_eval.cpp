@@ -247,6 +247,10 @@ void AddEvalCommand(CLI::App& app, int argc, char** argv) {
       ->check(FiniteIn(0.0, 20.0));
   cmd->add_option("--models", a->o.model_dir, "Model folder (default assets/models)");
   cmd->add_option("--threads", a->threads, "CPU threads (0 = all cores)")->check(CLI::Range(0, ml::kMaxThreads));
+  cmd->add_option("--end-shift", a->o.end_shift,
+                  "In-betweening: take the end context K frames after the real one (before: K < 0), a mis-timed end as a "
+                  "placed target makes; ADE, L2P, L2Q, NPSS and the real row then compare with motion that does not reach it")
+      ->check(CLI::Range(-ml::kMaxEndShift, ml::kMaxEndShift));
   cmd->add_flag("--no-prediction", a->no_prediction, "Skip the prediction table (MDM)");
   cmd->add_flag("--foot-lock", a->o.foot_lock, "Also every method through the foot lock, as rows <method>_lock");
   cmd->add_option("--foot-lock-speed", a->o.foot_lock_speed, "The foot lock's contact speed limit, m/s (default: its own)")

@@ -15,6 +15,7 @@
 #include "ml/wat.h"
 #include "motion/dataset.h"
 #include "motion/error.h"
+#include "motion/tempo_warp.h"
 #include "motion/training_data.h"
 
 namespace ainb::cli {
@@ -29,7 +30,7 @@ struct TrainArgs {
   int dim = 128, layers = 2, heads = 4, ffn = 256, latent = 64;
   double lr = 1e-3, checkpoint_minutes = 10.0, max_minutes = 0.0;
   int64_t max_steps = 0;
-  double w_mse = 100.0, w_kl = 0.001, w_root = 1.0, w_foot = 0.0, w_contact = 0.0, w_turn = 0.0, turn_warp = 0.0;
+  double w_mse = 100.0, w_kl = 0.001, w_root = 1.0, w_foot = 0.0, w_contact = 0.0, w_turn = 0.0, turn_warp = 0.0, tempo_warp = 0.0;
   bool turn_warp_redraw = false;
   std::string init;
   bool only_contact_head = false;
@@ -128,6 +129,7 @@ void RunTrainVae(const TrainArgs& a) {
   o.w_turn = a.w_turn;
   o.turn_warp = a.turn_warp;
   o.turn_warp_redraw = a.turn_warp_redraw;
+  o.tempo_warp = a.tempo_warp;
   o.mirror = !a.no_mirror;
   o.balance_turns = a.balance_turns;
   o.device = a.device;
@@ -254,6 +256,10 @@ void AddTrainCommand(CLI::App& app, int argc, char** argv) {
       ->check(CLI::Range(0.0, ml::kMaxTurnWarpFraction));
   vae->add_flag("--turn-warp-redraw", a->turn_warp_redraw,
                 "With --turn-warp: the same windows' copies get new turns at the start of every epoch (default: turned once)");
+  vae->add_option("--tempo-warp", a->tempo_warp,
+                  "With --turn-warp: each copy is first re-timed, its transition resampled from (1 - R) to (1 + R) times its "
+                  "frames of real motion, drawn uniformly (0 = off)")
+      ->check(CLI::Range(0.0, static_cast<double>(motion::kMaxTempoWarpRange)));
   vae->add_option("--w-root", a->w_root, "Weight of the 3 root-translation features in the MSE (1 = plain MSE)")
       ->check(FinitePositive());
   vae->add_option("--stride", a->stride, "Frames between training windows")->check(CLI::PositiveNumber);

@@ -167,7 +167,7 @@ std::string Departures(const json& meta) {
   s << "  The paper trains the VAE for 500 epochs, the MDM (as MDM does) for far longer, the sampler for 30.\n";
   // Which generative models saw mirrored / turn-balanced data (their cards'
   // Data lines), so a comparison across the two recipes is read as such.
-  std::string augmented, plain, balanced, pivoted;
+  std::string augmented, plain, balanced, pivoted, retimed;
   auto add = [](std::string& list, const std::string& file) { list += (list.empty() ? "`" : ", `") + file + "`"; };
   for (const std::string& file : ml::GenerativeModelFiles()) {
     const std::string data = CardLine(dir, file, "Data");
@@ -175,13 +175,16 @@ std::string Departures(const json& meta) {
     add(data.find("mirrored") != std::string::npos ? augmented : plain, file);
     if (data.find("balanced to") != std::string::npos) add(balanced, file);
     if (data.find("pivot-turned") != std::string::npos) add(pivoted, file);
+    if (data.find("re-timed") != std::string::npos) add(retimed, file);
   }
   if (!augmented.empty())
     s << "- **Training data augmentation**: left-right mirrored train clips for " << augmented
       << "; turn-balanced in-betweening windows (docs/data.md) for " << (balanced.empty() ? "none" : balanced)
       << "; pivot-turned copies of the in-betweening windows (turns up to " << ml::kImposedTurnMaxDeg
       << " degrees added about the planted foot: `ainb train vae --turn-warp`, README \"Training\") for "
-      << (pivoted.empty() ? "none" : pivoted) << "; not mirrored: " << (plain.empty() ? "none" : plain)
+      << (pivoted.empty() ? "none" : pivoted)
+      << "; those copies re-timed first (transitions resampled from more or fewer real frames: `--tempo-warp`) for "
+      << (retimed.empty() ? "none" : retimed) << "; not mirrored: " << (plain.empty() ? "none" : plain)
       << ". Differences between models of different recipes mix the method with the recipe.\n";
   s << "- **Sampling**: the MDM samples with " << meta.value("diffusion_steps", 50)
     << " respaced DDIM steps (not the 1000-step DDPM chain) and classifier-free guidance "
@@ -281,6 +284,11 @@ std::string EvalReport(const json& r, const ReportInfo& info) {
                         " evenly spread over the split, its natural mix of turns; each heading bin: at most " +
                         std::to_string(std::max(max_c / 3, 1)) + " spread over that bin's windows)"
                   : "")
+    << (meta.value("end_shift", 0) != 0
+            ? "\n- **In-betweening end contexts moved " + std::to_string(meta.value("end_shift", 0)) +
+                  " frames** from the real ones (`--end-shift`): the transitions must cover more or less ground than the "
+                  "performer did, so ADE, L2P, L2Q, NPSS and the real row compare with motion that does not reach the end"
+            : std::string())
     << "\n- Models (`" << meta["model_dir"].get<std::string>() << "`):";
   for (const auto& [k, v] : meta["models"].items()) s << " " << k << " = `" << v.get<std::string>() << "`;";
   s << "\n- Recognisers: `" << ml::kGaitRecognizerFile << "` (transitions), `" << ml::kActionRecognizerFile << "` (targets); "
@@ -361,6 +369,14 @@ std::string EvalReport(const json& r, const ReportInfo& info) {
     s << "![sliding by heading change, prediction](" << info.image_prefix << "sliding_vs_heading_prediction.png)\n\n"
       << "![per-action AF](" << info.image_prefix << "per_action_af.png)\n\n";
     if (r.contains("prediction_by_action")) s << SlidingByAction(r["prediction_by_action"]);
+    if (r.contains("prediction_real_targets")) {
+      s << "### Transitions into real action targets\n\n"
+           "The conditions of Table 2 (same histories, gaits, seeds and imposed turns) with a real 60-frame window "
+           "of the requested action from the split in place of the MDM's targets, placed by the same rule: what each "
+           "transition does with a real end context. No FID or AF (the targets are real).\n\n";
+      for (const auto& [key, v] : r["prediction_real_targets"].items())
+        s << "#### " << key << "\n\n" << Table(v, kFeet, true) << "\n" << Differences(v);
+    }
     if (r.contains("prediction_targets")) {
       s << "## Table 4: the target part alone\n\n"
            "mdm = the MDM targets every two-stage method shares, wat = WAT-style's own targets, real = real 60-frame "

@@ -60,6 +60,20 @@ class FakePredictor : public ml::Predictor {
     return p;
   }
 
+  ml::Prediction PredictTo(const motion::Clip& history, const std::vector<motion::Clip>& targets, motion::Gait gait,
+                           const ml::PredictOptions& o) override {
+    ml::Prediction p;
+    p.transition_gait = gait;
+    const int last = history.FrameCount() - 1;
+    for (const motion::Clip& piece : targets) {
+      const float turn = std::isnan(o.turn_deg) ? 0.0f : o.turn_deg;
+      const float dist = std::isnan(o.distance_m) ? 1.0f : o.distance_m;
+      p.samples.push_back(Assemble(history, motion::PlaceTarget(piece, motion::PlacementStartAfter(history, last, {turn, dist})), turn, dist));
+      p.samples.back().target_as_made = piece;
+    }
+    return p;
+  }
+
   ml::PredictedSample Retransition(const ml::PredictedSample& sample, motion::Gait, uint64_t seed,
                                    const ml::PredictOptions& o) override {
     ++retransitions;

@@ -180,3 +180,47 @@ TEST(Windows, TurnWarpedWindowsCopyAShareOrEachSeveralTimesWithTurnsBothWaysAndT
   EXPECT_TRUE(TurnWarpedWindows(d, w, 0.0, 180.0f, t_s, t_b, rng2, out).clips.empty());
   EXPECT_TRUE(out.empty());
 }
+
+TEST(Windows, ReTimedCopiesKeepEveryWindowAndCoverMoreOrLessGround) {
+  const motion::Dataset d = TurningWalks();
+  const int t_s = 5, t_b = 20, t_e = 5;
+  const std::vector<motion::ClipWindow> w = motion::InbetweenWindows(d, motion::Split::kTrain, t_s, t_b, t_e, 5);
+  ASSERT_GE(w.size(), 20u);
+  std::mt19937_64 rng(4);
+  std::vector<motion::ClipWindow> out, sources;
+  // No turn, re-timed by up to a quarter: 15..25 real frames into 20.
+  const motion::Dataset copies = TurnWarpedWindows(d, w, 1.0, 0.0f, t_s, t_b, rng, out, &sources, 0.25f);
+  ASSERT_EQ(out.size(), w.size());
+  auto ground = [](const motion::Clip& c, int a, int b) {
+    const glm::vec3 v = c.RootTranslation(b) - c.RootTranslation(a);
+    return std::hypot(v.x, v.z);
+  };
+  int shorter = 0, longer = 0;
+  for (size_t i = 0; i < out.size(); ++i) {
+    const motion::Clip& copy = copies.clips[out[i].clip_index].clip;
+    const motion::Clip& from = d.clips[sources[i].clip_index].clip;
+    ASSERT_EQ(copy.FrameCount(), sources[i].length);
+    // The start context is the source's; the end context is real frames
+    // 15..25 frames on, so the transition covers that stretch's ground.
+    for (int f = 0; f < t_s; ++f) ASSERT_EQ(copy.RootTranslation(f), from.RootTranslation(sources[i].first + f));
+    int span = -1;
+    for (int s = 15; s <= 25; ++s)
+      if (sources[i].first + t_s + s < from.FrameCount() &&
+          glm::length(copy.RootTranslation(t_s + t_b) - from.RootTranslation(sources[i].first + t_s + s)) < 1e-5f)
+        span = s;
+    ASSERT_GE(span, 15) << i;
+    const float real = ground(from, sources[i].first + t_s - 1, sources[i].first + t_s + t_b);
+    const float made = ground(copy, t_s - 1, t_s + t_b);
+    shorter += span < t_b && made < real;
+    longer += span > t_b && made > real;
+  }
+  EXPECT_GT(shorter, 0);
+  EXPECT_GT(longer, 0);
+  // Without re-timing the same call copies the windows' own frames.
+  std::mt19937_64 rng2(4);
+  const motion::Dataset plain = TurnWarpedWindows(d, w, 1.0, 0.0f, t_s, t_b, rng2, out, &sources);
+  for (size_t i = 0; i < out.size(); ++i)
+    ASSERT_NEAR(glm::length(plain.clips[i].clip.RootTranslation(t_s + t_b) -
+                            d.clips[sources[i].clip_index].clip.RootTranslation(sources[i].first + t_s + t_b)),
+                0.0f, 1e-4f);
+}

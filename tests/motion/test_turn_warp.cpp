@@ -14,6 +14,7 @@
 #include "motion/skeleton.h"
 #include "motion/turn_warp.h"
 #include "test_support.h"
+#include "warp_test_support.h"
 
 using namespace ainb::motion;
 
@@ -21,19 +22,9 @@ namespace {
 
 constexpr float kDeg = 3.14159265f / 180.0f;
 
-Clip StraightWalk() {
-  BuiltinWalkParams p;
-  p.turn_deg = 0.0f;
-  p.duration_s = 3.0f;
-  return MakeBuiltinWalk(p);
-}
+Clip StraightWalk() { return ainb::test::StraightWalk(3.0f); }
 
-// Mean sliding (cm/s) of the frame pairs [first, last] of a clip.
-float SlidingCmS(const Clip& clip, int first, int last) {
-  const std::vector<glm::vec3> g = GlobalPositions(clip);
-  const ContactAnalysis a = AnalyzeContacts(g, clip.FrameCount(), clip.Fps());
-  return SlidingOverPairs(a, g, clip.FrameCount(), clip.Fps(), first, last, false).mean_sliding_cm_s;
-}
+using ainb::test::SlidingCmS;
 
 // The same heading schedule turned about the root instead of the planted
 // foot (what turning a clip in place does): the reference the warp beats.
