@@ -264,7 +264,7 @@ void PredictionTable(const EvalOptions& o, const motion::Dataset& data, const st
       // The same transitions into a real window of the requested action
       // instead of the MDM's targets, placed by the same rule with the same
       // turn: what the transition does with a real end context.
-      if (reals.empty()) continue;
+      if (reals.empty() || !(Wanted(o, "ainb") || Wanted(o, "inertialization"))) continue;
       const motion::Clip& real_target = reals[(ci / actions.size()) % reals.size()];
       const Prediction rp = predictor->PredictTo(history, std::vector<motion::Clip>(o.samples, real_target), *dc.gait, po);
       std::vector<motion::Clip> real_wholes;
