@@ -72,8 +72,9 @@ void PredictionTable(const EvalOptions& o, const motion::Dataset& data, const st
   if (rmi) methods_here.insert(methods_here.begin() + 1, "rmi");
   const std::string T = "T" + std::to_string(t_b);
   Table table;
-  // The transitions' feet by the requested action (every heading change).
-  Table by_action;
+  // The transitions' feet by the requested action (every heading change),
+  // and by the transition's gait (every heading change and per bin).
+  Table by_action, by_gait;
   // The transitions into real action windows placed the same way.
   Table real_target_table;
   // The target part alone: its feet (shared MDM targets, WAT's own, real).
@@ -199,6 +200,11 @@ void PredictionTable(const EvalOptions& o, const motion::Dataset& data, const st
         if (&into != &table) return;
         EvalCell& by = by_action[action][m];
         by.SetFeet(by.AddUnit(static_cast<int>(ci)), feet);
+        const std::string& gait = motion::GaitNames()[static_cast<int>(*dc.gait)];
+        for (const std::string& g : {gait + " all", gait + " " + HeadingBinNames()[HeadingBin(po.turn_deg)]}) {
+          EvalCell& bg = by_gait[g][m];
+          bg.SetFeet(bg.AddUnit(static_cast<int>(ci)), feet);
+        }
       };
       // Each method as generated and, with --foot-lock, through the foot lock
       // after the history (row <method>_lock: its targets change too, so
@@ -294,14 +300,22 @@ void PredictionTable(const EvalOptions& o, const motion::Dataset& data, const st
       if (available < h + t_b + 2) continue;
       const motion::Clip whole = clip.Slice(w.first, available);
       const float turn = std::fabs(motion::WrapAngle(motion::RootHeadingRad(whole, h + t_b) - motion::RootHeadingRad(whole, h - 1)));
-      for (const std::string& setting : {T, T + "_" + HeadingBinNames()[HeadingBin(turn * 57.2957795f)]}) {
+      const JoinedFeet feet = MeasureJoinedFeet(whole, h, h + t_b);
+      const std::string& bin = HeadingBinNames()[HeadingBin(turn * 57.2957795f)];
+      for (const std::string& setting : {T, T + "_" + bin}) {
         EvalCell& cell = table[setting]["real"];
-        cell.SetFeet(cell.AddUnit(static_cast<int>(ci)), {MeasureJoinedFeet(whole, h, h + t_b)});
+        cell.SetFeet(cell.AddUnit(static_cast<int>(ci)), {feet});
+      }
+      const std::string& gait = motion::GaitNames()[static_cast<int>(*data.clips[w.clip_index].gait)];
+      for (const std::string& g : {gait + " all", gait + " " + bin}) {
+        EvalCell& cell = by_gait[g]["real"];
+        cell.SetFeet(cell.AddUnit(static_cast<int>(ci)), {feet});
       }
     }
   for (auto& [setting, ms] : table) result["prediction"][setting] = Summaries(ms, setting, &real_tr, &real_te);
   for (const auto& [a, ct] : per_action) result["per_action_af"][a] = static_cast<double>(ct.first) / ct.second;
   for (const auto& [a, ms] : by_action) result["prediction_by_action"][a] = Summaries(ms, T + "_" + a, nullptr, nullptr);
+  for (const auto& [g, ms] : by_gait) result["prediction_by_gait"][g] = Summaries(ms, T + " " + g, nullptr, nullptr);
   for (auto& [setting, ms] : real_target_table) result["prediction_real_targets"][setting] = Summaries(ms, setting, nullptr, nullptr);
   // Real target windows of the split, labelled by their content: the
   // recogniser's own accuracy and the feet a generator should approach.

@@ -44,9 +44,9 @@ struct PredictOptions {
   // percentile of |heading change|, stored with the weights), else 90.
   float max_random_turn_deg = NAN;
   // Distance from the last history root to the target's first root,
-  // metres. NaN: motion::DefaultPlacementDistanceM (from the history's
-  // speed up towards the gait's and down to the sample's target's, over
-  // the transition, along the arc of the sample's turn).
+  // metres. NaN: motion::DefaultPlacementDistanceM (the history's speed
+  // ramping to the sample's target's over the transition, at least a third
+  // of the gait's, along the arc of the sample's turn).
   float distance_m = NAN;
   int target_frames = 0;       // 0 = the MDM's window (60)
   bool use_sampler = true;     // use the diversity sampler when one is loaded

@@ -98,6 +98,8 @@ VaeTrainReport TrainVae(const VaeTrainOptions& options) {
     throw motion::Error(std::string("train vae: --tempo-warp must be in ") + range);
   }
   if (options.tempo_warp > 0.0 && !(options.turn_warp > 0.0)) throw motion::Error("train vae: --tempo-warp needs --turn-warp > 0");
+  if (!(options.stop_warp >= 0.0 && options.stop_warp <= 1.0)) throw motion::Error("train vae: --stop-warp must be in 0..1");
+  if (options.stop_warp > 0.0 && !(options.turn_warp > 0.0)) throw motion::Error("train vae: --stop-warp needs --turn-warp > 0");
   // With --init the architecture and the normalisation are the file's.
   VaeTrainOptions o = options;
   std::optional<ModelFile<VaeConfig>> init;
@@ -143,7 +145,7 @@ VaeTrainReport TrainVae(const VaeTrainOptions& options) {
     std::vector<motion::ClipWindow> warped_windows, sources;
     const motion::Dataset warped = TurnWarpedWindows(data, from, fraction, kImposedTurnMaxDeg, static_cast<int>(c.t_s),
                                                      static_cast<int>(c.t_b), rng, warped_windows, &sources,
-                                                     static_cast<float>(o.tempo_warp));
+                                                     static_cast<float>(o.tempo_warp), static_cast<float>(o.stop_warp));
     if (warped_windows.empty()) return sources;
     const WindowTensor ww = BuildInbetweenWindows(warped, warped_windows, stats, c);
     tw = {torch::cat({tw.x.narrow(0, 0, real), ww.x.to(to)}), torch::cat({tw.gait.narrow(0, 0, real), ww.gait.to(to)})};
@@ -157,10 +159,14 @@ VaeTrainReport TrainVae(const VaeTrainOptions& options) {
     if (o.tempo_warp > 0.0)
       std::snprintf(tempo, sizeof tempo, "; each first re-timed from %g-%g x its transition frames of real motion, motion::WarpTempo",
                     1.0 - o.tempo_warp, 1.0 + o.tempo_warp);
-    char t[480];
+    char stop[200] = "";
+    if (o.stop_warp > 0.0)
+      std::snprintf(stop, sizeof stop, "; %g of them slowed to a stop over the transition, to %g-%g x the real speed, "
+                    "motion::SlowToStop", o.stop_warp, motion::kMinStopRate, kMaxStopCopyRate);
+    char t[680];
     std::snprintf(t, sizeof t, "; plus %zu pivot-turned copies, %g per window (turns of up to %.0f deg either way added "
-                  "over the transition frames about the planted foot, motion::WarpTurn%s%s)",
-                  warp_sources.size(), o.turn_warp, kImposedTurnMaxDeg, tempo,
+                  "over the transition frames about the planted foot, motion::WarpTurn%s%s%s)",
+                  warp_sources.size(), o.turn_warp, kImposedTurnMaxDeg, tempo, stop,
                   o.turn_warp_redraw ? "; the same windows turned anew each epoch" : "");
     windows_text += t;
   }
@@ -267,6 +273,10 @@ VaeTrainReport TrainVae(const VaeTrainOptions& options) {
     if (o.tempo_warp > 0.0) {
       std::snprintf(num, sizeof num, "%g", o.tempo_warp);
       meta["tempo_warp"] = num;
+    }
+    if (o.stop_warp > 0.0) {
+      std::snprintf(num, sizeof num, "%g", o.stop_warp);
+      meta["stop_warp"] = num;
     }
   }
   if (turn_term) {

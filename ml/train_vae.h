@@ -48,6 +48,11 @@ struct VaeTrainOptions : CheckpointedTrainOptions {  // the shared fields: ml/tr
   // resampled from t_b x (1 - r .. 1 + r) real frames, so it covers more or
   // less ground in t_b frames, as placed targets ask; 0 = off.
   double tempo_warp = 0.0;
+  // > 0 (at most 1), with turn_warp: this share of the pivot-turned copies
+  // slows to a stop over its transition frames first (motion::SlowToStop,
+  // after any re-timing), as prediction's transitions into standing action
+  // targets must; 0 = off.
+  double stop_warp = 0.0;
   // > 0: the model gets a contact head (ml/contact_head.h) trained with
   // this weight on its cross-entropy against the rule's contacts.
   double w_contact = 0.0;

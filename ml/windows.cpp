@@ -5,6 +5,7 @@
 #include <numeric>
 
 #include "ml/metrics.h"
+#include "motion/contacts.h"
 #include "motion/kinematics.h"
 #include "motion/placement.h"
 #include "motion/rotation.h"
@@ -107,7 +108,8 @@ void AppendTransitionWindow(const motion::Clip& history, const motion::Clip& tar
 
 motion::Dataset TurnWarpedWindows(const motion::Dataset& d, const std::vector<motion::ClipWindow>& windows, double fraction,
                                   float max_turn_deg, int t_s, int t_b, std::mt19937_64& rng,
-                                  std::vector<motion::ClipWindow>& out, std::vector<motion::ClipWindow>* sources, float tempo_range) {
+                                  std::vector<motion::ClipWindow>& out, std::vector<motion::ClipWindow>* sources, float tempo_range,
+                                  float stop_share) {
   motion::Dataset warped;
   warped.root = d.root;
   out.clear();
@@ -132,10 +134,24 @@ motion::Dataset TurnWarpedWindows(const motion::Dataset& d, const std::vector<mo
       const int span = std::uniform_int_distribution<int>(lo, std::max(lo, hi))(rng);
       slice = motion::WarpTempo(from.clip.Slice(w.first, t_s + span + t_e), t_s, t_b, span);
     }
+    if (stop_share > 0.0f) {
+      // Both draws always made, so the generator's use never depends on them.
+      const bool stop = std::uniform_real_distribution<float>(0.0f, 1.0f)(rng) < stop_share;
+      const float rate = std::uniform_real_distribution<float>(motion::kMinStopRate, kMaxStopCopyRate)(rng);
+      if (stop) {
+        // Kept only where a foot is down when it stops (a jog's flight
+        // frozen mid-air is no end a target starts from).
+        motion::Clip slowed = motion::SlowToStop(slice, t_s, t_b, rate);
+        const std::vector<uint8_t> down = motion::AnalyzeContacts(slowed).contact;
+        const size_t at = static_cast<size_t>(t_s + t_b) * motion::kFootSlotCount;
+        if (std::any_of(down.begin() + at, down.begin() + at + motion::kFootSlotCount, [](uint8_t c) { return c != 0; }))
+          slice = std::move(slowed);
+      }
+    }
     motion::TurnWarpResult r = motion::WarpTurn(slice, t_s, t_b, turn_rad);
-    // Re-timed, a copy is kept even where it cannot turn, so the count
+    // Re-timed or slowed, a copy is kept even where it cannot turn, so the count
     // never depends on the draws.
-    if (!r.warped && !(tempo_range > 0.0f)) continue;
+    if (!r.warped && !(tempo_range > 0.0f) && !(stop_share > 0.0f)) continue;
     motion::DatasetClip copy{from.path, from.dataset, from.content, from.style, from.gait, from.split, std::move(r.clip)};
     out.push_back({static_cast<int>(warped.clips.size()), 0, w.length});
     if (sources) sources->push_back(w);

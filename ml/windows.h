@@ -61,6 +61,11 @@ std::string BalanceTurnsText(const std::vector<int>& per_bin_before, const std::
 void AppendTransitionWindow(const motion::Clip& history, const motion::Clip& target, int t_s, int t_b, int t_e,
                             const motion::FeatureStats& stats, std::vector<float>& out);
 
+// The fastest end rate of a copy slowed to a stop (TurnWarpedWindows): a
+// walk's end context then moves at 0.3 m/s at most, as the faster action
+// targets start.
+constexpr float kMaxStopCopyRate = 0.25f;
+
 // Pivot-turned copies of windows (motion::WarpTurn), training data that
 // turns as far as prediction asks: `fraction` (>= 0) x
 // the window count of copies of randomly ordered `windows` (below 1, a
@@ -77,10 +82,15 @@ void AppendTransitionWindow(const motion::Clip& history, const motion::Clip& tar
 // from a stretch of round(t_b (1 - tempo_range)) .. round(t_b (1 +
 // tempo_range)) real frames (fewer where its clip ends first), uniformly;
 // then every copy is kept, turned where it can be.
+// stop_share > 0 (at most 1): after any re-timing, each copy is slowed to a
+// stop (motion::SlowToStop over its transition frames, to an end rate drawn
+// uniformly from motion::kMinStopRate..kMaxStopCopyRate) with this
+// probability, where a foot is down as it stops; then every copy is kept,
+// turned where it can be.
 motion::Dataset TurnWarpedWindows(const motion::Dataset& d, const std::vector<motion::ClipWindow>& windows, double fraction,
                                   float max_turn_deg, int t_s, int t_b, std::mt19937_64& rng,
                                   std::vector<motion::ClipWindow>& out, std::vector<motion::ClipWindow>* sources = nullptr,
-                                  float tempo_range = 0.0f);
+                                  float tempo_range = 0.0f, float stop_share = 0.0f);
 
 // Conditions with imposed turns, as prediction makes them, for a training
 // term that has no real transition to follow (ml::StanceFootLoss): each

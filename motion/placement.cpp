@@ -33,7 +33,9 @@ float DefaultPlacementDistanceM(Gait gait, int transition_frames, float turn_deg
   const float v_gait = GaitSpeedMS(gait);
   const float v_from = std::isnan(ends.history_m_s) ? v_gait : ends.history_m_s;
   const float v_to = std::isnan(ends.target_m_s) ? v_gait : ends.target_m_s;
-  const float path = (v_from + v_gait + v_to) / 3.0f * static_cast<float>(transition_frames + 1) / fps;
+  // The speed ramp's mean, never below the still-to-still floor (a third of the gait's).
+  const float mean = std::max(0.5f * (v_from + v_to), v_gait / 3.0f);
+  const float path = mean * static_cast<float>(transition_frames + 1) / fps;
   const float half = 0.5f * std::fabs(turn_deg) * kDegToRad;
   return half < 1e-4f ? path : path * std::sin(half) / half;
 }

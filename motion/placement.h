@@ -42,19 +42,24 @@ float HistoryEndSpeedMS(const Clip& history, int last, int first = 0);
 // `target` (its frame 0 on), each over up to kPlacementSpeedPairs pairs.
 PlacementSpeeds TransitionEndSpeeds(const Clip& history, int last, const Clip& target);
 
-// The default distance: where a body walking from the history's speed up
-// towards the gait's and down to the target's gets in the transition's
-// frames plus the one step from the last history frame to the target's
-// first frame, turning at a constant rate by turn_deg on the way. Its speed
-// profile is the quadratic Bezier from the history's speed through the
-// gait's to the target's, whose mean is (v_history + v_gait + v_target) / 3
-// (the gait's speed when both ends move at it); the path is a circular arc
-// of length L = that mean * (frames + 1) / fps, and its chord,
-// L * sin(t / 2) / (t / 2) for a turn of t radians, lies along yaw + t / 2,
-// the direction PlacementStart uses, so the start is the arc's end (a
-// 180-degree turn: 2L / pi, not L). Chosen on the validation split over the
-// gait's speed alone (README, "Prediction"). transition_frames comes from
-// the transition model (never typed).
+// The default distance: where a body gets in the transition's frames plus
+// the one step from the last history frame to the target's first frame,
+// its speed changing steadily from the history's to the target's, turning
+// at a constant rate by turn_deg on the way. The mean speed is
+// (v_history + v_target) / 2, and at least a third of the gait's typical
+// speed (GaitSpeedMS: from still to still, the body still gets somewhere in
+// the gait asked for); an end not known yet (NaN) moves at the gait's speed.
+// The path is a circular arc of length L = that mean * (frames + 1) / fps,
+// and its chord, L * sin(t / 2) / (t / 2) for a turn of t radians, lies
+// along yaw + t / 2, the direction PlacementStart uses, so the start is the
+// arc's end (a 180-degree turn: 2L / pi, not L). The ramp fits the shared
+// mocap: on the train split's T40 windows the real distance over it has a
+// median of 0.96 where the body slows to below half its speed (79 windows),
+// 1.01 elsewhere, where the earlier rule, the Bezier profile through the
+// gait's speed (mean (v_history + v_gait + v_target) / 3), gave 0.83 and
+// 0.96 (tests/motion/test_placement.cpp prints them); chosen over it on the
+// validation split (README, "Default placement"). transition_frames comes
+// from the transition model (never typed).
 float DefaultPlacementDistanceM(Gait gait, int transition_frames, float turn_deg, PlacementSpeeds ends = {},
                                 float fps = 30.0f);
 

@@ -234,7 +234,7 @@ void AddPredictCommand(CLI::App& app) {
   cmd->add_option("--transition", a->transition, "Transition gait: Walk, Jog, Run or Step");
   cmd->add_option("--turn", a->turn, "Target heading change, degrees (+ = left; default: random per sample in +-90)")
       ->check(FiniteIn(-180.0, 180.0));
-  cmd->add_option("--distance", a->distance, "Target distance, metres (default: from the history's speed via the gait's to the target's over the transition, along the arc of the turn)")
+  cmd->add_option("--distance", a->distance, "Target distance, metres (default: the history's speed ramping to the target's over the transition, at least a third of the gait's, along the arc of the turn)")
       ->check(FiniteIn(0.0, 20.0));
   cmd->add_option("--samples", a->samples, "Number of futures")->check(CLI::Range(1, 64));
   cmd->add_option("--steps", a->steps, "Diffusion steps (1000 = full DDPM)")->check(CLI::Range(1, 1000));

@@ -30,7 +30,7 @@ struct TrainArgs {
   int dim = 128, layers = 2, heads = 4, ffn = 256, latent = 64;
   double lr = 1e-3, checkpoint_minutes = 10.0, max_minutes = 0.0;
   int64_t max_steps = 0;
-  double w_mse = 100.0, w_kl = 0.001, w_root = 1.0, w_foot = 0.0, w_contact = 0.0, w_turn = 0.0, turn_warp = 0.0, tempo_warp = 0.0;
+  double w_mse = 100.0, w_kl = 0.001, w_root = 1.0, w_foot = 0.0, w_contact = 0.0, w_turn = 0.0, turn_warp = 0.0, tempo_warp = 0.0, stop_warp = 0.0;
   bool turn_warp_redraw = false;
   std::string init;
   bool only_contact_head = false;
@@ -130,6 +130,7 @@ void RunTrainVae(const TrainArgs& a) {
   o.turn_warp = a.turn_warp;
   o.turn_warp_redraw = a.turn_warp_redraw;
   o.tempo_warp = a.tempo_warp;
+  o.stop_warp = a.stop_warp;
   o.mirror = !a.no_mirror;
   o.balance_turns = a.balance_turns;
   o.device = a.device;
@@ -260,6 +261,10 @@ void AddTrainCommand(CLI::App& app, int argc, char** argv) {
                   "With --turn-warp: each copy is first re-timed, its transition resampled from (1 - R) to (1 + R) times its "
                   "frames of real motion, drawn uniformly (0 = off)")
       ->check(CLI::Range(0.0, static_cast<double>(motion::kMaxTempoWarpRange)));
+  vae->add_option("--stop-warp", a->stop_warp,
+                  "With --turn-warp: this share of the copies first slows to a stop over its transition frames (the real "
+                  "motion slowed, its planted feet kept), as transitions into standing action targets must (0 = off)")
+      ->check(CLI::Range(0.0, 1.0));
   vae->add_option("--w-root", a->w_root, "Weight of the 3 root-translation features in the MSE (1 = plain MSE)")
       ->check(FinitePositive());
   vae->add_option("--stride", a->stride, "Frames between training windows")->check(CLI::PositiveNumber);

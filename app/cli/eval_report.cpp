@@ -167,7 +167,7 @@ std::string Departures(const json& meta) {
   s << "  The paper trains the VAE for 500 epochs, the MDM (as MDM does) for far longer, the sampler for 30.\n";
   // Which generative models saw mirrored / turn-balanced data (their cards'
   // Data lines), so a comparison across the two recipes is read as such.
-  std::string augmented, plain, balanced, pivoted, retimed;
+  std::string augmented, plain, balanced, pivoted, retimed, slowed;
   auto add = [](std::string& list, const std::string& file) { list += (list.empty() ? "`" : ", `") + file + "`"; };
   for (const std::string& file : ml::GenerativeModelFiles()) {
     const std::string data = CardLine(dir, file, "Data");
@@ -176,6 +176,7 @@ std::string Departures(const json& meta) {
     if (data.find("balanced to") != std::string::npos) add(balanced, file);
     if (data.find("pivot-turned") != std::string::npos) add(pivoted, file);
     if (data.find("re-timed") != std::string::npos) add(retimed, file);
+    if (data.find("slowed to a stop") != std::string::npos) add(slowed, file);
   }
   if (!augmented.empty())
     s << "- **Training data augmentation**: left-right mirrored train clips for " << augmented
@@ -184,14 +185,16 @@ std::string Departures(const json& meta) {
       << " degrees added about the planted foot: `ainb train vae --turn-warp`, README \"Training\") for "
       << (pivoted.empty() ? "none" : pivoted)
       << "; those copies re-timed first (transitions resampled from more or fewer real frames: `--tempo-warp`) for "
-      << (retimed.empty() ? "none" : retimed) << "; not mirrored: " << (plain.empty() ? "none" : plain)
+      << (retimed.empty() ? "none" : retimed)
+      << "; some slowed to a stop (the real motion slowed over the transition: `--stop-warp`) for "
+      << (slowed.empty() ? "none" : slowed) << "; not mirrored: " << (plain.empty() ? "none" : plain)
       << ". Differences between models of different recipes mix the method with the recipe.\n";
   s << "- **Sampling**: the MDM samples with " << meta.value("diffusion_steps", 50)
     << " respaced DDIM steps (not the 1000-step DDPM chain) and classifier-free guidance "
     << (meta.contains("guidance") ? meta["guidance"].dump() : std::string("(none)")) << ".\n"
        "- **Placement**: the target's start (distance and heading change from the history's end) is our own "
-       "geometry: where a body walking from the history's speed up towards the gait's typical speed and down to "
-       "the target's start speed, turning at a constant rate, arrives after the transition; in the prediction table the heading change is imposed, cycling through all bins.\n"
+       "geometry: where a body whose speed ramps from the history's to the target's start speed (at least a third "
+       "of the gait's typical speed), turning at a constant rate, arrives after the transition; in the prediction table the heading change is imposed, cycling through all bins.\n"
        "- **Join correction**: the learned methods' first and last transition frames are corrected towards the "
        "contexts (motion::JoinTransition), for every learned method alike.\n"
        "- **Recipe changes** (root-translation weight, KL weight, foot-contact term, sampler weights, "
@@ -236,23 +239,22 @@ bool SignificantlyDifferent(const json& a, const json& b, const std::string& key
   return !IntervalOf(a, key).Overlaps(IntervalOf(b, key));
 }
 
-// The prediction's transition sliding per requested action: one row per
-// action, one column per method (raw and locked), † as in the tables.
-std::string SlidingByAction(const json& by_action) {
+// The prediction's transition sliding split by one property of its
+// conditions: one row per group, one column per method (raw and locked), †
+// as in the tables. heading: the section title; what: the first column.
+std::string SlidingBy(const json& groups, const std::string& heading, const std::string& intro, const std::string& what) {
   std::vector<std::string> methods;
   for (const std::string& m : EvalMethodOrder())
-    for (const auto& [a, cells] : by_action.items())
+    for (const auto& [a, cells] : groups.items())
       if (cells.contains(m) && std::find(methods.begin(), methods.end(), m) == methods.end()) methods.push_back(m);
   std::ostringstream s;
-  s << "### Transition sliding (cm/s) by requested action\n\n"
-       "Every heading change; the transitions of Table 2, split by the action of the target they lead into. "
-       "An action with fewer than "
-    << ml::kMinConditionsToRank << " conditions is printed but not ranked.\n\n| action | conditions |";
+  s << "### " << heading << "\n\n" << intro << " A group with fewer than " << ml::kMinConditionsToRank
+    << " conditions is printed but not ranked.\n\n| " << what << " | conditions |";
   for (const std::string& m : methods) s << " " << m << " |";
   s << "\n|---|---:|";
   for (size_t i = 0; i < methods.size(); ++i) s << "---:|";
   s << "\n";
-  for (const auto& [a, cells] : by_action.items()) {
+  for (const auto& [a, cells] : groups.items()) {
     s << "| " << a << " | " << Conditions(cells) << " |";
     for (const std::string& m : methods)
       s << " " << (cells.contains(m) ? CellWithInterval(cells[m], "sliding_cm_s") : "–") << Dagger(cells, m, "sliding_cm_s") << " |";
@@ -368,7 +370,14 @@ std::string EvalReport(const json& r, const ReportInfo& info) {
         << Table(v, kFeet, true) << "\n" << Differences(v);
     s << "![sliding by heading change, prediction](" << info.image_prefix << "sliding_vs_heading_prediction.png)\n\n"
       << "![per-action AF](" << info.image_prefix << "per_action_af.png)\n\n";
-    if (r.contains("prediction_by_action")) s << SlidingByAction(r["prediction_by_action"]);
+    if (r.contains("prediction_by_action"))
+      s << SlidingBy(r["prediction_by_action"], "Transition sliding (cm/s) by requested action",
+                     "Every heading change; the transitions of Table 2, split by the action of the target they lead into.", "action");
+    if (r.contains("prediction_by_gait"))
+      s << SlidingBy(r["prediction_by_gait"], "Transition sliding (cm/s) by transition gait",
+                     "The transitions of Table 2, split by their gait (the history's), over every heading change "
+                     "(all) and per imposed heading bin; the real row is each history's own continuation, in the bin it "
+                     "really turns by.", "gait, heading");
     if (r.contains("prediction_real_targets")) {
       s << "### Transitions into real action targets\n\n"
            "The conditions of Table 2 (same histories, gaits, seeds and imposed turns) with a real 60-frame window "

@@ -51,7 +51,7 @@ struct StudioSession {
   float guidance = 1.5f;       // when !auto_guidance, kGuidanceRange (1 = none)
   bool random_turn = false;    // true: each sample draws its heading change
   float turn_deg = 0.0f;       // target heading change, kTurnRange (when !random_turn)
-  bool auto_distance = true;   // distance from the ends' speeds, the gait's and the turn (motion::DefaultPlacementDistanceM)
+  bool auto_distance = true;   // distance from the ends' speeds (the gait's as a floor) and the turn (motion::DefaultPlacementDistanceM)
   float distance_m = 1.6f;     // when !auto_distance, kDistanceRange
   bool use_sampler = true;     // the diversity sampler, when one is loaded
   bool foot_lock = true;       // planted feet held after the history (motion/foot_lock.h)

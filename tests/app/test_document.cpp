@@ -2,6 +2,7 @@
 // selection and compare refused without a prediction, exports of the source.
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <cmath>
 #include <cstdlib>
 #include <filesystem>
@@ -132,11 +133,11 @@ TEST_F(DocumentTest, SelectionAndPlacementNeedAPrediction) {
   const auto [first, count] = doc.HistoryRange();
   const glm::vec3 p = doc.Source().RootTranslation(first + count - 1);
   const glm::vec3 ahead = doc.PlacementPreview(40).position;  // auto distance, no turn
-  // From the history's speed over its last frames via the gait's (Walk),
-  // the gait's standing in for the target's, not known yet.
+  // From the history's speed over its last frames to the gait's (Walk),
+  // standing in for the target's, not known yet.
   const int last = first + count - 1;
   const float from = ainb::motion::HistoryEndSpeedMS(doc.Source(), last, first);
-  EXPECT_NEAR(glm::length(glm::vec2(ahead.x - p.x, ahead.z - p.z)), (from + 2.4f) / 3.0f * 41.0f / 30.0f, 1e-4f);
+  EXPECT_NEAR(glm::length(glm::vec2(ahead.x - p.x, ahead.z - p.z)), std::max((from + 1.2f) / 2.0f, 0.4f) * 41.0f / 30.0f, 1e-4f);
   EXPECT_TRUE(doc.PlaceTargetAt(ahead));
   EXPECT_NEAR(doc.Session().turn_deg, 0.0f, 0.05f);
   EXPECT_FALSE(doc.Session().auto_distance);

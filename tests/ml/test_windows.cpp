@@ -8,6 +8,7 @@
 
 #include "ml/windows.h"
 #include "motion/builtin_clip.h"
+#include "motion/contacts.h"
 #include "motion/dataset.h"
 #include "motion/kinematics.h"
 #include "motion/rotation.h"
@@ -181,13 +182,19 @@ TEST(Windows, TurnWarpedWindowsCopyAShareOrEachSeveralTimesWithTurnsBothWaysAndT
   EXPECT_TRUE(out.empty());
 }
 
-TEST(Windows, ReTimedCopiesKeepEveryWindowAndCoverMoreOrLessGround) {
+// Copies of the turning walks' T20 windows (TurnWarpedWindows), from a
+// generator seeded alike.
+class WindowCopies : public ::testing::Test {
+ protected:
+  void SetUp() override { ASSERT_GE(w.size(), 20u); }
   const motion::Dataset d = TurningWalks();
   const int t_s = 5, t_b = 20, t_e = 5;
   const std::vector<motion::ClipWindow> w = motion::InbetweenWindows(d, motion::Split::kTrain, t_s, t_b, t_e, 5);
-  ASSERT_GE(w.size(), 20u);
-  std::mt19937_64 rng(4);
+  std::mt19937_64 rng{4};
   std::vector<motion::ClipWindow> out, sources;
+};
+
+TEST_F(WindowCopies, ReTimedCopiesKeepEveryWindowAndCoverMoreOrLessGround) {
   // No turn, re-timed by up to a quarter: 15..25 real frames into 20.
   const motion::Dataset copies = TurnWarpedWindows(d, w, 1.0, 0.0f, t_s, t_b, rng, out, &sources, 0.25f);
   ASSERT_EQ(out.size(), w.size());
@@ -223,4 +230,31 @@ TEST(Windows, ReTimedCopiesKeepEveryWindowAndCoverMoreOrLessGround) {
     ASSERT_NEAR(glm::length(plain.clips[i].clip.RootTranslation(t_s + t_b) -
                             d.clips[sources[i].clip_index].clip.RootTranslation(sources[i].first + t_s + t_b)),
                 0.0f, 1e-4f);
+}
+
+TEST_F(WindowCopies, StoppingCopiesEndSlowWithAFootDownAndKeepEveryWindow) {
+  // No turn, every copy asked to stop.
+  const motion::Dataset copies = TurnWarpedWindows(d, w, 1.0, 0.0f, t_s, t_b, rng, out, &sources, 0.0f, 1.0f);
+  ASSERT_EQ(out.size(), w.size());
+  double start = 0.0, end = 0.0;
+  for (size_t i = 0; i < out.size(); ++i) {
+    const motion::Clip& copy = copies.clips[out[i].clip_index].clip;
+    const motion::Clip from = d.clips[sources[i].clip_index].clip.Slice(sources[i].first, sources[i].length);
+    ASSERT_EQ(copy.FrameCount(), from.FrameCount());
+    for (int f = 0; f < t_s; ++f) ASSERT_EQ(copy.RootTranslation(f), from.RootTranslation(f));
+    start += motion::MeanRootSpeedMS(copy, 0, t_s - 1);
+    end += motion::MeanRootSpeedMS(copy, t_s + t_b, t_s + t_b + t_e - 1);
+    const std::vector<uint8_t> down = motion::AnalyzeContacts(copy).contact;
+    const auto at = down.begin() + (t_s + t_b) * motion::kFootSlotCount;
+    EXPECT_TRUE(std::any_of(at, at + motion::kFootSlotCount, [](uint8_t c) { return c != 0; })) << i;
+  }
+  // The built-in walk always has a foot down, so every copy stops: its end
+  // contexts move at a fraction of its start contexts' speed (the walk's
+  // root speed swings 0.7-1.7 m/s within a stride, so only on average).
+  EXPECT_LT(end, 0.3 * start);
+  // A share of 0 draws nothing: the generator is used as without the option.
+  std::mt19937_64 a(9), b(9);
+  TurnWarpedWindows(d, w, 1.0, 90.0f, t_s, t_b, a, out, &sources, 0.25f, 0.0f);
+  TurnWarpedWindows(d, w, 1.0, 90.0f, t_s, t_b, b, out, &sources, 0.25f);
+  EXPECT_EQ(a(), b());
 }

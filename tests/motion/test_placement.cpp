@@ -1,12 +1,18 @@
 // Target placement and its inverse (motion/placement.h).
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <cmath>
+#include <cstdio>
 #include <cstring>
+#include <vector>
 
 #include "motion/builtin_clip.h"
+#include "motion/dataset.h"
 #include "motion/kinematics.h"
 #include "motion/placement.h"
+#include "motion/rotation.h"
+#include "test_support.h"
 
 using namespace ainb::motion;
 
@@ -24,17 +30,60 @@ TEST(Placement, DefaultDistanceIsTheGaitOverTheTransition) {
   EXPECT_NEAR(DefaultPlacementDistanceM(Gait::kWalk, 40, 1e-4f), path, 1e-5f);
 }
 
-TEST(Placement, DefaultDistanceRisesFromTheHistorysSpeedViaTheGaitsToTheTargets) {
+TEST(Placement, DefaultDistanceRampsFromTheHistorysSpeedToTheTargets) {
   const float path = 1.2f * 41.0f / 30.0f;
   // Both ends at the gait's speed, or not known: the gait's speed throughout.
   EXPECT_FLOAT_EQ(DefaultPlacementDistanceM(Gait::kWalk, 40, 0.0f, {1.2f, 1.2f}), path);
   EXPECT_FLOAT_EQ(DefaultPlacementDistanceM(Gait::kWalk, 40, 0.0f, {NAN, 1.2f}), path);
-  // From standing to standing: the Bezier profile 0 -> 1.2 -> 0 averages a third.
+  // From standing to standing: the floor, a third of the gait's speed.
   EXPECT_NEAR(DefaultPlacementDistanceM(Gait::kWalk, 40, 0.0f, {0.0f, 0.0f}), path / 3.0f, 1e-6f);
-  // A run into a walk into a standing target: (3.6 + 1.2 + 0) / 3 of the time.
-  EXPECT_NEAR(DefaultPlacementDistanceM(Gait::kWalk, 40, 0.0f, {3.6f, 0.0f}), 1.6f * 41.0f / 30.0f, 1e-5f);
+  EXPECT_NEAR(DefaultPlacementDistanceM(Gait::kJog, 40, 0.0f, {0.1f, 0.0f}), 0.8f * 41.0f / 30.0f, 1e-5f);
+  // A run slowing to a standing target: the ramp's mean, (3.6 + 0) / 2,
+  // whatever the gait.
+  EXPECT_NEAR(DefaultPlacementDistanceM(Gait::kWalk, 40, 0.0f, {3.6f, 0.0f}), 1.8f * 41.0f / 30.0f, 1e-5f);
+  EXPECT_NEAR(DefaultPlacementDistanceM(Gait::kStep, 40, 0.0f, {0.0f, 3.6f}), 1.8f * 41.0f / 30.0f, 1e-5f);
   // The turn's chord applies to that path as to any.
-  EXPECT_NEAR(DefaultPlacementDistanceM(Gait::kWalk, 40, 180.0f, {0.6f, 0.3f}), 0.7f * 41.0f / 30.0f * 2.0f / 3.14159265f, 1e-5f);
+  EXPECT_NEAR(DefaultPlacementDistanceM(Gait::kWalk, 40, 180.0f, {0.6f, 0.4f}), 0.5f * 41.0f / 30.0f * 2.0f / 3.14159265f, 1e-5f);
+}
+
+// On real T40 windows of the train split, the distance the rule gives for
+// their own end speeds and heading change, against where the performer got:
+// about right where the body slows down, keeps its speed or speeds up.
+TEST(Placement, DefaultDistanceMatchesRealWindowsThatSlowOrKeepTheirSpeed) {
+  AINB_REQUIRE_SHARED_DATA(root);
+  DatasetOptions o;
+  o.root = root;
+  const Dataset data = LoadDataset(o);
+  const int t_s = 5, t_b = 40, t_e = 5;
+  std::vector<double> slowing, others, slowing_before, others_before;
+  for (const ClipWindow& w : InbetweenWindows(data, Split::kTrain, t_s, t_b, t_e, 5)) {
+    const DatasetClip& dc = data.clips[w.clip_index];
+    const Clip c = dc.clip.Slice(w.first, w.length);
+    const PlacementSpeeds ends = TransitionEndSpeeds(c, t_s - 1, c.Slice(t_s + t_b, t_e));
+    const float turn = WrapAngle(RootHeadingRad(c, t_s + t_b) - RootHeadingRad(c, t_s - 1)) * 57.2957795f;
+    const float rule = DefaultPlacementDistanceM(*dc.gait, t_b, turn, ends);
+    const glm::vec3 d = c.RootTranslation(t_s + t_b) - c.RootTranslation(t_s - 1);
+    if (!(rule > 0.05f)) continue;
+    const double ratio = std::hypot(d.x, d.z) / rule;
+    // The rule before (session 18): the Bezier profile through the gait's speed.
+    const float g = GaitSpeedMS(*dc.gait);
+    const double mean_now = std::max(0.5f * (ends.history_m_s + ends.target_m_s), g / 3.0f);
+    const double before = ratio * mean_now / ((ends.history_m_s + g + ends.target_m_s) / 3.0);
+    const bool slows = ends.target_m_s < 0.5f * ends.history_m_s;
+    (slows ? slowing : others).push_back(ratio);
+    (slows ? slowing_before : others_before).push_back(before);
+  }
+  auto median = [](std::vector<double> v) {
+    std::sort(v.begin(), v.end());
+    return v[v.size() / 2];
+  };
+  ASSERT_GT(slowing.size(), 30u);
+  ASSERT_GT(others.size(), 1000u);
+  std::printf("train T40 windows, real / default distance (median): slowing to below half %.2f (%zu windows; the rule before %.2f), "
+              "others %.2f (%zu; before %.2f)\n", median(slowing), slowing.size(), median(slowing_before), median(others), others.size(),
+              median(others_before));
+  EXPECT_NEAR(median(slowing), 1.0, 0.1);
+  EXPECT_NEAR(median(others), 1.0, 0.1);
 }
 
 TEST(Placement, EndSpeedsAreTheRootsGroundSpeedOverTheContextFrames) {

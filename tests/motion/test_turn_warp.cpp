@@ -128,13 +128,9 @@ TEST(TurnWarp, StandingOnBothFeetCannotTurnAndBadInputsAreRefused) {
 // than turning the same windows about the root would make them.
 TEST(TurnWarp, RealGaitWindowsTurnWithoutMuchSliding) {
   AINB_REQUIRE_SHARED_DATA(root);
-  DatasetOptions o;
-  o.root = root;
-  const Dataset data = LoadDataset(o);
-  std::vector<ClipWindow> windows = InbetweenWindows(data, Split::kTrain, 5, 40, 5, 40);
+  const Dataset data = ainb::test::LoadSharedData(root);
   std::mt19937 rng(3);
-  std::shuffle(windows.begin(), windows.end(), rng);
-  windows.resize(std::min<size_t>(windows.size(), 300));
+  const std::vector<ClipWindow> windows = ainb::test::SomeTrainGaitWindows(data, 40, rng);
   std::uniform_real_distribution<float> turn(90.0f, 180.0f);
   double input = 0.0, warped = 0.0, about_root = 0.0;
   int n = 0;
