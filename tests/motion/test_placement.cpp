@@ -185,3 +185,30 @@ TEST(Placement, PlaceTargetMovesOnlyTheRoot) {
   for (int f = 0; f < target.FrameCount(); f += 5)
     EXPECT_NEAR(glm::distance(twice.RootTranslation(f), once.RootTranslation(f)), 0.0f, 1e-4f);
 }
+
+// Why prediction's fast transitions into standing targets have nothing to
+// learn from: the shared mocap holds almost no stops from speed. Counts the
+// clips (any content) with a frame pair 5 frames apart, 40 apart, going
+// from above `from` m/s to below 0.4 m/s (the ends of a T40 transition).
+TEST(Placement, TheSharedDataHoldsAlmostNoStopsFromSpeed) {
+  AINB_REQUIRE_SHARED_DATA(root);
+  DatasetOptions o;
+  o.root = root;
+  const Dataset data = LoadDataset(o);
+  auto stopping = [&](float from) {
+    int n = 0;
+    for (const DatasetClip& dc : data.clips) {
+      const Clip& c = dc.clip;
+      bool stops = false;
+      for (int f = 5; f + 45 < c.FrameCount() && !stops; ++f)
+        stops = MeanRootSpeedMS(c, f - 5, f) > from && MeanRootSpeedMS(c, f + 40, f + 45) < 0.4f;
+      n += stops;
+    }
+    return n;
+  };
+  const int from_jog = stopping(1.6f), from_walk = stopping(1.0f);
+  std::printf("%zu clips; stopping within a T40 transition from above 1.6 m/s: %d, from above 1.0 m/s: %d\n", data.clips.size(),
+              from_jog, from_walk);
+  EXPECT_LT(from_jog, 5);
+  EXPECT_LT(from_walk, 30);
+}
