@@ -95,7 +95,10 @@ void PredictionTable(const EvalOptions& o, const motion::Dataset& data, const st
       po.seed = o.seeds[si] * 7919ull + ci;
       po.turn_deg = -180.0f + 360.0f * static_cast<float>(std::fmod(ci * 0.6180339887, 1.0));
       const Prediction p = predictor->Predict(history, action, *dc.gait, po);
-      const std::string bin = T + "_" + HeadingBinNames()[HeadingBin(po.turn_deg)];
+      const std::string& bin_name = HeadingBinNames()[HeadingBin(po.turn_deg)];
+      const std::string bin = T + "_" + bin_name;
+      const std::string& gait = motion::GaitNames()[static_cast<int>(*dc.gait)];
+      const std::string gait_groups[] = {gait + " all", gait + " " + bin_name};
       // Target part: the same for every method.
       std::vector<motion::Clip> targets, targets_canon;
       for (const auto& s : p.samples) {
@@ -200,8 +203,7 @@ void PredictionTable(const EvalOptions& o, const motion::Dataset& data, const st
         if (&into != &table) return;
         EvalCell& by = by_action[action][m];
         by.SetFeet(by.AddUnit(static_cast<int>(ci)), feet);
-        const std::string& gait = motion::GaitNames()[static_cast<int>(*dc.gait)];
-        for (const std::string& g : {gait + " all", gait + " " + HeadingBinNames()[HeadingBin(po.turn_deg)]}) {
+        for (const std::string& g : gait_groups) {
           EvalCell& bg = by_gait[g][m];
           bg.SetFeet(bg.AddUnit(static_cast<int>(ci)), feet);
         }

@@ -191,8 +191,7 @@ TEST(ContactHead, TheLockTakesTheModelsContactsWhereTheyMadeTheFrames) {
 }
 
 TEST(ContactHead, PredictionsCarryTheModelsContacts) {
-  const std::string dir = test_models::MakeTinyModels(test::ScratchDir("contact_models"), true);
-  auto p = Predictor::Load(dir + "/mdm.safetensors", dir + "/vae.safetensors");
+  auto p = test_models::LoadTinyPredictor(test::ScratchDir("contact_models"), true);
   const motion::Clip history = motion::MakeBuiltinWalk().Slice(100, 10);
   PredictOptions o;
   o.samples = 2;

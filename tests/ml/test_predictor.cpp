@@ -120,8 +120,7 @@ TEST(Predictor, PipelineShapesPlacementDeterminismAndErrors) {
 // that placement makes, bit for bit; all samples' transitions regenerate in
 // one batch (deterministic), or sample by sample for a chain.
 TEST(Predictor, TargetsPlacedAnewAndTransitionsInOneBatch) {
-  const std::string dir = test_models::MakeTinyModels(test::ScratchDir("tiny_models_place"));
-  auto p = Predictor::Load(dir + "/mdm.safetensors", dir + "/vae.safetensors");
+  auto p = test_models::LoadTinyPredictor(test::ScratchDir("tiny_models_place"));
   const motion::Clip history = motion::MakeBuiltinWalk().Slice(100, 10);
   PredictOptions o;
   o.samples = 3;
@@ -176,8 +175,7 @@ TEST(Predictor, TargetsPlacedAnewAndTransitionsInOneBatch) {
 // and transitioned into bit for bit as Predict did, drawn turns included;
 // unusable targets are refused by number.
 TEST(Predictor, PredictToPlacesGivenTargetsAsPredictPlacesTheModels) {
-  const std::string dir = test_models::MakeTinyModels(test::ScratchDir("tiny_models_to"));
-  auto p = Predictor::Load(dir + "/mdm.safetensors", dir + "/vae.safetensors");
+  auto p = test_models::LoadTinyPredictor(test::ScratchDir("tiny_models_to"));
   const motion::Clip history = motion::MakeBuiltinWalk().Slice(100, 10);
   PredictOptions o;
   o.samples = 3;

@@ -3,6 +3,7 @@
 // optionally with contact heads. Returns dir.
 #pragma once
 
+#include <memory>
 #include <string>
 
 #include <torch/torch.h>
@@ -10,6 +11,7 @@
 #include "ml/ainb_vae.h"
 #include "ml/checkpoint.h"
 #include "ml/mdm.h"
+#include "ml/predictor.h"
 #include "ml/safetensors.h"
 #include "motion/dataset.h"
 
@@ -71,6 +73,12 @@ inline std::string MakeTinyModels(const std::string& dir, bool contact_heads = f
   vf.metadata = {{"model", "ainb_vae"}, {"config", vc.ToJson()}, {"feature_stats", stats.ToJson()}};
   WriteSafetensors(dir + "/vae.safetensors", vf);
   return dir;
+}
+
+// A predictor on tiny models made afresh in `dir` (MakeTinyModels).
+inline std::unique_ptr<Predictor> LoadTinyPredictor(const std::string& dir, bool contact_heads = false) {
+  MakeTinyModels(dir, contact_heads);
+  return Predictor::Load(dir + "/mdm.safetensors", dir + "/vae.safetensors");
 }
 
 }  // namespace ainb::ml::test_models
