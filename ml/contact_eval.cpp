@@ -8,6 +8,7 @@
 #include "ml/checkpoint.h"
 #include "ml/contact_head.h"
 #include "ml/mdm.h"
+#include "ml/model_files.h"
 #include "ml/model_loader.h"
 #include "ml/predictor.h"
 #include "ml/safetensors.h"
@@ -39,27 +40,31 @@ nlohmann::json MeasureContactHeads(const motion::Dataset& data, const std::strin
   torch::NoGradGuard ng;
   nlohmann::json out = nlohmann::json::object();
   std::error_code ec;
-  const std::string vae_path = model_dir + "/" + kVaeT40File, mdm_path = model_dir + "/" + kMdmFile;
-  if (std::filesystem::exists(vae_path, ec)) {
+  const std::string mdm_path = model_dir + "/" + kMdmFile;
+  // Each transition length's AinB-VAE that has a contact head, on its own windows.
+  for (const int t_b : {40, 20}) {
+    const std::string vae_path = model_dir + "/" + AinbVaeFile(t_b);
+    if (!std::filesystem::exists(vae_path, ec)) continue;
     const ModelFile<VaeConfig> f = ReadModel<VaeConfig>(vae_path);
     const VaeConfig& c = f.config;
+    if (!c.contact_head) continue;
     std::vector<motion::ClipWindow> w;
     for (motion::Split s : motion::SplitsNamed(split)) {
       const auto part = motion::InbetweenWindows(data, s, c.t_s, c.t_b, c.t_e, 10);
       w.insert(w.end(), part.begin(), part.end());
     }
-    if (c.contact_head && !w.empty()) {
-      AinbVae vae = BuildModel<AinbVae>(f);
-      const WindowTensor x = BuildInbetweenWindows(data, w, f.stats, c);
-      torch::manual_seed(1);  // the posterior's z draw
-      const torch::Tensor logits = Batched(x.x.size(0), [&](int64_t k, int64_t n) {
-        const torch::Tensor b = x.x.narrow(0, k, n);
-        return vae->Forward(b.narrow(1, 0, c.t_s), b.narrow(1, c.t_s + c.t_b, c.t_e), b.narrow(1, c.t_s, c.t_b),
-                            x.gait.narrow(0, k, n))
-            .contact_logits;
-      });
-      out["ainb_vae_t40"] = AgreementJson(MeasureContactAgreement(logits, WindowContacts(data, w, c.t_s, c.t_b)));
-    }
+    if (w.empty()) continue;
+    AinbVae vae = BuildModel<AinbVae>(f);
+    const WindowTensor x = BuildInbetweenWindows(data, w, f.stats, c);
+    torch::manual_seed(1);  // the posterior's z draw
+    const torch::Tensor logits = Batched(x.x.size(0), [&](int64_t k, int64_t n) {
+      const torch::Tensor b = x.x.narrow(0, k, n);
+      return vae->Forward(b.narrow(1, 0, c.t_s), b.narrow(1, c.t_s + c.t_b, c.t_e), b.narrow(1, c.t_s, c.t_b),
+                          x.gait.narrow(0, k, n))
+          .contact_logits;
+    });
+    out["ainb_vae_t" + std::to_string(t_b)] =
+        AgreementJson(MeasureContactAgreement(logits, WindowContacts(data, w, c.t_s, c.t_b)));
   }
   if (std::filesystem::exists(mdm_path, ec)) {
     const ModelFile<MdmConfig> f = ReadModel<MdmConfig>(mdm_path);
