@@ -42,7 +42,7 @@ nlohmann::json MeasureContactHeads(const motion::Dataset& data, const std::strin
   std::error_code ec;
   const std::string mdm_path = model_dir + "/" + kMdmFile;
   // Each transition length's AinB-VAE that has a contact head, on its own windows.
-  for (const int t_b : {40, 20}) {
+  for (const int t_b : kTransitionLengths) {
     const std::string vae_path = model_dir + "/" + AinbVaeFile(t_b);
     if (!std::filesystem::exists(vae_path, ec)) continue;
     const ModelFile<VaeConfig> f = ReadModel<VaeConfig>(vae_path);

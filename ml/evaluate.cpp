@@ -10,6 +10,7 @@
 #include "ml/eval_cell.h"
 #include "ml/eval_tables.h"
 #include "ml/metrics.h"
+#include "ml/model_files.h"
 #include "ml/stats.h"
 #include "ml/predictor.h"
 #include "ml/recognizer.h"
@@ -241,7 +242,7 @@ json RunEvaluation(const EvalOptions& o) {
                {"diffusion_steps", o.diffusion_steps}, {"stride", o.stride}, {"max_conditions", o.max_conditions},
                {"end_shift", o.end_shift},
                {"model_dir", model_dir}, {"missing", json::array()}, {"models", json::object()}};
-  for (int t_b : {40, 20}) InbetweeningTable(o, data, model_dir, t_b, *gait_rec, result, meta);
+  for (const int t_b : kTransitionLengths) InbetweeningTable(o, data, model_dir, t_b, *gait_rec, result, meta);
   if (o.prediction_table) PredictionTable(o, data, model_dir, *action_rec, result, meta);
   if (nlohmann::json heads = MeasureContactHeads(data, o.split, model_dir); !heads.empty()) result["contact_heads"] = heads;
   std::set<std::string> styles;

@@ -15,6 +15,10 @@ inline constexpr const char* kWatFile = "wat.safetensors";
 inline constexpr const char* kGaitRecognizerFile = "recognizer_gait.safetensors";
 inline constexpr const char* kActionRecognizerFile = "recognizer_action.safetensors";
 
+// The transition lengths (T_b, frames) the in-betweening models are shipped
+// and evaluated at, in the report's order.
+inline constexpr int kTransitionLengths[] = {40, 20};
+
 // ainb_vae_t<t_b>[_<variant>].safetensors; variant "ainb" (the full model),
 // "mhsa" or "no_ofe" (the ablations).
 inline std::string AinbVaeFile(int t_b, const std::string& variant = "ainb") {

@@ -30,8 +30,7 @@ foreach(path "inbetweening;T40;ainb;sliding_cm_s" "inbetweening;T40;interp;fid_t
              "inbetweening;T40;ainb_lock;unreachable_ratio" "prediction;T40;ainb_lock;unreachable_ratio"
              "prediction_targets;T40;mdm_lock;unreachable_ratio" "prediction_targets;T40;mdm;root_jitter_cm"
              "prediction_targets;T40;real;ci95;root_jitter_cm;1"
-             "prediction_real_targets;T40;ainb;sliding_cm_s" "prediction_real_targets;T40;inertialization_lock;ci95;sliding_cm_s;1"
-             "contact_heads;ainb_vae_t40;accuracy" "contact_heads;ainb_vae_t20;accuracy" "contact_heads;mdm;accuracy")
+             "prediction_real_targets;T40;ainb;sliding_cm_s" "prediction_real_targets;T40;inertialization_lock;ci95;sliding_cm_s;1")
   string(JSON v ERROR_VARIABLE e GET "${m}" ${path})
   if(e)
     message(FATAL_ERROR "metrics.json lacks ${path}: ${e}\nreproduce: ${cmd_text}")
@@ -41,8 +40,10 @@ endforeach()
 # agrees with the height/speed rule on most validation foot frames (their
 # cards: 95-98%).
 foreach(head ainb_vae_t40 ainb_vae_t20 mdm)
-  string(JSON acc GET "${m}" contact_heads ${head} accuracy)
-  if(acc LESS 0.9)
+  string(JSON acc ERROR_VARIABLE e GET "${m}" contact_heads ${head} accuracy)
+  if(e)
+    message(FATAL_ERROR "metrics.json lacks contact_heads;${head};accuracy: ${e}\nreproduce: ${cmd_text}")
+  elseif(acc LESS 0.9)
     message(FATAL_ERROR "contact head ${head}: accuracy ${acc} against the rule on validation\nreproduce: ${cmd_text}")
   endif()
 endforeach()
