@@ -34,6 +34,33 @@ torch::Tensor Batched(int64_t n, Fn fn) {
   return torch::cat(parts);
 }
 
+// The contact head of the AinB-VAE at `path` against the rule on the
+// split's real in-betweening windows (its own T_s/T_b/T_e, every 10
+// frames); null when the file is absent, has no head or the split no windows.
+nlohmann::json MeasureVaeHead(const motion::Dataset& data, const std::string& split, const std::string& path) {
+  std::error_code ec;
+  if (!std::filesystem::exists(path, ec)) return nullptr;
+  const ModelFile<VaeConfig> f = ReadModel<VaeConfig>(path);
+  const VaeConfig& c = f.config;
+  if (!c.contact_head) return nullptr;
+  std::vector<motion::ClipWindow> w;
+  for (motion::Split s : motion::SplitsNamed(split)) {
+    const auto part = motion::InbetweenWindows(data, s, c.t_s, c.t_b, c.t_e, 10);
+    w.insert(w.end(), part.begin(), part.end());
+  }
+  if (w.empty()) return nullptr;
+  AinbVae vae = BuildModel<AinbVae>(f);
+  const WindowTensor x = BuildInbetweenWindows(data, w, f.stats, c);
+  torch::manual_seed(1);  // the posterior's z draw
+  const torch::Tensor logits = Batched(x.x.size(0), [&](int64_t k, int64_t n) {
+    const torch::Tensor b = x.x.narrow(0, k, n);
+    return vae->Forward(b.narrow(1, 0, c.t_s), b.narrow(1, c.t_s + c.t_b, c.t_e), b.narrow(1, c.t_s, c.t_b),
+                        x.gait.narrow(0, k, n))
+        .contact_logits;
+  });
+  return AgreementJson(MeasureContactAgreement(logits, WindowContacts(data, w, c.t_s, c.t_b)));
+}
+
 }  // namespace
 
 nlohmann::json MeasureContactHeads(const motion::Dataset& data, const std::string& split, const std::string& model_dir) {
@@ -41,31 +68,14 @@ nlohmann::json MeasureContactHeads(const motion::Dataset& data, const std::strin
   nlohmann::json out = nlohmann::json::object();
   std::error_code ec;
   const std::string mdm_path = model_dir + "/" + kMdmFile;
-  // Each transition length's AinB-VAE that has a contact head, on its own windows.
-  for (const int t_b : kTransitionLengths) {
-    const std::string vae_path = model_dir + "/" + AinbVaeFile(t_b);
-    if (!std::filesystem::exists(vae_path, ec)) continue;
-    const ModelFile<VaeConfig> f = ReadModel<VaeConfig>(vae_path);
-    const VaeConfig& c = f.config;
-    if (!c.contact_head) continue;
-    std::vector<motion::ClipWindow> w;
-    for (motion::Split s : motion::SplitsNamed(split)) {
-      const auto part = motion::InbetweenWindows(data, s, c.t_s, c.t_b, c.t_e, 10);
-      w.insert(w.end(), part.begin(), part.end());
+  // Each AinB-VAE (every variant, every transition length) that has a
+  // contact head, on its own windows; keyed by its file name's stem.
+  for (const int t_b : kTransitionLengths)
+    for (const char* variant : kVaeVariants) {
+      const std::filesystem::path file = AinbVaeFile(t_b, variant);
+      if (nlohmann::json a = MeasureVaeHead(data, split, model_dir + "/" + file.string()); !a.is_null())
+        out[file.stem().string()] = std::move(a);
     }
-    if (w.empty()) continue;
-    AinbVae vae = BuildModel<AinbVae>(f);
-    const WindowTensor x = BuildInbetweenWindows(data, w, f.stats, c);
-    torch::manual_seed(1);  // the posterior's z draw
-    const torch::Tensor logits = Batched(x.x.size(0), [&](int64_t k, int64_t n) {
-      const torch::Tensor b = x.x.narrow(0, k, n);
-      return vae->Forward(b.narrow(1, 0, c.t_s), b.narrow(1, c.t_s + c.t_b, c.t_e), b.narrow(1, c.t_s, c.t_b),
-                          x.gait.narrow(0, k, n))
-          .contact_logits;
-    });
-    out["ainb_vae_t" + std::to_string(t_b)] =
-        AgreementJson(MeasureContactAgreement(logits, WindowContacts(data, w, c.t_s, c.t_b)));
-  }
   if (std::filesystem::exists(mdm_path, ec)) {
     const ModelFile<MdmConfig> f = ReadModel<MdmConfig>(mdm_path);
     const MdmConfig& c = f.config;

@@ -10,8 +10,9 @@
 
 namespace ainb::ml {
 
-// {"ainb_vae_t40": {...}, "ainb_vae_t20": {...}, "mdm": {...}} for the model
-// folder's T_b = 40 and 20 AinB-VAEs (their transition frames, through the
+// {"ainb_vae_t40": {...}, "ainb_vae_t20": {...}, "ainb_vae_t40_mhsa": {...},
+// ..., "mdm": {...}} for the model folder's AinB-VAEs, every variant and
+// transition length, keyed by file stem (their transition frames, through the
 // posterior of the real transition) and MDM (every window frame, from the
 // real window at t = 0, the step a prediction's contacts come from), each {"accuracy",
 // "slot_accuracy" [4], "contact_share", "precision", "recall", "frames"}

@@ -19,6 +19,10 @@ inline constexpr const char* kActionRecognizerFile = "recognizer_action.safetens
 // and evaluated at, in the report's order.
 inline constexpr int kTransitionLengths[] = {40, 20};
 
+// The AinB-VAE variants: the full model, then the ablations ("w. MHSA",
+// "w.o. OFE"; `ainb train vae --variant`).
+inline constexpr const char* kVaeVariants[] = {"ainb", "mhsa", "no_ofe"};
+
 // ainb_vae_t<t_b>[_<variant>].safetensors; variant "ainb" (the full model),
 // "mhsa" or "no_ofe" (the ablations).
 inline std::string AinbVaeFile(int t_b, const std::string& variant = "ainb") {

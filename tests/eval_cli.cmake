@@ -36,10 +36,10 @@ foreach(path "inbetweening;T40;ainb;sliding_cm_s" "inbetweening;T40;interp;fid_t
     message(FATAL_ERROR "metrics.json lacks ${path}: ${e}\nreproduce: ${cmd_text}")
   endif()
 endforeach()
-# The shipped AinB-VAEs (T40, T20) and the MDM have contact heads, and each
-# agrees with the height/speed rule on most validation foot frames (their
-# cards: 95-98%).
-foreach(head ainb_vae_t40 ainb_vae_t20 mdm)
+# The shipped AinB-VAEs (T40, T20 and both T40 ablations) and the MDM have
+# contact heads, and each agrees with the height/speed rule on most
+# validation foot frames (their cards: 95-98%).
+foreach(head ainb_vae_t40 ainb_vae_t20 ainb_vae_t40_mhsa ainb_vae_t40_no_ofe mdm)
   string(JSON acc ERROR_VARIABLE e GET "${m}" contact_heads ${head} accuracy)
   if(e)
     message(FATAL_ERROR "metrics.json lacks contact_heads;${head};accuracy: ${e}\nreproduce: ${cmd_text}")

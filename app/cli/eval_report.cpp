@@ -159,6 +159,8 @@ std::string Departures(const json& meta) {
        "- **Training budget** (each model's card):\n";
   for (const auto& [name, file] : {std::pair<std::string, std::string>{"AinB-VAE T40", ml::AinbVaeFile(40)},
                                    {"AinB-VAE T20", ml::AinbVaeFile(20)},
+                                   {"AinB-VAE T40 w. MHSA", ml::AinbVaeFile(40, "mhsa")},
+                                   {"AinB-VAE T40 w.o. OFE", ml::AinbVaeFile(40, "no_ofe")},
                                    {"MDM", ml::kMdmFile},
                                    {"diversity sampler", ml::kSamplerFile}}) {
     const std::string t = CardLine(dir, file, "Training");
