@@ -59,8 +59,9 @@ void InbetweeningTable(const EvalOptions& o, const motion::Dataset& data, const 
   };
   try_load("ainb", AinbVaeFile(t_b), "");
   try_load("ainb_sampler", AinbVaeFile(t_b), SamplerFile(t_b));
-  try_load("ainb_mhsa", AinbVaeFile(t_b, "mhsa"), "");
-  try_load("ainb_no_ofe", AinbVaeFile(t_b, "no_ofe"), "");
+  // The ablations, keyed ainb_<variant>.
+  for (const std::string variant : kVaeVariants)
+    if (variant != "ainb") try_load("ainb_" + variant, AinbVaeFile(t_b, variant), "");
   const std::unique_ptr<RmiModel> rmi = LoadRmi(o, model_dir, t_b, T, meta);
   if (Wanted(o, "wat")) meta["missing"].push_back(T + "/wat (WAT-style predicts from the history alone, without an end context: evaluated in the prediction table)");
   std::vector<motion::TransitionMethod> baselines;
