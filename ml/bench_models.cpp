@@ -64,6 +64,7 @@ std::map<std::string, std::vector<double>> BenchModels(const ModelBenchOptions& 
     const DiffusionSchedule sched = DiffusionSchedule::Cosine(c.diffusion_steps);
     MdmSampleOptions so;
     so.guidance = DefaultGuidance(c);  // what a prediction pays (guided: two batch rows per sample)
+    so.eta = kDefaultDdimEta;
     so.steps = 2;
     SampleMdm(m, sched, {0}, so);  // warm-up
     for (const int n : kMdmBenchSamples) {

@@ -91,6 +91,7 @@ void PredictionTable(const EvalOptions& o, const motion::Dataset& data, const st
       PredictOptions po;
       po.samples = o.samples;
       po.diffusion_steps = o.diffusion_steps;
+      po.ddim_eta = o.ddim_eta;
       po.guidance = o.guidance;
       po.seed = o.seeds[si] * 7919ull + ci;
       po.turn_deg = -180.0f + 360.0f * static_cast<float>(std::fmod(ci * 0.6180339887, 1.0));

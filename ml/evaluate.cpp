@@ -240,7 +240,7 @@ json RunEvaluation(const EvalOptions& o) {
   const motion::Dataset data = motion::LoadDataset(dopt);
   json result;
   json meta = {{"data", data.root}, {"split", o.split}, {"seeds", o.seeds}, {"samples", o.samples},
-               {"diffusion_steps", o.diffusion_steps}, {"stride", o.stride}, {"max_conditions", o.max_conditions},
+               {"diffusion_steps", o.diffusion_steps}, {"ddim_eta", o.ddim_eta}, {"stride", o.stride}, {"max_conditions", o.max_conditions},
                {"end_shift", o.end_shift},
                {"model_dir", model_dir}, {"missing", json::array()}, {"models", json::object()}};
   for (const int t_b : kTransitionLengths) InbetweeningTable(o, data, model_dir, t_b, *gait_rec, result, meta);

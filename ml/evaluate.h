@@ -36,6 +36,7 @@ struct EvalOptions {
   // end. 0 = the real window.
   int end_shift = 0;
   int diffusion_steps = 50;        // MDM sampling steps (prediction table)
+  double ddim_eta = kDefaultDdimEta;  // their noise (ml/mdm.h)
   double guidance = NAN;           // MDM guidance scale (NaN: the model's default)
   std::vector<std::string> methods;  // empty = every available one
   bool prediction_table = true;

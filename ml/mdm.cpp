@@ -1,5 +1,6 @@
 #include "ml/mdm.h"
 
+#include <algorithm>
 #include <cmath>
 #include <stdexcept>
 
@@ -126,6 +127,10 @@ double MdmForwardFlops(const MdmConfig& c, int64_t batch) {
   return c.layers * per_layer + tokens * 2.0 * 2.0 * d * c.feature_dim + batch * 2.0 * 2.0 * d * d;
 }
 
+double DdimNoiseStd(double ab, double ab_prev, double eta) {
+  return eta * std::sqrt((1.0 - ab_prev) / (1.0 - ab) * (1.0 - ab / ab_prev));
+}
+
 torch::Tensor SampleMdm(MdmDenoiser& model, const DiffusionSchedule& s, const std::vector<int64_t>& actions,
                         const MdmSampleOptions& o) {
   torch::NoGradGuard no_grad;
@@ -136,6 +141,7 @@ torch::Tensor SampleMdm(MdmDenoiser& model, const DiffusionSchedule& s, const st
   if (guided && !c.null_action)
     throw motion::Error("this MDM was trained without a null action: classifier-free guidance needs guidance = 1");
   if (!std::isfinite(o.guidance) || o.guidance < 0.0) throw motion::Error("guidance must be a finite number >= 0");
+  if (!(o.eta >= 0.0 && o.eta <= 1.0)) throw motion::Error("eta must be in [0, 1]");
   torch::Generator gen = at::detail::createCPUGenerator(o.seed);
   torch::Tensor x = at::randn({B, c.frames, c.feature_dim}, gen, at::TensorOptions().dtype(torch::kFloat32));
   torch::Tensor act = torch::tensor(actions, torch::kLong);
@@ -176,10 +182,12 @@ torch::Tensor SampleMdm(MdmDenoiser& model, const DiffusionSchedule& s, const st
         x = x + std::sqrt(var) * at::randn(x.sizes(), gen, x.options());
       }
     } else {
-      // DDIM (eta = 0) to the next respaced step.
+      // DDIM to the next respaced step, with noise of eta's share.
       const double ab_prev = k + 1 < ts.size() ? s.alpha_bar[ts[k + 1]] : 1.0;
       const torch::Tensor eps = (x - std::sqrt(ab) * x0) / std::sqrt(1.0 - ab);
-      x = std::sqrt(ab_prev) * x0 + std::sqrt(1.0 - ab_prev) * eps;
+      const double sigma = DdimNoiseStd(ab, ab_prev, o.eta);
+      x = std::sqrt(ab_prev) * x0 + std::sqrt(std::max(1.0 - ab_prev - sigma * sigma, 0.0)) * eps;
+      if (sigma > 0.0) x = x + sigma * at::randn(x.sizes(), gen, x.options());
     }
     if (o.progress && !o.progress(static_cast<int>(k + 1), static_cast<int>(ts.size()))) throw motion::Cancelled();
   }

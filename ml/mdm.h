@@ -77,7 +77,12 @@ TORCH_MODULE(MdmDenoiser);
 torch::Tensor TimestepEmbedding(const torch::Tensor& t, int64_t dim);
 
 struct MdmSampleOptions {
-  int64_t steps = 50;   // == schedule steps: full DDPM (stochastic); fewer: DDIM (eta = 0) on respaced steps
+  int64_t steps = 50;   // == schedule steps: full DDPM (stochastic); fewer: DDIM on respaced steps
+  // DDIM's noise on respaced steps, [0, 1] (Song et al. 2021, eq. 16):
+  // 0 = deterministic DDIM; 1 = each step draws with the DDPM posterior's
+  // variance between the two respaced steps (ancestral sampling). Ignored
+  // by the full chain, which is DDPM.
+  double eta = 0.0;
   uint64_t seed = 0;
   // Classifier-free guidance scale s: x0 = x0(no action) + s (x0(action) -
   // x0(no action)). 1 = plain conditional sampling (one pass per step);
@@ -92,6 +97,12 @@ struct MdmSampleOptions {
   // contact logits (B, frames, 4) (guided: the conditional rows').
   torch::Tensor* contact_logits = nullptr;
 };
+
+// The standard deviation of the noise a DDIM step from alpha_bar `ab` to
+// `ab_prev` (> ab; 1 = the last step) adds at noise level eta:
+// eta * sqrt((1 - ab_prev) / (1 - ab) * (1 - ab / ab_prev)). At eta = 1
+// between adjacent steps it is the DDPM posterior's.
+double DdimNoiseStd(double ab, double ab_prev, double eta);
 
 // Samples one motion per action (B = actions.size()), normalised features.
 // Throws motion::Cancelled when progress returns false.

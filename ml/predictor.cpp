@@ -78,6 +78,7 @@ class TwoStagePredictor final : public Predictor {
     const auto t_mdm = Clock::now();
     MdmSampleOptions so;
     so.steps = o.diffusion_steps;
+    so.eta = o.ddim_eta;
     so.seed = o.seed;
     so.guidance = std::isnan(o.guidance) ? DefaultGuidance() : o.guidance;
     so.flops = &pred.mdm_flops;

@@ -23,14 +23,21 @@
 namespace ainb::ml {
 
 // DDIM steps of a prediction unless told otherwise (`ainb predict`, the
-// studio): the smallest count whose validation FID_tr, AF and skating of
-// the MDM targets stay within the 95% intervals of 50 steps
-// (scripts/ddim_sweep.sh; the sweep is in the MDM's model card).
+// studio): on the validation split the MDM targets' FID_tr and skating at
+// 20 steps stay within the 95% intervals of 50 steps, and their AF lies
+// above them (scripts/ddim_sweep.sh; the sweeps are in the MDM's model
+// card), at 2.5x less cost.
 inline constexpr int kDefaultDiffusionSteps = 20;
+// DDIM's noise (MdmSampleOptions::eta) unless told otherwise, everywhere
+// (predictions, the studio, the evaluation, the bench): ancestral steps,
+// chosen on the validation split (the MDM's model card, "DDIM noise":
+// target skating 8.3% vs 11.3% deterministic, disjoint).
+inline constexpr double kDefaultDdimEta = 1.0;
 
 struct PredictOptions {
   int samples = 10;            // S futures
   int diffusion_steps = kDefaultDiffusionSteps;  // DDIM steps; 1000 = full DDPM
+  double ddim_eta = kDefaultDdimEta;  // DDIM's noise, [0, 1] (ml/mdm.h)
   // Classifier-free guidance scale for the MDM (>= 0; 1 = none). NaN: the
   // model's default (DefaultGuidance()); other values than 1 need a model
   // trained with a null action (SupportsGuidance()).

@@ -6,7 +6,8 @@
 # the 50-step intervals is the studio's default (assets/models/mdm.safetensors.md
 # records the sweep).
 #   bash scripts/ddim_sweep.sh [STEPS...]   (default: 10 20 30 50)
-# Env: AINB (default build/bin/ainb), MODELS (default assets/models), OUT (default /tmp/ainb-ddim-sweep), SEEDS (1,2,3), CONDITIONS (300), THREADS (2).
+# Env: AINB (default build/bin/ainb), MODELS (default assets/models), OUT (default /tmp/ainb-ddim-sweep), SEEDS (1,2,3), CONDITIONS (300), THREADS (2),
+# ETA (the DDIM noise, `--eta`; default: the tool's).
 set -euo pipefail
 cd "$(dirname "$0")/.."
 steps=("$@")
@@ -17,7 +18,7 @@ models=${MODELS:-assets/models}
 mkdir -p "$out"
 for s in "${steps[@]}"; do
   if [ ! -f "$out/steps_$s/metrics.json" ]; then
-    "$ainb" eval --split val --methods inertialization --steps "$s" --seeds "${SEEDS:-1,2,3}" \
+    "$ainb" eval --split val --methods inertialization --steps "$s" ${ETA:+--eta "$ETA"} --seeds "${SEEDS:-1,2,3}" \
       --max-conditions "${CONDITIONS:-300}" --stride 20 --threads "${THREADS:-2}" --models "$models" --out "$out/steps_$s" >/dev/null
   fi
 done

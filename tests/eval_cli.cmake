@@ -81,8 +81,9 @@ foreach(i RANGE ${last})
     message(FATAL_ERROR "--split val evaluated a clip of style ${st}\nreproduce: ${cmd_text}")
   endif()
 endforeach()
-# The lock's settings are recorded beside its rows (its defaults here).
-foreach(k foot_lock_release_reach_fraction foot_lock_release_lookahead_frames foot_lock_step_height_m foot_lock_swing_clearance_m)
+# The lock's settings and the MDM's sampling are recorded beside the rows
+# (their defaults here).
+foreach(k ddim_eta diffusion_steps foot_lock_release_reach_fraction foot_lock_release_lookahead_frames foot_lock_step_height_m foot_lock_swing_clearance_m)
   string(JSON v ERROR_VARIABLE e GET "${m}" meta ${k})
   if(e)
     message(FATAL_ERROR "metrics.json meta lacks ${k}: ${e}\nreproduce: ${cmd_text}")

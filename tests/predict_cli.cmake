@@ -81,6 +81,17 @@ file(SHA256 ${OUT}/again.glb h2)
 if(NOT h1 STREQUAL h2)
   message(FATAL_ERROR "the same seed gave different predictions")
 endif()
+# DDIM's noise: the report names the one used (the default, ancestral steps),
+# and deterministic DDIM (--eta 0) samples other targets from the same seed.
+string(JSON eta GET "${report}" ddim_eta)
+if(NOT eta EQUAL 1)
+  message(FATAL_ERROR "report's ddim_eta is ${eta}, expected the default 1")
+endif()
+run(0 --action kick --transition Walk --samples 3 --seed 4 --eta 0 --out ${OUT}/eta0.glb)
+file(SHA256 ${OUT}/eta0.glb h0)
+if(h0 STREQUAL h1)
+  message(FATAL_ERROR "--eta 0 gave the same prediction as the default noise")
+endif()
 # A shared clip of the test split, from a moment in its middle, two stages.
 set(CLIP ${SRC}/../shared/data/bandai-namco/dataset-2/data/dataset-2_walk-turn-left_masculine_001.bvh)
 if(EXISTS ${CLIP})

@@ -32,7 +32,7 @@ struct PredictArgs {
   std::vector<std::string> then;
   int history_frames = 10, history_end = -1, samples = 10, steps = ml::kDefaultDiffusionSteps, length = 0, threads = 0;
   uint64_t seed = 0;
-  double turn = NAN, distance = NAN, guidance = NAN;
+  double turn = NAN, distance = NAN, guidance = NAN, eta = ml::kDefaultDdimEta;
 };
 
 motion::Gait ParseGaitOrThrow(const std::string& s) {
@@ -94,6 +94,7 @@ void RunPredict(const PredictArgs& a) {
   ml::PredictOptions o;
   o.samples = a.samples;
   o.diffusion_steps = a.steps;
+  o.ddim_eta = a.eta;
   o.guidance = a.guidance;
   o.seed = a.seed;
   o.turn_deg = static_cast<float>(a.turn);
@@ -177,6 +178,7 @@ void RunPredict(const PredictArgs& a) {
     j["transition"] = a.transition;
     j["seed"] = a.seed;
     j["diffusion_steps"] = a.steps;
+    j["ddim_eta"] = a.eta;
     j["guidance"] = std::isnan(a.guidance) ? predictor->DefaultGuidance() : a.guidance;
     j["diversity_sampler"] = predictor->HasSampler();
     j["join_correction"] = !a.no_join_correction;
@@ -238,6 +240,8 @@ void AddPredictCommand(CLI::App& app) {
       ->check(FiniteIn(0.0, 20.0));
   cmd->add_option("--samples", a->samples, "Number of futures")->check(CLI::Range(1, 64));
   cmd->add_option("--steps", a->steps, "Diffusion steps (1000 = full DDPM)")->check(CLI::Range(1, 1000));
+  cmd->add_option("--eta", a->eta, "Noise of the DDIM steps (0 = deterministic, 1 = ancestral; default: the MDM card's choice)")
+      ->check(FiniteIn(0.0, 1.0));
   cmd->add_option("--guidance", a->guidance,
                   "Classifier-free guidance scale for the target (1 = none; default: the MDM's, see its model card)")
       ->check(FiniteIn(0.0, 20.0));

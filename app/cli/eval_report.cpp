@@ -192,7 +192,8 @@ std::string Departures(const json& meta) {
       << (slowed.empty() ? "none" : slowed) << "; not mirrored: " << (plain.empty() ? "none" : plain)
       << ". Differences between models of different recipes mix the method with the recipe.\n";
   s << "- **Sampling**: the MDM samples with " << meta.value("diffusion_steps", 50)
-    << " respaced DDIM steps (not the 1000-step DDPM chain) and classifier-free guidance "
+    << " respaced DDIM steps (not the 1000-step DDPM chain; noise eta = " << meta.value("ddim_eta", 0.0)
+    << ", 0 deterministic, 1 ancestral) and classifier-free guidance "
     << (meta.contains("guidance") ? meta["guidance"].dump() : std::string("(none)")) << ".\n"
        "- **Placement**: the target's start (distance and heading change from the history's end) is our own "
        "geometry: where a body whose speed ramps from the history's to the target's start speed (at least a third "

@@ -344,7 +344,7 @@ TEST(Cli, TrainSettingsAreFiniteAndInRange) {
 
 TEST(Cli, PredictRefusesNonFiniteAndOutOfRangeOptionsUpFront) {
   fs::remove("/tmp/never.glb");
-  for (const char* bad : {"--turn nan", "--turn inf", "--turn 1e9", "--distance -5", "--distance nan", "--guidance nan",
+  for (const char* bad : {"--turn nan", "--turn inf", "--turn 1e9", "--distance -5", "--distance nan", "--guidance nan", "--eta nan", "--eta 1.5",
                           "--history-end -5"}) {
     const CliRun r = Ainb(std::string("predict --action kick --out /tmp/never.glb ") + bad);
     EXPECT_NE(r.code, 0) << bad << ": " << r.out;

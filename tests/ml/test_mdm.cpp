@@ -123,6 +123,45 @@ TEST(Mdm, OverfitsOneMotionPerActionAndSamplesDeterministically) {
   EXPECT_THROW(SampleMdm(m, s, {0}, o), std::runtime_error);
 }
 
+// DDIM's noise (eta): 0 is the deterministic sampler, 1 between adjacent
+// steps the DDPM posterior's variance; a seed reproduces noisy samples, the
+// last step adds no noise, and eta outside [0, 1] is refused.
+TEST(Mdm, DdimNoiseMatchesTheDdpmPosteriorAndIsSeeded) {
+  const DiffusionSchedule s = DiffusionSchedule::Cosine(1000);
+  for (int64_t t : {1, 10, 500, 999}) {
+    const double ab = s.alpha_bar[t], ab_prev = s.alpha_bar[t - 1];
+    const double ddpm_var = s.betas[t] * (1.0 - ab_prev) / (1.0 - ab);
+    EXPECT_NEAR(std::pow(DdimNoiseStd(ab, ab_prev, 1.0), 2), ddpm_var, 1e-9 + 1e-6 * ddpm_var) << "t " << t;
+    EXPECT_DOUBLE_EQ(DdimNoiseStd(ab, ab_prev, 0.5), 0.5 * DdimNoiseStd(ab, ab_prev, 1.0));
+  }
+  EXPECT_DOUBLE_EQ(DdimNoiseStd(s.alpha_bar[400], 1.0, 1.0), 0.0) << "the last step is noise-free";
+  EXPECT_DOUBLE_EQ(DdimNoiseStd(s.alpha_bar[400], s.alpha_bar[100], 0.0), 0.0);
+
+  torch::manual_seed(4);
+  const MdmConfig c = TinyMdm();
+  MdmDenoiser m(c);
+  const DiffusionSchedule sched = DiffusionSchedule::Cosine(c.diffusion_steps);
+  MdmSampleOptions o;
+  o.steps = 10;
+  o.seed = 3;
+  const torch::Tensor plain = SampleMdm(m, sched, {1, 2}, o);
+  o.eta = 0.0;
+  EXPECT_TRUE(torch::equal(SampleMdm(m, sched, {1, 2}, o), plain)) << "eta 0 is the default DDIM";
+  o.eta = 0.7;
+  const torch::Tensor noisy = SampleMdm(m, sched, {1, 2}, o);
+  EXPECT_TRUE(torch::equal(SampleMdm(m, sched, {1, 2}, o), noisy)) << "a seed gives the same noisy samples";
+  EXPECT_FALSE(torch::allclose(noisy, plain, 1e-3, 1e-3));
+  o.steps = 1;  // one step goes straight to alpha_bar = 1: nothing to add
+  o.eta = 1.0;
+  const torch::Tensor one_noisy = SampleMdm(m, sched, {1}, o);
+  o.eta = 0.0;
+  EXPECT_TRUE(torch::equal(one_noisy, SampleMdm(m, sched, {1}, o)));
+  for (double bad : {-0.1, 1.5, std::nan("")}) {
+    o.eta = bad;
+    EXPECT_THROW(SampleMdm(m, sched, {1}, o), motion::Error) << bad;
+  }
+}
+
 // Classifier-free guidance: scale 1 is plain conditional sampling, scale 0
 // is sampling with the null action, and a model without a null action
 // refuses any other scale.
