@@ -116,6 +116,7 @@ void StudioDocument::Set(const std::string& k, const std::string& val) {
   else if (k == "history") s.history_frames = InRange(kHistoryFramesRange, IntOrThrow(k, val), k, val);
   else if (k == "seed") s.seed = static_cast<uint64_t>(InRange(SettingRange<int>{0, 2000000000}, IntOrThrow(k, val), k, val));
   else if (k == "steps") s.diffusion_steps = InRange(kStepsRange, IntOrThrow(k, val), k, val);
+  else if (k == "eta") s.ddim_eta = InRange(kEtaRange, static_cast<float>(NumberOrThrow(k, val)), k, val);
   else if (k == "guidance") {
     if (val != "auto") s.guidance = InRange(kGuidanceRange, static_cast<float>(NumberOrThrow(k, val)), k, val);
     s.auto_guidance = val == "auto";

@@ -70,7 +70,7 @@ class StudioDocument {
   // For the panels' widgets: edit the fields in place, then MarkDirty().
   StudioSession& EditSession() { return session_; }
   // One setting from text, as the script's `set` and the CLI would give it:
-  // samples, seed, steps, guidance S|auto, turn DEG|random, distance M|auto,
+  // samples, seed, steps, eta, guidance S|auto, turn DEG|random, distance M|auto,
   // gait, sampler on|off, foot_lock on|off, history. Refuses (not clamps) a
   // value outside its range (session.h), naming the setting and the range.
   // The action is checked against the models' vocabulary by the caller.

@@ -39,6 +39,7 @@ ml::PredictOptions PredictionJobs::OptionsFor(const StudioSession& s) const {
   ml::PredictOptions o;
   o.samples = s.samples;
   o.diffusion_steps = s.diffusion_steps;
+  o.ddim_eta = s.ddim_eta;
   // A fixed scale only applies to a model trained for guidance.
   o.guidance = s.auto_guidance || !(predictor_ && predictor_->SupportsGuidance()) ? NAN : s.guidance;
   o.seed = s.seed;

@@ -4,7 +4,7 @@
 //
 // Commands (arguments are whitespace-separated; paths may not hold spaces):
 //   load PATH|builtin        now FRAME               history FRAMES
-//   set KEY VALUE            (action, gait, samples, seed, steps, turn DEG|random,
+//   set KEY VALUE            (action, gait, samples, seed, steps, eta E, turn DEG|random,
 //                             distance M|auto, sampler on|off, guidance S|auto,
 //                             foot_lock on|off)
 //   predict                  wait                    cancel

@@ -48,6 +48,7 @@ void CheckSettingRanges(const StudioSession& s, const std::string& what) {
   CheckSetting(kHistoryFramesRange, s.history_frames, what, "history_frames");
   CheckSetting(kSamplesRange, s.samples, what, "samples");
   CheckSetting(kStepsRange, s.diffusion_steps, what, "diffusion_steps");
+  CheckSetting(kEtaRange, s.ddim_eta, what, "ddim_eta");
   CheckSetting(kGuidanceRange, s.guidance, what, "guidance");
   CheckSetting(kTurnRange, s.turn_deg, what, "turn_deg");
   CheckSetting(kDistanceRange, s.distance_m, what, "distance_m");
@@ -76,6 +77,7 @@ std::string SessionToJson(const StudioSession& s) {
             {"samples", s.samples},
             {"seed", s.seed},
             {"diffusion_steps", s.diffusion_steps},
+            {"ddim_eta", s.ddim_eta},
             {"auto_guidance", s.auto_guidance},
             {"guidance", s.guidance},
             {"random_turn", s.random_turn},
@@ -114,6 +116,7 @@ StudioSession SessionFromJson(const std::string& text, const std::string& what) 
   Read(j, "samples", s.samples, what);
   Read(j, "seed", s.seed, what);
   Read(j, "diffusion_steps", s.diffusion_steps, what);
+  Read(j, "ddim_eta", s.ddim_eta, what);
   Read(j, "auto_guidance", s.auto_guidance, what);
   Read(j, "guidance", s.guidance, what);
   Read(j, "random_turn", s.random_turn, what);

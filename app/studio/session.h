@@ -35,6 +35,7 @@ inline constexpr SettingRange<int> kHistoryFramesRange{5, 1800};
 inline constexpr SettingRange<int> kSamplesRange{1, 32};
 inline constexpr SettingRange<int> kStepsRange{1, 1000};
 inline constexpr SettingRange<float> kGuidanceRange{0.0f, 10.0f};
+inline constexpr SettingRange<float> kEtaRange{0.0f, 1.0f};
 inline constexpr SettingRange<float> kTurnRange{-180.0f, 180.0f};
 inline constexpr SettingRange<float> kDistanceRange{0.0f, 20.0f};
 
@@ -47,6 +48,8 @@ struct StudioSession {
   int samples = 5;             // kSamplesRange
   uint64_t seed = 1;
   int diffusion_steps = ml::kDefaultDiffusionSteps;  // kStepsRange
+  // The steps' noise, kEtaRange (0 = deterministic DDIM, 1 = ancestral; ml/mdm.h).
+  float ddim_eta = static_cast<float>(ml::kDefaultDdimEta);
   bool auto_guidance = true;   // the MDM's default classifier-free guidance scale
   float guidance = 1.5f;       // when !auto_guidance, kGuidanceRange (1 = none)
   bool random_turn = false;    // true: each sample draws its heading change

@@ -103,6 +103,9 @@ void Studio::DrawPredictPanel() {
     doc_.MarkDirty();
   }
   if (ImGui::SliderInt("Steps", &session.diffusion_steps, kStepsRange.lo, kStepsRange.hi, "%d DDIM", ImGuiSliderFlags_Logarithmic)) doc_.MarkDirty();
+  if (ImGui::SliderFloat("Noise", &session.ddim_eta, kEtaRange.lo, kEtaRange.hi, "eta %.2f")) doc_.MarkDirty();
+  if (ImGui::IsItemHovered())
+    ImGui::SetTooltip("Fresh noise at each denoising step: 1 = ancestral (the default: targets skate less), 0 = deterministic DDIM.");
   if (jobs_->HasModels() && jobs_->Model()->SupportsGuidance()) {
     if (ImGui::Checkbox("Default guidance", &session.auto_guidance)) doc_.MarkDirty();
     if (ImGui::IsItemHovered())

@@ -99,6 +99,19 @@ TEST_F(JobsTest, PredictShowsEverySampleAfterTheSourcePrefix) {
   EXPECT_EQ(jobs_->Started(JobOutput::Kind::kPredict), 1);
 }
 
+// The sampling settings of the Predict panel reach the predictor: steps,
+// the steps' noise (the tool's default until set) and guidance.
+TEST_F(JobsTest, SamplingSettingsReachThePredictor) {
+  EXPECT_DOUBLE_EQ(jobs_->OptionsFor(doc_.Session()).ddim_eta, ainb::ml::kDefaultDdimEta);
+  doc_.Set("steps", "7");
+  doc_.Set("eta", "0.25");
+  doc_.Set("guidance", "2");
+  const ainb::ml::PredictOptions o = jobs_->OptionsFor(doc_.Session());
+  EXPECT_EQ(o.diffusion_steps, 7);
+  EXPECT_DOUBLE_EQ(o.ddim_eta, 0.25);
+  EXPECT_DOUBLE_EQ(o.guidance, 2.0);
+}
+
 TEST_F(JobsTest, SelectCompareAndFootLock) {
   jobs_->StartPredict(doc_);
   Finish();

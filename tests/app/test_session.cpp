@@ -36,6 +36,7 @@ TEST(Session, RoundTripsEveryField) {
   s.samples = 7;
   s.seed = 123456789012ull;
   s.diffusion_steps = 200;
+  s.ddim_eta = 0.25f;
   s.random_turn = true;
   s.turn_deg = -135.0f;
   s.auto_distance = false;
@@ -55,6 +56,7 @@ TEST(Session, RoundTripsEveryField) {
   ASSERT_EQ(r.chain.size(), 1u);
   EXPECT_EQ(r.chain[0].from_sample, 3);
   EXPECT_FALSE(r.foot_lock);
+  EXPECT_FLOAT_EQ(r.ddim_eta, 0.25f);
   EXPECT_TRUE(SessionFromJson("{\"format\": \"ainb-studio-session\"}", "mem").foot_lock);  // on by default
 }
 
@@ -66,6 +68,7 @@ TEST(Session, ErrorsNameTheFileAndTheProblem) {
   EXPECT_NE(ErrorOf(head + "\"samples\": 0}").find("'samples' must be 1..32"), std::string::npos);
   EXPECT_NE(ErrorOf(head + "\"gait\": \"Crawl\"}").find("Walk, Jog, Run or Step"), std::string::npos);
   EXPECT_NE(ErrorOf(head + "\"turn_deg\": 400}").find("'turn_deg'"), std::string::npos);
+  EXPECT_NE(ErrorOf(head + "\"ddim_eta\": 1.5}").find("'ddim_eta' must be 0..1"), std::string::npos);
   EXPECT_NE(ErrorOf(head + "\"compare\": \"cubic\"}").find("'compare'"), std::string::npos);
   EXPECT_NE(ErrorOf(head + "\"chosen_sample\": 5, \"samples\": 5}").find("'chosen_sample'"), std::string::npos);
   EXPECT_EQ(ErrorOf(head + "\"version\": 1}"), "");  // defaults fill the rest
