@@ -2,9 +2,10 @@
 # The MDM's DDIM step count, chosen on the validation split: for each step
 # count, `ainb eval --split val` with the cheapest transition (only the
 # target table is read), then the MDM targets' FID_tr, AF and skating with
-# their 95% intervals. The smallest count whose three figures fall inside
-# the 50-step intervals is the studio's default (assets/models/mdm.safetensors.md
-# records the sweep).
+# their 95% intervals, and the smallest count whose three figures fall inside
+# the 50-step intervals. The default step count and noise are chosen from
+# these sweeps; assets/models/mdm.safetensors.md records them and the choice
+# (with the noise, 20 steps: only its AF lies outside, above).
 #   bash scripts/ddim_sweep.sh [STEPS...]   (default: 10 20 30 50)
 # Env: AINB (default build/bin/ainb), MODELS (default assets/models), OUT (default /tmp/ainb-ddim-sweep), SEEDS (1,2,3), CONDITIONS (300), THREADS (2),
 # ETA (the DDIM noise, `--eta`; default: the tool's).
