@@ -19,6 +19,8 @@
 #include "ml/train_common.h"
 #include "ml/train_steps.h"
 #include "ml/device.h"
+#include "ml/distill_windows.h"
+#include "ml/transition_model.h"
 #include "ml/torch_fk.h"
 #include "ml/windows.h"
 #include "motion/tempo_warp.h"
@@ -100,6 +102,13 @@ VaeTrainReport TrainVae(const VaeTrainOptions& options) {
   if (options.tempo_warp > 0.0 && !(options.turn_warp > 0.0)) throw motion::Error("train vae: --tempo-warp needs --turn-warp > 0");
   if (!(options.stop_warp >= 0.0 && options.stop_warp <= 1.0)) throw motion::Error("train vae: --stop-warp must be in 0..1");
   if (options.stop_warp > 0.0 && !(options.turn_warp > 0.0)) throw motion::Error("train vae: --stop-warp needs --turn-warp > 0");
+  if (!(options.lock_distill >= 0.0 && options.lock_distill <= kMaxLockDistillFraction)) {
+    char range[64];
+    std::snprintf(range, sizeof range, "0..%g", kMaxLockDistillFraction);
+    throw motion::Error(std::string("train vae: --lock-distill must be in ") + range);
+  }
+  if (options.lock_distill > 0.0 && options.init.empty())
+    throw motion::Error("train vae: --lock-distill needs --init (the model whose locked transitions it learns)");
   // With --init the architecture and the normalisation are the file's.
   VaeTrainOptions o = options;
   std::optional<ModelFile<VaeConfig>> init;
@@ -137,6 +146,34 @@ VaeTrainReport TrainVae(const VaeTrainOptions& options) {
   WindowTensor tw = BuildInbetweenWindows(data, train, stats, c);
   // The rule's contacts of the transition frames, the head's labels.
   torch::Tensor contacts = c.contact_head ? WindowContacts(data, train, c.t_s, c.t_b) : torch::Tensor();
+  VaeTrainReport rep;
+  std::string distill_text;
+  if (o.lock_distill > 0.0) {
+    // Self-distilled copies, made once by the init model; they sit with the
+    // real windows, so redrawn pivot-turned copies never replace them.
+    const std::unique_ptr<TransitionModel> teacher = TransitionModel::Load(o.init);
+    std::vector<motion::ClipWindow> distilled_windows;
+    LockDistillStats ds;
+    const motion::Dataset distilled = LockDistilledWindows(
+        data, train, *teacher, static_cast<int>(c.t_s), static_cast<int>(c.t_b), static_cast<int>(c.t_e),
+        static_cast<int>(std::llround(o.lock_distill * static_cast<double>(train.size()))), kImposedTurnMaxDeg, rng,
+        distilled_windows, &ds);
+    if (!distilled_windows.empty()) {
+      const WindowTensor dw = BuildInbetweenWindows(distilled, distilled_windows, stats, c);
+      tw = {torch::cat({tw.x, dw.x}), torch::cat({tw.gait, dw.gait})};
+      if (contacts.defined()) contacts = torch::cat({contacts, WindowContacts(distilled, distilled_windows, c.t_s, c.t_b)});
+    }
+    rep.distilled_windows = ds.windows;
+    rep.distilled_raw_sliding_cm_s = ds.raw_sliding_cm_s;
+    rep.distilled_locked_sliding_cm_s = ds.locked_sliding_cm_s;
+    char t[400];
+    std::snprintf(t, sizeof t, "; plus %d self-distilled copies, %g per window (the init model's transitions into placed "
+                  "real targets turned by up to %.0f deg either way, through the foot lock, ml::LockDistilledWindows: "
+                  "sliding %.1f cm/s as made, %.1f locked; %.1f%% of their frames out of reach)",
+                  ds.windows, o.lock_distill, kImposedTurnMaxDeg, ds.raw_sliding_cm_s, ds.locked_sliding_cm_s,
+                  100.0 * ds.unreachable_share);
+    distill_text = t;
+  }
   // Pivot-turned copies of `from` (TurnWarpedWindows) appended after the
   // first `real` windows of tw and contacts (replacing any earlier copies).
   std::vector<motion::ClipWindow> warp_sources;
@@ -170,6 +207,7 @@ VaeTrainReport TrainVae(const VaeTrainOptions& options) {
                   o.turn_warp_redraw ? "; the same windows turned anew each epoch" : "");
     windows_text += t;
   }
+  windows_text += distill_text;
   log(windows_text);
   tw = {tw.x.to(device), tw.gait.to(device)};
   if (contacts.defined()) contacts = contacts.to(device);
@@ -186,7 +224,6 @@ VaeTrainReport TrainVae(const VaeTrainOptions& options) {
   model->to(device);
   torch::optim::Adam opt(TrainableParameters(*model, o.only_contact_head), torch::optim::AdamOptions(o.lr));
   const int64_t N = tw.x.size(0), steps_per_epoch = (N + o.batch - 1) / o.batch;
-  VaeTrainReport rep;
   rep.windows = static_cast<int>(N);
   TrainingCheckpoint ckpt(*model, opt, o.out + ".ckpt", o.checkpoint_minutes, o.resume);
   EpochLoop loop = CheckpointedEpochLoop(o, steps_per_epoch, ckpt, {"mse", "kl"});
@@ -282,6 +319,10 @@ VaeTrainReport TrainVae(const VaeTrainOptions& options) {
   if (turn_term) {
     std::snprintf(num, sizeof num, "%g", o.w_turn);
     meta["w_turn"] = num;
+  }
+  if (o.lock_distill > 0.0) {
+    std::snprintf(num, sizeof num, "%g", o.lock_distill);
+    meta["lock_distill"] = num;
   }
   if (!o.init.empty()) meta["init"] = std::filesystem::path(o.init).filename().string();
   std::snprintf(num, sizeof num, "%.6f", rep.final_loss);

@@ -22,6 +22,8 @@ namespace ainb::ml {
 constexpr float kImposedTurnMaxDeg = 180.0f;
 // The most pivot-turned copies per train window (VaeTrainOptions::turn_warp).
 constexpr double kMaxTurnWarpFraction = 4.0;
+// The most self-distilled copies per train window (VaeTrainOptions::lock_distill).
+constexpr double kMaxLockDistillFraction = 1.0;
 
 struct VaeTrainOptions : CheckpointedTrainOptions {  // the shared fields: ml/train_options.h
   VaeTrainOptions() { stride = 5; }
@@ -53,6 +55,12 @@ struct VaeTrainOptions : CheckpointedTrainOptions {  // the shared fields: ml/tr
   // after any re-timing), as prediction's transitions into standing action
   // targets must; 0 = off.
   double stop_warp = 0.0;
+  // > 0 (at most kMaxLockDistillFraction; needs init): this many per
+  // (balanced) train window of self-distilled copies (ml::
+  // LockDistilledWindows: conditions with imposed turns into placed real
+  // targets, given the init model's transitions through the foot lock),
+  // built once before the first epoch and trained as real windows are; 0 = off.
+  double lock_distill = 0.0;
   // > 0: the model gets a contact head (ml/contact_head.h) trained with
   // this weight on its cross-entropy against the rule's contacts.
   double w_contact = 0.0;
@@ -82,6 +90,10 @@ struct VaeTrainReport {
   double test_mse = 0.0;         // reconstruction MSE on the validation split (posterior z)
   double final_contact = 0.0;    // contact cross-entropy, last epoch mean (with a head)
   ContactAgreement val_contacts;  // the head against the rule on validation windows (with a head)
+  // With lock_distill: the copies' transitions as the init model made them
+  // and through the lock (ml::LockDistillStats, cm/s).
+  int distilled_windows = 0;
+  double distilled_raw_sliding_cm_s = 0.0, distilled_locked_sliding_cm_s = 0.0;
 };
 
 // Trains on gait windows of the train split; throws motion::Error on bad

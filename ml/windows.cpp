@@ -160,33 +160,44 @@ motion::Dataset TurnWarpedWindows(const motion::Dataset& d, const std::vector<mo
   return warped;
 }
 
+ImposedTurnDraw::ImposedTurnDraw(const motion::Dataset& d, const std::vector<motion::ClipWindow>& windows, int t_s, int t_b,
+                                 int t_e, float max_turn_deg)
+    : d_(d), windows_(windows), t_s_(t_s), t_b_(t_b), max_turn_deg_(max_turn_deg),
+      target_frames_(std::max(t_e, motion::kPlacementSpeedPairs + 1)) {
+  for (size_t i = 0; i < d.clips.size(); ++i)
+    if (d.clips[i].split == motion::Split::kTrain && d.clips[i].clip.FrameCount() >= target_frames_)
+      sources_.push_back(static_cast<int>(i));
+}
+
+ImposedTurnCondition ImposedTurnDraw::Next(std::mt19937_64& rng) const {
+  std::uniform_int_distribution<size_t> pick_window(0, windows_.size() - 1), pick_source(0, sources_.size() - 1);
+  std::uniform_real_distribution<float> turn(-max_turn_deg_, max_turn_deg_);
+  const motion::ClipWindow& cw = windows_[pick_window(rng)];
+  const motion::DatasetClip& from = d_.clips[cw.clip_index];
+  motion::Clip history = from.clip.Slice(cw.first, t_s_);
+  const motion::Clip& source = d_.clips[sources_[pick_source(rng)]].clip;
+  const int first = std::uniform_int_distribution<int>(0, source.FrameCount() - target_frames_)(rng);
+  const motion::Clip target = source.Slice(first, target_frames_);
+  const float turn_deg = turn(rng);
+  const float dist =
+      motion::DefaultPlacementDistanceM(*from.gait, t_b_, turn_deg, motion::TransitionEndSpeeds(history, t_s_ - 1, target));
+  motion::Clip placed = motion::PlaceTarget(target, motion::PlacementStartAfter(history, t_s_ - 1, {turn_deg, dist}));
+  return {cw, *from.gait, std::move(history), std::move(placed), turn_deg};
+}
+
 WindowTensor BuildImposedTurnWindows(const motion::Dataset& d, const std::vector<motion::ClipWindow>& windows,
                                      const motion::FeatureStats& stats, const VaeConfig& c, int count, float max_turn_deg,
                                      std::mt19937_64& rng) {
   const int t_s = static_cast<int>(c.t_s), t_b = static_cast<int>(c.t_b), t_e = static_cast<int>(c.t_e);
-  // The end context and the frame pairs the target's start speed is over.
-  const int target_frames = std::max(t_e, motion::kPlacementSpeedPairs + 1);
-  std::vector<int> sources;
-  for (size_t i = 0; i < d.clips.size(); ++i)
-    if (d.clips[i].split == motion::Split::kTrain && d.clips[i].clip.FrameCount() >= target_frames) sources.push_back(static_cast<int>(i));
-  if (windows.empty() || sources.empty() || count <= 0) return {};
-  std::uniform_int_distribution<size_t> pick_window(0, windows.size() - 1), pick_source(0, sources.size() - 1);
-  std::uniform_real_distribution<float> turn(-max_turn_deg, max_turn_deg);
+  const ImposedTurnDraw draw(d, windows, t_s, t_b, t_e, max_turn_deg);
+  if (draw.Empty() || count <= 0) return {};
   WindowTensor w;
   w.gait = torch::zeros({count, c.gaits});
   std::vector<float> features;
   for (int i = 0; i < count; ++i) {
-    const motion::ClipWindow& cw = windows[pick_window(rng)];
-    const motion::DatasetClip& from = d.clips[cw.clip_index];
-    const motion::Clip history = from.clip.Slice(cw.first, t_s);
-    const motion::Clip& source = d.clips[sources[pick_source(rng)]].clip;
-    const int first = std::uniform_int_distribution<int>(0, source.FrameCount() - target_frames)(rng);
-    const motion::Clip target = source.Slice(first, target_frames);
-    const float turn_deg = turn(rng);
-    const float dist = motion::DefaultPlacementDistanceM(*from.gait, t_b, turn_deg, motion::TransitionEndSpeeds(history, t_s - 1, target));
-    AppendTransitionWindow(history, motion::PlaceTarget(target, motion::PlacementStartAfter(history, t_s - 1, {turn_deg, dist})),
-                           t_s, t_b, t_e, stats, features);
-    w.gait[i][static_cast<int>(*from.gait)] = 1.0f;
+    const ImposedTurnCondition k = draw.Next(rng);
+    AppendTransitionWindow(k.history, k.target, t_s, t_b, t_e, stats, features);
+    w.gait[i][static_cast<int>(k.gait)] = 1.0f;
   }
   w.x = torch::from_blob(features.data(), {count, t_s + t_b + t_e, c.feature_dim}, torch::kFloat32).clone();
   return w;

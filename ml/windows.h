@@ -92,13 +92,39 @@ motion::Dataset TurnWarpedWindows(const motion::Dataset& d, const std::vector<mo
                                   std::vector<motion::ClipWindow>& out, std::vector<motion::ClipWindow>* sources = nullptr,
                                   float tempo_range = 0.0f, float stop_share = 0.0f);
 
+// One condition with an imposed turn, as prediction makes them: the start
+// context of a random window of `windows` (its gait) and t_e frames (at
+// least the placement's speed pairs + 1) of a random train-split clip of any
+// content, placed by the predictor's rule (motion::PlaceTarget, the default
+// distance) at a heading change drawn uniformly from
+// -max_turn_deg..max_turn_deg.
+struct ImposedTurnCondition {
+  motion::ClipWindow window;  // the window whose start context is the history
+  motion::Gait gait;
+  motion::Clip history;       // t_s frames
+  motion::Clip target;        // placed after the history in its world
+  float turn_deg;
+};
+class ImposedTurnDraw {
+ public:
+  ImposedTurnDraw(const motion::Dataset& d, const std::vector<motion::ClipWindow>& windows, int t_s, int t_b, int t_e,
+                  float max_turn_deg);
+  bool Empty() const { return windows_.empty() || sources_.empty(); }
+  ImposedTurnCondition Next(std::mt19937_64& rng) const;  // !Empty()
+
+ private:
+  const motion::Dataset& d_;
+  const std::vector<motion::ClipWindow>& windows_;
+  int t_s_, t_b_;
+  float max_turn_deg_;
+  int target_frames_;
+  std::vector<int> sources_;
+};
+
 // Conditions with imposed turns, as prediction makes them, for a training
-// term that has no real transition to follow (ml::StanceFootLoss): each
-// pairs the start context of a random window of `windows` (its gait) with
-// t_e frames of a random train-split clip of any content, placed by the
-// predictor's rule (motion::PlaceTarget, the default distance) at a heading
-// change drawn uniformly from -max_turn_deg..max_turn_deg. `count` windows,
-// inputs as AppendTransitionWindow makes them (placeholder middles).
+// term that has no real transition to follow (ml::StanceFootLoss):
+// `count` ImposedTurnDraw conditions as inputs as AppendTransitionWindow
+// makes them (placeholder middles).
 WindowTensor BuildImposedTurnWindows(const motion::Dataset& d, const std::vector<motion::ClipWindow>& windows,
                                      const motion::FeatureStats& stats, const VaeConfig& c, int count, float max_turn_deg,
                                      std::mt19937_64& rng);

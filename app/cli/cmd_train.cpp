@@ -30,7 +30,8 @@ struct TrainArgs {
   int dim = 128, layers = 2, heads = 4, ffn = 256, latent = 64;
   double lr = 1e-3, checkpoint_minutes = 10.0, max_minutes = 0.0;
   int64_t max_steps = 0;
-  double w_mse = 100.0, w_kl = 0.001, w_root = 1.0, w_foot = 0.0, w_contact = 0.0, w_turn = 0.0, turn_warp = 0.0, tempo_warp = 0.0, stop_warp = 0.0;
+  double w_mse = 100.0, w_kl = 0.001, w_root = 1.0, w_foot = 0.0, w_contact = 0.0, w_turn = 0.0, turn_warp = 0.0, tempo_warp = 0.0, stop_warp = 0.0,
+         lock_distill = 0.0;
   bool turn_warp_redraw = false;
   std::string init;
   bool only_contact_head = false;
@@ -131,6 +132,7 @@ void RunTrainVae(const TrainArgs& a) {
   o.turn_warp_redraw = a.turn_warp_redraw;
   o.tempo_warp = a.tempo_warp;
   o.stop_warp = a.stop_warp;
+  o.lock_distill = a.lock_distill;
   o.mirror = !a.no_mirror;
   o.balance_turns = a.balance_turns;
   o.device = a.device;
@@ -265,6 +267,12 @@ void AddTrainCommand(CLI::App& app, int argc, char** argv) {
                   "With --turn-warp: this share of the copies first slows to a stop over its transition frames (the real "
                   "motion slowed, its planted feet kept), as transitions into standing action targets must (0 = off)")
       ->check(CLI::Range(0.0, 1.0));
+  vae->add_option("--lock-distill", a->lock_distill,
+                  "Self-distilled copies per train window (needs --init): conditions turned by up to " +
+                      std::to_string(static_cast<int>(ml::kImposedTurnMaxDeg)) +
+                      " degrees into placed real targets, as prediction makes them, given the init model's transitions "
+                      "through the foot lock, so the model learns to hold the feet it slides (0 = off)")
+      ->check(CLI::Range(0.0, ml::kMaxLockDistillFraction));
   vae->add_option("--w-root", a->w_root, "Weight of the 3 root-translation features in the MSE (1 = plain MSE)")
       ->check(FinitePositive());
   vae->add_option("--stride", a->stride, "Frames between training windows")->check(CLI::PositiveNumber);

@@ -116,6 +116,7 @@ StudioSession SessionFromJson(const std::string& text, const std::string& what) 
   Read(j, "samples", s.samples, what);
   Read(j, "seed", s.seed, what);
   Read(j, "diffusion_steps", s.diffusion_steps, what);
+  if (!j.contains("ddim_eta")) s.ddim_eta = kEtaOfSessionsBeforeNoise;
   Read(j, "ddim_eta", s.ddim_eta, what);
   Read(j, "auto_guidance", s.auto_guidance, what);
   Read(j, "guidance", s.guidance, what);

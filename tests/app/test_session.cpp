@@ -58,6 +58,11 @@ TEST(Session, RoundTripsEveryField) {
   EXPECT_FALSE(r.foot_lock);
   EXPECT_FLOAT_EQ(r.ddim_eta, 0.25f);
   EXPECT_TRUE(SessionFromJson("{\"format\": \"ainb-studio-session\"}", "mem").foot_lock);  // on by default
+  // A file from before the steps' noise reopens deterministic, as it was
+  // sampled; a new session starts with today's default.
+  EXPECT_FLOAT_EQ(SessionFromJson("{\"format\": \"ainb-studio-session\"}", "mem").ddim_eta, kEtaOfSessionsBeforeNoise);
+  EXPECT_FLOAT_EQ(SessionFromJson(SessionToJson(StudioSession{}), "mem").ddim_eta, StudioSession{}.ddim_eta);
+  EXPECT_NE(StudioSession{}.ddim_eta, kEtaOfSessionsBeforeNoise);
 }
 
 TEST(Session, ErrorsNameTheFileAndTheProblem) {
