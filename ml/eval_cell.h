@@ -5,12 +5,14 @@
 #pragma once
 
 #include <array>
+#include <cmath>
 #include <cstdint>
 #include <string>
 #include <vector>
 
 #include <nlohmann/json.hpp>
 
+#include "ml/stats.h"
 #include "motion/clip.h"
 
 namespace ainb::ml {
@@ -47,6 +49,21 @@ struct JoinedFeet {
 };
 JoinedFeet MeasureJoinedFeet(const motion::Clip& whole, int k1, int k2);
 
+// How much a method's FID changes from one row to another measured on the
+// same conditions (a method and its foot-locked row): the difference
+// FID(b) - FID(a) with a paired 95% bootstrap interval, every resample
+// drawing the same conditions and seeds for both rows, so what they share
+// (which conditions were drawn, the small-sample inflation of a resample's
+// FID) cancels out of it. The rows' own intervals, each resampled alone,
+// are several times wider. NaN where either row lacks 8 feature rows or
+// they share no condition.
+struct PairedFidChange {
+  double base = NAN;            // FID(a) over the shared conditions
+  double change = NAN;          // FID(b) - FID(a)
+  Interval ci{NAN, NAN};        // of the change (bias-shifted percentiles, ml/stats.h)
+  int conditions = 0;           // shared
+};
+
 class EvalCell {
  public:
   struct Unit {
@@ -72,6 +89,8 @@ class EvalCell {
   // (the same seed for every method of a setting resamples the same
   // conditions where their condition sets agree).
   nlohmann::json Summary(const FrechetReference* fid_train, const FrechetReference* fid_test, uint64_t seed) const;
+  // PairedFidChange from a to b against `ref` (FidChange(raw, locked, ...)).
+  static PairedFidChange FidChange(const EvalCell& a, const EvalCell& b, const FrechetReference& ref, uint64_t seed);
 
  private:
   std::vector<Unit> units_;

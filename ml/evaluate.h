@@ -77,11 +77,17 @@ struct EvalOptions {
 // transition). Metric keys: fid_tr, fid_te, af, ade, apd, skating_ratio,
 // sliding_cm_s, seam_pos_jump_cm, seam_vel_jump_cm_s, contact_ratio, l2p, l2q, npss
 // (in-betweening), conditions; each cell also has "ci95": {metric: [low,
-// high]} (ml/eval_cell.h). Settings: T40, T20 and T40_turn0_45 etc.; a
+// high]} (ml/eval_cell.h); a "<method>_lock" cell also has
+// kFidTrLockChangeKey. Settings: T40, T20 and T40_turn0_45 etc.; a
 // heading bin's FID_tr is against real training transitions of that bin.
 // Also fills "meta" (data, split, seeds, samples, models, styles evaluated,
 // missing methods) and "per_action_af" (prediction: action -> af). Throws
 // motion::Error for missing data or models.
 nlohmann::json RunEvaluation(const EvalOptions& options);
+
+// A "<method>_lock" cell's FID_tr minus its raw row's, measured on the same
+// resampled conditions (ml::EvalCell::FidChange), with its paired interval
+// under "ci95".
+inline constexpr const char* kFidTrLockChangeKey = "fid_tr_lock_change";
 
 }  // namespace ainb::ml

@@ -30,7 +30,9 @@ foreach(path "inbetweening;T40;ainb;sliding_cm_s" "inbetweening;T40;interp;fid_t
              "inbetweening;T40;ainb_lock;unreachable_ratio" "prediction;T40;ainb_lock;unreachable_ratio"
              "prediction_targets;T40;mdm_lock;unreachable_ratio" "prediction_targets;T40;mdm;root_jitter_cm"
              "prediction_targets;T40;real;ci95;root_jitter_cm;1"
-             "prediction_real_targets;T40;ainb;sliding_cm_s" "prediction_real_targets;T40;inertialization_lock;ci95;sliding_cm_s;1")
+             "prediction_real_targets;T40;ainb;sliding_cm_s" "prediction_real_targets;T40;inertialization_lock;ci95;sliding_cm_s;1"
+             "inbetweening;T40;ainb_lock;fid_tr_lock_change" "inbetweening;T20;ainb_lock;ci95;fid_tr_lock_change;1"
+             "prediction;T40;ainb_lock;ci95;fid_tr_lock_change;0" "prediction_targets;T40;mdm_lock;fid_tr_lock_change")
   string(JSON v ERROR_VARIABLE e GET "${m}" ${path})
   if(e)
     message(FATAL_ERROR "metrics.json lacks ${path}: ${e}\nreproduce: ${cmd_text}")
@@ -51,6 +53,17 @@ endforeach()
 string(JSON v ERROR_VARIABLE e GET "${m}" inbetweening T40 ainb unreachable_ratio)
 if(NOT e)
   message(FATAL_ERROR "metrics.json has an out-of-reach share for the raw ainb row\nreproduce: ${cmd_text}")
+endif()
+# The paired FID change is a locked row's: its interval holds its value.
+string(JSON v ERROR_VARIABLE e GET "${m}" inbetweening T40 ainb fid_tr_lock_change)
+if(NOT e)
+  message(FATAL_ERROR "metrics.json has a lock FID change for the raw ainb row\nreproduce: ${cmd_text}")
+endif()
+string(JSON c GET "${m}" inbetweening T40 ainb_lock fid_tr_lock_change)
+string(JSON lo GET "${m}" inbetweening T40 ainb_lock ci95 fid_tr_lock_change 0)
+string(JSON hi GET "${m}" inbetweening T40 ainb_lock ci95 fid_tr_lock_change 1)
+if(lo GREATER c OR hi LESS c)
+  message(FATAL_ERROR "lock FID change ${c} outside its interval [${lo}, ${hi}]\nreproduce: ${cmd_text}")
 endif()
 # Real roots jitter under 1 cm, and so do the velocity-encoded MDM's (the
 # position-encoded MDM before it: 1.7 cm on validation; its card, session 16).
@@ -133,7 +146,7 @@ if(NOT report MATCHES "Too few to rank" OR NOT report MATCHES "What differs from
   message(FATAL_ERROR "report.md lacks the intervals, the ranking rule, the departures or the prefixed plot links\nreproduce: ${cmd_text}")
 endif()
 if(NOT report MATCHES "Table 1: in-betweening, T40" OR NOT report MATCHES "Table 2: action-driven prediction"
-   OR NOT report MATCHES "Transitions into real action targets")
+   OR NOT report MATCHES "Transitions into real action targets" OR NOT report MATCHES "FID_tr through the foot lock, paired")
   message(FATAL_ERROR "report.md lacks its tables\nreproduce: ${cmd_text}")
 endif()
 # The departures name the recipe each model trained with (their cards' Data lines).

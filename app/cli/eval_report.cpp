@@ -7,6 +7,7 @@
 #include <fstream>
 #include <sstream>
 
+#include "ml/evaluate.h"
 #include "ml/metrics.h"
 #include "ml/predictor.h"
 #include "ml/stats.h"
@@ -132,6 +133,34 @@ std::string Differences(const json& setting) {
     s << "\n";
   }
   return s.str();
+}
+
+// One paragraph: each locked row's FID_tr change from its raw row, paired
+// (ml::kFidTrLockChangeKey), relative to the raw row's FID_tr; "" where no
+// row has one.
+std::string LockFidChanges(const json& setting) {
+  const bool rank = Conditions(setting) >= ml::kMinConditionsToRank;
+  std::vector<std::string> items;
+  for (const std::string& m : EvalMethods()) {
+    const std::string lock = m + "_lock";
+    if (!setting.contains(m) || !setting.contains(lock) || !Has(setting[lock], ml::kFidTrLockChangeKey) ||
+        !HasInterval(setting[lock], ml::kFidTrLockChangeKey) || !Has(setting[m], "fid_tr"))
+      continue;
+    const double base = setting[m]["fid_tr"].get<double>();
+    if (!(base > 0.0)) continue;
+    const ml::Interval in = IntervalOf(setting[lock], ml::kFidTrLockChangeKey);
+    char b[160];
+    std::snprintf(b, sizeof b, "%s %+.1f%% [%+.1f%%, %+.1f%%]%s", m.c_str(),
+                  100.0 * setting[lock][ml::kFidTrLockChangeKey].get<double>() / base, 100.0 * in.low / base,
+                  100.0 * in.high / base, rank && (in.low > 0.0 || in.high < 0.0) ? " ‡" : "");
+    items.push_back(b);
+  }
+  if (items.empty()) return "";
+  std::string s = "FID_tr through the foot lock, paired (each `_lock` row's FID_tr minus its raw row's on the same "
+                  "resampled conditions, relative to the raw row's; ‡ where that interval excludes 0";
+  s += rank ? "): " : "; too few conditions to claim any): ";
+  for (size_t i = 0; i < items.size(); ++i) s += (i ? "; " : "") + items[i];
+  return s + ".\n\n";
 }
 
 // The "- <key>:" line of a model card beside the models (without the key),
@@ -345,7 +374,8 @@ std::string EvalReport(const json& r, const ReportInfo& info) {
          "last seam).\n\n";
     auto section = [&](const std::string& key, const std::string& title) {
       const json& st = r["inbetweening"][key];
-      s << title << "\n\n" << Table(st, kQuality, false) << "\n" << Table(st, kFeet, true) << "\n" << Differences(st);
+      s << title << "\n\n" << Table(st, kQuality, false) << "\n" << Table(st, kFeet, true) << "\n" << Differences(st)
+        << LockFidChanges(st);
     };
     for (const std::string T : {"T40", "T20"})
       if (r["inbetweening"].contains(T))
@@ -370,7 +400,7 @@ std::string EvalReport(const json& r, const ReportInfo& info) {
       << "heading changes through all bins.\n\n";
     for (const auto& [key, v] : r["prediction"].items())
       s << "### " << key << "\n\n" << Table(v, {kQuality[0], kQuality[1], kQuality[2], kQuality[3], kQuality[4]}, false) << "\n"
-        << Table(v, kFeet, true) << "\n" << Differences(v);
+        << Table(v, kFeet, true) << "\n" << Differences(v) << LockFidChanges(v);
     s << "![sliding by heading change, prediction](" << info.image_prefix << "sliding_vs_heading_prediction.png)\n\n"
       << "![per-action AF](" << info.image_prefix << "per_action_af.png)\n\n";
     if (r.contains("prediction_by_action"))
@@ -400,7 +430,7 @@ std::string EvalReport(const json& r, const ReportInfo& info) {
         s << "### " << key << "\n\n"
           << Table(v, {kQuality[0], kQuality[1], kQuality[2], kQuality[3], kQuality[4], kSkating, kSliding, kRootJitter, kOutOfReach},
                    true) << "\n"
-          << Differences(v);
+          << Differences(v) << LockFidChanges(v);
     }
   }
   s << Departures(meta);

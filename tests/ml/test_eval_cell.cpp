@@ -2,6 +2,7 @@
 #include <gtest/gtest.h>
 
 #include <cmath>
+#include <random>
 
 #include "ml/eval_cell.h"
 #include "ml/metrics.h"
@@ -56,4 +57,50 @@ TEST(EvalCell, JoinedFeetSeeAHardCutAtItsSeam) {
   EXPECT_LT(r.seam_pos_cm, 3.0);
   EXPECT_GT(c.seam_pos_cm, 10.0 * std::max(r.seam_pos_cm, 0.5));
   EXPECT_GT(c.seam_vel_cm_s, r.seam_vel_cm_s);
+}
+
+// A locked row's FID against its raw row's, paired: the same resampled
+// conditions for both, so what they share cancels and the interval is far
+// narrower than either row's own.
+TEST(EvalCell, PairedFidChangeIsZeroForTheSameRowAndTighterThanEitherRowsInterval) {
+  std::mt19937 rng(3);
+  std::normal_distribution<float> n01(0.0f, 1.0f);
+  std::vector<std::vector<float>> ref_rows;
+  for (int i = 0; i < 400; ++i) ref_rows.push_back({n01(rng), n01(rng), n01(rng)});
+  const FrechetReference ref(FeatureGaussian::Fit(ref_rows));
+  // 60 conditions of 4 samples each, far apart (as conditions are: which
+  // ones a resample draws moves a FID most); the second row moves every
+  // sample by the same small step.
+  EvalCell raw, moved, partial;
+  for (int c = 0; c < 60; ++c) {
+    std::vector<std::vector<float>> f, g;
+    const float cx = 3.0f * n01(rng), cy = 2.0f * n01(rng);
+    for (int k = 0; k < 4; ++k) {
+      f.push_back({cx + 0.2f * n01(rng), cy + 0.2f * n01(rng), n01(rng)});
+      g.push_back({f.back()[0] + 0.3f, f.back()[1], f.back()[2]});
+    }
+    raw.AddFeatures(raw.AddUnit(c), f, {0, 0, 0, 0}, 0);
+    moved.AddFeatures(moved.AddUnit(c), g, {0, 0, 0, 0}, 0);
+    if (c % 2 == 0) partial.AddFeatures(partial.AddUnit(c), g, {0, 0, 0, 0}, 0);
+  }
+  const PairedFidChange same = EvalCell::FidChange(raw, raw, ref, 7);
+  EXPECT_EQ(same.conditions, 60);
+  EXPECT_DOUBLE_EQ(same.change, 0.0);
+  EXPECT_NEAR(same.ci.low, 0.0, 1e-9);
+  EXPECT_NEAR(same.ci.high, 0.0, 1e-9);
+  const nlohmann::json a = raw.Summary(&ref, nullptr, 7), b = moved.Summary(&ref, nullptr, 7);
+  const PairedFidChange c = EvalCell::FidChange(raw, moved, ref, 7);
+  EXPECT_NEAR(c.base, a["fid_tr"].get<double>(), 1e-9);
+  EXPECT_NEAR(c.change, b["fid_tr"].get<double>() - a["fid_tr"].get<double>(), 1e-9);
+  EXPECT_LE(c.ci.low, c.change);
+  EXPECT_GE(c.ci.high, c.change);
+  const double own = std::min(a["ci95"]["fid_tr"][1].get<double>() - a["ci95"]["fid_tr"][0].get<double>(),
+                              b["ci95"]["fid_tr"][1].get<double>() - b["ci95"]["fid_tr"][0].get<double>());
+  EXPECT_LT(c.ci.high - c.ci.low, 0.5 * own) << "paired [" << c.ci.low << ", " << c.ci.high << "] vs a row's own width " << own;
+  // Only the conditions both rows hold are compared.
+  EXPECT_EQ(EvalCell::FidChange(raw, partial, ref, 7).conditions, 30);
+  // Too few feature rows: nothing claimed.
+  EvalCell tiny;
+  tiny.AddFeatures(tiny.AddUnit(0), {{0, 0, 0}}, {0}, 0);
+  EXPECT_TRUE(std::isnan(EvalCell::FidChange(raw, tiny, ref, 7).change));
 }
