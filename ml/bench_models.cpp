@@ -30,7 +30,7 @@ double MsSince(Clock::time_point t) { return std::chrono::duration<double, std::
 
 std::map<std::string, std::vector<double>> BenchModels(const ModelBenchOptions& o) {
   const std::string dir = o.model_dir.empty() ? DefaultModelDir() : o.model_dir;
-  const std::string mdm_path = dir + "/" + kMdmFile, vae_path = dir + "/" + kVaeT40File;
+  const std::string mdm_path = dir + "/" + kMdmFile, vae_path = dir + "/" + PredictionVaeFile();
   auto want = [&](const char* k) { return !o.want || o.want(k); };
   std::map<std::string, std::vector<double>> out;
   torch::NoGradGuard ng;

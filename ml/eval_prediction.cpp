@@ -20,7 +20,7 @@ namespace ainb::ml::eval {
 void PredictionTable(const EvalOptions& o, const motion::Dataset& data, const std::string& model_dir, Recognizer& action_rec,
                      json& result, json& meta) {
   std::error_code ec;
-  const std::string mdm = model_dir + "/" + kMdmFile, vae = model_dir + "/" + kVaeT40File;
+  const std::string mdm = model_dir + "/" + kMdmFile, vae = model_dir + "/" + PredictionVaeFile();
   if (!std::filesystem::exists(mdm, ec) || !std::filesystem::exists(vae, ec)) {
     meta["missing"].push_back("prediction (needs mdm.safetensors and ainb_vae_t40.safetensors)");
     return;

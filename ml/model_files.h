@@ -9,7 +9,6 @@
 namespace ainb::ml {
 
 inline constexpr const char* kMdmFile = "mdm.safetensors";
-inline constexpr const char* kVaeT40File = "ainb_vae_t40.safetensors";
 inline constexpr const char* kSamplerFile = "ainb_sampler.safetensors";
 inline constexpr const char* kWatFile = "wat.safetensors";
 inline constexpr const char* kGaitRecognizerFile = "recognizer_gait.safetensors";
@@ -28,6 +27,11 @@ inline constexpr const char* kVaeVariants[] = {"ainb", "mhsa", "no_ofe"};
 inline std::string AinbVaeFile(int t_b, const std::string& variant = "ainb") {
   return "ainb_vae_t" + std::to_string(t_b) + (variant == "ainb" ? "" : "_" + variant) + ".safetensors";
 }
+// The transition length (T_b, frames) of the AinB-VAE that predictions use
+// (ainb predict, the studio, the bench, the evaluation's prediction table).
+inline constexpr int kPredictionTransitionFrames = 40;
+// Its weights: ainb_vae_t40.safetensors.
+inline std::string PredictionVaeFile() { return AinbVaeFile(kPredictionTransitionFrames); }
 // The diversity sampler trained on AinbVaeFile(t_b): ainb_sampler.safetensors
 // for T_b = 40, ainb_sampler_t<t_b>.safetensors otherwise.
 inline std::string SamplerFile(int t_b) {

@@ -418,7 +418,7 @@ std::string DefaultModelDir() {
 PredictorFiles ResolvePredictorFiles(const std::string& dir_in, const std::string& mdm, const std::string& vae,
                                      const std::string& sampler, bool use_sampler) {
   const std::string dir = dir_in.empty() ? DefaultModelDir() : dir_in;
-  PredictorFiles f{mdm.empty() ? dir + "/" + kMdmFile : mdm, vae.empty() ? dir + "/" + kVaeT40File : vae, sampler};
+  PredictorFiles f{mdm.empty() ? dir + "/" + kMdmFile : mdm, vae.empty() ? dir + "/" + PredictionVaeFile() : vae, sampler};
   std::error_code ec;
   if (f.sampler.empty() && std::filesystem::exists(dir + "/" + kSamplerFile, ec)) f.sampler = dir + "/" + kSamplerFile;
   if (!use_sampler) f.sampler.clear();

@@ -23,13 +23,14 @@ struct FeatureScale {
 struct VaeStepLoss {
   torch::Tensor total, mse, kl;
   torch::Tensor foot;  // defined with o.w_foot > 0
+  torch::Tensor pos;   // defined with o.w_pos > 0
   torch::Tensor contact;  // defined with a contact head and labels
 };
 // x: (B, T_s + T_b + T_e, features) normalised windows, g: (B, gaits);
 // contacts: the rule's contacts of the transition frames (B, T_b, 4), or
 // undefined (no contact term). With o.only_contact_head the total is the
 // contact term alone.
-// o supplies the weights (w_mse, w_kl, w_root, w_foot) and the config.
+// o supplies the weights (w_mse, w_kl, w_root, w_foot, w_pos) and the config.
 // The model: (start, end, transition, gait) -> VaeOutput (AinbVaeImpl::Forward).
 using VaeForward = std::function<VaeOutput(const torch::Tensor&, const torch::Tensor&, const torch::Tensor&, const torch::Tensor&)>;
 VaeStepLoss VaeTrainingLoss(const VaeForward& model, const VaeTrainOptions& o, const FeatureScale& scale,

@@ -57,9 +57,10 @@ VaeStepLoss VaeTrainingLoss(const VaeForward& model, const VaeTrainOptions& o, c
     // Head only: the frames' terms are reported, not trained.
     l.total = o.only_contact_head ? o.w_contact * l.contact : l.total + o.w_contact * l.contact;
   }
-  if (o.w_foot > 0.0 && !o.only_contact_head) {
-    // Foot contact on the transition with both seams: the last start
-    // frame, the generated frames, the first end frame (in metres).
+  const bool foot = o.w_foot > 0.0 && !o.only_contact_head, pos = o.w_pos > 0.0 && !o.only_contact_head;
+  if (foot || pos) {
+    // The transition with both seams: the last start frame, the generated
+    // frames, the first end frame (positions in metres).
     const torch::Tensor predicted = torch::cat({start.narrow(1, c.t_s - 1, 1), out.transition, end.narrow(1, 0, 1)}, 1);
     const torch::Tensor real = x.narrow(1, c.t_s - 1, c.t_b + 2);
     torch::Tensor real_positions;
@@ -67,9 +68,16 @@ VaeStepLoss VaeTrainingLoss(const VaeForward& model, const VaeTrainOptions& o, c
       torch::NoGradGuard ng;
       real_positions = FeaturePositions(real * scale.std + scale.mean, motion::CanonicalSkeleton());
     }
-    l.foot = FootContactLoss(FeaturePositions(predicted * scale.std + scale.mean, motion::CanonicalSkeleton()),
-                             real_positions, 30.0f);
-    l.total = l.total + o.w_foot * l.foot;
+    const torch::Tensor positions = FeaturePositions(predicted * scale.std + scale.mean, motion::CanonicalSkeleton());
+    if (foot) {
+      l.foot = FootContactLoss(positions, real_positions, 30.0f);
+      l.total = l.total + o.w_foot * l.foot;
+    }
+    if (pos) {
+      // The generated frames only (the seams are the contexts' own).
+      l.pos = (positions.narrow(1, 1, c.t_b) - real_positions.narrow(1, 1, c.t_b)).abs().mean();
+      l.total = l.total + o.w_pos * l.pos;
+    }
   }
   return l;
 }
@@ -229,6 +237,8 @@ VaeTrainReport TrainVae(const VaeTrainOptions& options) {
   EpochLoop loop = CheckpointedEpochLoop(o, steps_per_epoch, ckpt, {"mse", "kl"});
   const bool foot_term = o.w_foot > 0.0 && !o.only_contact_head;
   if (foot_term) loop.term_names.push_back("foot");
+  const bool pos_term = o.w_pos > 0.0 && !o.only_contact_head;
+  if (pos_term) loop.term_names.push_back("pos");
   const bool turn_term = o.w_turn > 0.0 && !o.only_contact_head;
   if (turn_term) loop.term_names.push_back("turn");
   if (c.contact_head) loop.term_names.push_back("contact");
@@ -271,6 +281,7 @@ VaeTrainReport TrainVae(const VaeTrainOptions& options) {
         }
         StepLosses l = {TrainStep(opt, *model, total), loss.mse.item<double>(), loss.kl.item<double>()};
         if (foot_term) l.push_back(loss.foot.item<double>());
+        if (pos_term) l.push_back(loss.pos.item<double>());
         if (turn_term) l.push_back(turn.item<double>());
         if (c.contact_head) l.push_back(loss.contact.item<double>());
         return l;
@@ -281,6 +292,7 @@ VaeTrainReport TrainVae(const VaeTrainOptions& options) {
   rep.final_mse = FinalTerm(loop, done, "mse");
   rep.final_kl = FinalTerm(loop, done, "kl");
   rep.final_foot_m_s = FinalTerm(loop, done, "foot");
+  rep.final_pos_m = FinalTerm(loop, done, "pos");
   rep.final_turn = FinalTerm(loop, done, "turn");
   rep.final_contact = FinalTerm(loop, done, "contact");
   // Held-out reconstruction error (posterior z), in normalised units.
@@ -320,6 +332,10 @@ VaeTrainReport TrainVae(const VaeTrainOptions& options) {
     std::snprintf(num, sizeof num, "%g", o.w_turn);
     meta["w_turn"] = num;
   }
+  if (pos_term) {
+    std::snprintf(num, sizeof num, "%g", o.w_pos);
+    meta["w_pos"] = num;
+  }
   if (o.lock_distill > 0.0) {
     std::snprintf(num, sizeof num, "%g", o.lock_distill);
     meta["lock_distill"] = num;
@@ -336,6 +352,12 @@ VaeTrainReport TrainVae(const VaeTrainOptions& options) {
     std::snprintf(f, sizeof f, " + %g*foot contact (FK on the canonical skeleton: ankle/toe speed where the real foot is planted, "
                   "last epoch %.1f cm/s)", o.w_foot, 100.0 * rep.final_foot_m_s);
     foot_text = f;
+  }
+  if (pos_term) {
+    char f[200];
+    std::snprintf(f, sizeof f, " + %g*global position (FK on the canonical skeleton: the joints' mean absolute error, "
+                  "last epoch %.1f cm)", o.w_pos, 100.0 * rep.final_pos_m);
+    foot_text += f;
   }
   if (turn_term) {
     char f[256];

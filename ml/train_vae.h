@@ -31,6 +31,10 @@ struct VaeTrainOptions : CheckpointedTrainOptions {  // the shared fields: ml/tr
   double w_mse = 100.0, w_kl = 0.001;  // the paper's weights
   double w_root = 1.0;           // weight of the root-translation features in the MSE (1 = plain MSE)
   double w_foot = 0.0;           // weight of the foot-contact term (m/s of the feet where the real ones are planted; 0 = off)
+  // Weight of the global-position term (RMI's L_pos): the mean absolute
+  // error, in metres, of the 24 joints' positions by forward kinematics
+  // (the root's included) over the transition frames; 0 = off.
+  double w_pos = 0.0;
   // > 0: every step also decodes batch / 2 conditions with imposed turns
   // (ml::BuildImposedTurnWindows, up to kImposedTurnMaxDeg either way, drawn
   // anew each epoch) from the learnable prior and adds this weight times
@@ -86,6 +90,7 @@ struct VaeTrainReport {
   double seconds = 0.0;
   double final_loss = 0.0, final_mse = 0.0, final_kl = 0.0;  // mean over the last epoch
   double final_foot_m_s = 0.0;   // foot-contact term, last epoch mean (computed only with w_foot > 0)
+  double final_pos_m = 0.0;      // global-position term, last epoch mean (computed only with w_pos > 0)
   double final_turn = 0.0;       // imposed-turn stance-foot term, last epoch mean (computed only with w_turn > 0)
   double test_mse = 0.0;         // reconstruction MSE on the validation split (posterior z)
   double final_contact = 0.0;    // contact cross-entropy, last epoch mean (with a head)

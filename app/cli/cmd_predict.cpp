@@ -256,7 +256,7 @@ void AddPredictCommand(CLI::App& app) {
   cmd->add_option("--render", a->render, "Filmstrip PNG of the first sample");
   cmd->add_option("--models", a->models, "Model folder (default assets/models or $AINB_MODEL_DIR)");
   cmd->add_option("--mdm", a->mdm, std::string("MDM weights (default MODELS/") + ml::kMdmFile + ")");
-  cmd->add_option("--vae", a->vae, std::string("AinB-VAE weights (default MODELS/") + ml::kVaeT40File + ")");
+  cmd->add_option("--vae", a->vae, std::string("AinB-VAE weights (default MODELS/") + ml::PredictionVaeFile() + ")");
   cmd->add_option("--sampler", a->sampler,
                   std::string("Diversity sampler weights (default MODELS/") + ml::kSamplerFile + " when present)");
   cmd->add_flag("--no-join-correction", a->no_join_correction,

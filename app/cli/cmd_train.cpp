@@ -30,7 +30,7 @@ struct TrainArgs {
   int dim = 128, layers = 2, heads = 4, ffn = 256, latent = 64;
   double lr = 1e-3, checkpoint_minutes = 10.0, max_minutes = 0.0;
   int64_t max_steps = 0;
-  double w_mse = 100.0, w_kl = 0.001, w_root = 1.0, w_foot = 0.0, w_contact = 0.0, w_turn = 0.0, turn_warp = 0.0, tempo_warp = 0.0, stop_warp = 0.0,
+  double w_mse = 100.0, w_kl = 0.001, w_root = 1.0, w_foot = 0.0, w_pos = 0.0, w_contact = 0.0, w_turn = 0.0, turn_warp = 0.0, tempo_warp = 0.0, stop_warp = 0.0,
          lock_distill = 0.0;
   bool turn_warp_redraw = false;
   std::string init;
@@ -127,6 +127,7 @@ void RunTrainVae(const TrainArgs& a) {
   o.w_kl = a.w_kl;
   o.w_root = a.w_root;
   o.w_foot = a.w_foot;
+  o.w_pos = a.w_pos;
   o.w_turn = a.w_turn;
   o.turn_warp = a.turn_warp;
   o.turn_warp_redraw = a.turn_warp_redraw;
@@ -244,6 +245,10 @@ void AddTrainCommand(CLI::App& app, int argc, char** argv) {
   vae->add_option("--w-kl", a->w_kl, "Weight of KL(posterior || learnable prior) (paper: 0.001)")->check(FiniteNonNegative());
   vae->add_option("--w-foot", a->w_foot,
                   "Weight of the foot-contact term: speed (m/s) of the generated ankles and toes where the real ones are planted (0 = off)")
+      ->check(FiniteNonNegative());
+  vae->add_option("--w-pos", a->w_pos,
+                  "Weight of the global-position term: the mean absolute error (m) of the joints' positions by forward "
+                  "kinematics over the transition frames, as RMI trains (0 = off)")
       ->check(FiniteNonNegative());
   vae->add_option("--w-turn", a->w_turn,
                   "Weight of the imposed-turn term: the speed of the feet that are down, and the hovering of a walk's lower toe, "

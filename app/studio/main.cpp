@@ -30,7 +30,7 @@ int main(int argc, char** argv) {
   app.add_option("--height", a.height, "Window/offscreen height")->check(CLI::Range(64, 8192));
   app.add_option("--models", a.model_dir, "Model folder (default assets/models or $AINB_MODEL_DIR)");
   app.add_option("--mdm", a.mdm, std::string("MDM weights (default MODELS/") + ainb::ml::kMdmFile + ")");
-  app.add_option("--vae", a.vae, std::string("AinB-VAE weights (default MODELS/") + ainb::ml::kVaeT40File + ")");
+  app.add_option("--vae", a.vae, std::string("AinB-VAE weights (default MODELS/") + ainb::ml::PredictionVaeFile() + ")");
   app.add_option("--sampler", a.sampler,
                  std::string("Diversity sampler weights (default MODELS/") + ainb::ml::kSamplerFile + " when present)");
   app.add_option("--threads", a.threads, "CPU threads for the prediction worker (0 = cores - 1)")->check(CLI::Range(0, ainb::ml::kMaxThreads));

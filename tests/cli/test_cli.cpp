@@ -232,7 +232,7 @@ TEST(Cli, TrainingResumedFromItsCheckpointEqualsAnUninterruptedRun) {
   const std::string vae = dir + "/vae_full.safetensors";
   const std::vector<std::pair<std::string, std::string>> kinds = {
       {"mdm", "mdm --dim 32 --layers 1 --ffn 64 --w-foot 0.1"},
-      {"vae", "vae --dim 32 --layers 1 --ffn 64 --latent 8 --w-foot 1 --w-turn 1 --turn-warp 0.5 --turn-warp-redraw --tempo-warp 0.25 --stop-warp 0.5"},
+      {"vae", "vae --dim 32 --layers 1 --ffn 64 --latent 8 --w-foot 1 --w-pos 1 --w-turn 1 --turn-warp 0.5 --turn-warp-redraw --tempo-warp 0.25 --stop-warp 0.5"},
       // Self-distilled copies from the VAE just trained: its transitions are
       // drawn once, from the run's generator, so a resumed run is exact too.
       {"vae_distill", "vae --init " + vae + " --lock-distill 0.5 --turn-warp 0.5 --turn-warp-redraw"},
@@ -323,7 +323,7 @@ TEST(Cli, TrainSettingsAreFiniteAndInRange) {
   for (const char* bad : {"mdm --lr nan", "mdm --lr inf", "mdm --w-vel nan", "mdm --w-vel -1", "mdm --w-foot nan",
                           "mdm --w-foot -1", "mdm --foot-min-alpha-bar 1", "mdm --foot-min-alpha-bar nan", "mdm --cfg-dropout nan",
                           "mdm --w-root nan", "mdm --root-encoding sideways", "mdm --w-contact nan", "mdm --max-minutes nan", "mdm --checkpoint-minutes -1",
-                          "vae --w-kl nan", "vae --w-mse inf", "vae --w-foot nan", "vae --w-turn nan", "vae --w-turn -1", "vae --turn-warp nan", "vae --turn-warp 4.5", "vae --tempo-warp 0.6", "vae --tempo-warp nan", "vae --stop-warp 1.5", "vae --stop-warp nan", "vae --lock-distill 1.5", "vae --lock-distill nan", "vae --max-minutes -1", "sampler --sigma nan",
+                          "vae --w-kl nan", "vae --w-mse inf", "vae --w-foot nan", "vae --w-turn nan", "vae --w-turn -1", "vae --turn-warp nan", "vae --turn-warp 4.5", "vae --tempo-warp 0.6", "vae --tempo-warp nan", "vae --stop-warp 1.5", "vae --stop-warp nan", "vae --lock-distill 1.5", "vae --lock-distill nan", "vae --w-pos nan", "vae --w-pos -1", "vae --max-minutes -1", "sampler --sigma nan",
                           "sampler --w-div nan", "rmi --target-noise nan", "rmi --balance-turns 0", "vae --balance-turns 65", "wat --lr nan", "recognizer --lr nan"}) {
     const std::string b(bad);
     const std::string flag = b.substr(b.find(' ') + 1, b.rfind(' ') - b.find(' ') - 1);

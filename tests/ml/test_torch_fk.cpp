@@ -17,6 +17,7 @@ using namespace ainb;
 using namespace ainb::ml;
 
 #include "ml/torch_fk.h"
+#include "ml/train_steps.h"
 #include "motion/builtin_clip.h"
 #include "motion/contacts.h"
 #include "motion/kinematics.h"
@@ -119,4 +120,37 @@ TEST(TorchFk, StanceFootLossIsThePlantedFeetsSpeedAndTheHoveringOfTheLowerToe) {
   EXPECT_GT(p.grad().abs().sum().item<float>(), 0.0f);
   EXPECT_THROW(StanceFootLoss(torch::zeros({1, 1, motion::kCanonicalJointCount, 3}), walk, 30.0f), motion::Error);
   EXPECT_THROW(StanceFootLoss(TwoFeet(T, 0.0f, 0.0f, 0.0f, 0.0f), torch::ones({2}), 30.0f), motion::Error);
+}
+
+// The AinB-VAE's global-position term (--w-pos): the mean absolute error in
+// metres of the joints' positions over the generated frames; zero for the
+// real transition, a root moved by d along X moves every joint by d.
+TEST(TorchFk, VaePositionTermIsTheJointsMeanAbsoluteErrorOverTheTransition) {
+  const motion::Clip walk = motion::MakeBuiltinWalk();
+  VaeTrainOptions o;
+  o.config.t_s = 3, o.config.t_b = 8, o.config.t_e = 3;
+  o.config.feature_dim = motion::kFeatureDim;
+  o.w_pos = 2.0;
+  const int L = 14;
+  std::vector<float> f = motion::EncodeWindow(walk, 10, L, 2);
+  const torch::Tensor x = torch::from_blob(f.data(), {1, L, motion::kFeatureDim}).clone();
+  const FeatureScale unit{torch::zeros({motion::kFeatureDim}), torch::ones({motion::kFeatureDim})};
+  auto model_adding = [&](float dx) {
+    return [&, dx](const torch::Tensor&, const torch::Tensor&, const torch::Tensor& mid, const torch::Tensor&) {
+      VaeOutput out;
+      out.transition = mid.clone();
+      out.transition.select(2, motion::kFeatureDim - 3).add_(dx);  // root X, metres
+      out.mu = out.logvar = out.prior_mu = out.prior_logvar = torch::zeros({1, 4});
+      return out;
+    };
+  };
+  const torch::Tensor g = torch::zeros({1, 4});
+  const VaeStepLoss exact = VaeTrainingLoss(model_adding(0.0f), o, unit, x, g);
+  EXPECT_NEAR(exact.pos.item<float>(), 0.0f, 1e-6f);
+  const VaeStepLoss moved = VaeTrainingLoss(model_adding(0.09f), o, unit, x, g);
+  // Every joint 9 cm off along X only: a third of that per coordinate.
+  EXPECT_NEAR(moved.pos.item<float>(), 0.03f, 1e-4f);
+  EXPECT_NEAR((moved.total - moved.mse * o.w_mse - moved.kl * o.w_kl).item<float>(), o.w_pos * 0.03f, 1e-3f);
+  o.w_pos = 0.0;
+  EXPECT_FALSE(VaeTrainingLoss(model_adding(0.09f), o, unit, x, g).pos.defined());
 }
