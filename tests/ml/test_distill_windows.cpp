@@ -16,24 +16,14 @@
 #include "motion/transitions.h"
 #include "test_support.h"
 #include "tiny_models.h"
+#include "walk_datasets.h"
 
 using namespace ainb;
 using namespace ainb::ml;
 
 namespace {
 
-motion::Dataset Walks() {
-  motion::Dataset d;
-  d.root = "memory";
-  for (int i = 0; i < 2; ++i) {
-    motion::BuiltinWalkParams p;
-    p.duration_s = 5.0f;
-    p.turn_deg = 40.0f * i;
-    d.clips.push_back(motion::DatasetClip{"walk_" + std::to_string(i), "dataset-1", "walk", "normal", motion::Gait::kWalk,
-                                          motion::Split::kTrain, motion::MakeBuiltinWalk(p)});
-  }
-  return d;
-}
+motion::Dataset Walks() { return test_data::BuiltinWalks({0.0f, 40.0f}, 5.0f); }
 
 }  // namespace
 

@@ -7,6 +7,7 @@
 #include <gtest/gtest.h>
 
 #include "ml/windows.h"
+#include "walk_datasets.h"
 #include "motion/builtin_clip.h"
 #include "motion/contacts.h"
 #include "motion/dataset.h"
@@ -19,21 +20,7 @@ using namespace ainb::ml;
 namespace {
 
 // Three gait clips: straight, a 60 degree turn and a 150 degree turn.
-motion::Dataset TurningWalks() {
-  motion::Dataset d;
-  d.root = "memory";
-  const float turns[] = {0.0f, 60.0f, 150.0f};
-  for (int i = 0; i < 3; ++i) {
-    motion::BuiltinWalkParams p;
-    p.duration_s = 6.0f;
-    p.turn_deg = turns[i];
-    p.turn_start_s = 2.5f;
-    p.turn_end_s = 3.5f;
-    d.clips.push_back(motion::DatasetClip{"walk_" + std::to_string(i), "dataset-1", "walk", "normal", motion::Gait::kWalk,
-                                          motion::Split::kTrain, motion::MakeBuiltinWalk(p)});
-  }
-  return d;
-}
+motion::Dataset TurningWalks() { return test_data::BuiltinWalks({0.0f, 60.0f, 150.0f}, 6.0f, 2.5f, 3.5f); }
 
 std::map<std::pair<int, int>, int> Counts(const std::vector<motion::ClipWindow>& w) {
   std::map<std::pair<int, int>, int> n;
