@@ -1,5 +1,7 @@
 #include "ml/distill_windows.h"
 
+#include <utility>
+
 #include "ml/eval_cell.h"
 #include "ml/windows.h"
 #include "motion/error.h"
@@ -30,13 +32,13 @@ motion::Dataset LockDistilledWindows(const motion::Dataset& d, const std::vector
     const GeneratedTransitions g = model.Generate(k.history, {k.target}, k.gait, seed, false, true);
     const motion::Clip end = k.target.Slice(0, t_e);
     const motion::Clip whole = motion::ConcatClips({&k.history, &g.transitions[0], &end}, "distilled window");
-    const motion::FootLockResult locked = motion::LockFeet(whole, t_s, {}, motion::FootLockParams{}, t_s + t_b);
+    motion::FootLockResult locked = motion::LockFeet(whole, t_s, {}, motion::FootLockParams{}, t_s + t_b);
     sum.raw_sliding_cm_s += MeasureJoinedFeet(whole, t_s, t_s + t_b).sliding_cm_s;
     sum.locked_sliding_cm_s += MeasureJoinedFeet(locked.clip, t_s, t_s + t_b).sliding_cm_s;
     unreachable += locked.unreachable_frames;
     const motion::DatasetClip& from = d.clips[k.window.clip_index];
     out.push_back({static_cast<int>(copies.clips.size()), 0, locked.clip.FrameCount()});
-    copies.clips.push_back({from.path, from.dataset, from.content, from.style, from.gait, from.split, locked.clip});
+    copies.clips.push_back({from.path, from.dataset, from.content, from.style, from.gait, from.split, std::move(locked.clip)});
   }
   sum.windows = count;
   sum.raw_sliding_cm_s /= count;

@@ -22,7 +22,7 @@ void PredictionTable(const EvalOptions& o, const motion::Dataset& data, const st
   std::error_code ec;
   const std::string mdm = model_dir + "/" + kMdmFile, vae = model_dir + "/" + PredictionVaeFile();
   if (!std::filesystem::exists(mdm, ec) || !std::filesystem::exists(vae, ec)) {
-    meta["missing"].push_back("prediction (needs mdm.safetensors and ainb_vae_t40.safetensors)");
+    meta["missing"].push_back(std::string("prediction (needs ") + kMdmFile + " and " + PredictionVaeFile() + ")");
     return;
   }
   auto predictor = Predictor::Load(mdm, vae);
@@ -231,12 +231,12 @@ void PredictionTable(const EvalOptions& o, const motion::Dataset& data, const st
           locked_canon.push_back(motion::Canonicalize(locked_targets.back(), 0));
         }
         if (features.empty()) {
-          add_method_one(into, m + "_lock", locked, {}, {}, NAN, Mean(unreachable));
+          add_method_one(into, LockRowName(m), locked, {}, {}, NAN, Mean(unreachable));
           return;
         }
         std::vector<std::vector<float>> lf;
         const std::vector<int> lp = action_rec.Classify(Pointers(locked_targets), &lf);
-        add_method_one(into, m + "_lock", locked, lf, lp, closest_ade(locked_canon), Mean(unreachable));
+        add_method_one(into, LockRowName(m), locked, lf, lp, closest_ade(locked_canon), Mean(unreachable));
       };
       if (wat) {
         const std::vector<motion::Clip> fut = wat->Predict(history, action, o.samples, po.seed);

@@ -26,15 +26,13 @@ json Summaries(const std::map<std::string, EvalCell>& methods, const std::string
   json out = json::object();
   for (const auto& [method, cell] : methods) out[method] = cell.Summary(tr, te, SettingSeed(setting));
   // Each locked row's FID_tr against its raw row's, paired (EvalCell::FidChange).
-  const std::string lock = "_lock";
   for (const auto& [method, cell] : methods) {
-    if (!tr || method.size() <= lock.size() || method.compare(method.size() - lock.size(), lock.size(), lock) != 0) continue;
-    const auto raw = methods.find(method.substr(0, method.size() - lock.size()));
-    if (raw == methods.end()) continue;
-    const PairedFidChange c = EvalCell::FidChange(raw->second, cell, *tr, SettingSeed(setting));
+    const auto locked = methods.find(LockRowName(method));
+    if (!tr || locked == methods.end()) continue;
+    const PairedFidChange c = EvalCell::FidChange(cell, locked->second, *tr, SettingSeed(setting));
     if (!std::isfinite(c.change) || !std::isfinite(c.ci.low)) continue;
-    out[method][kFidTrLockChangeKey] = c.change;
-    out[method]["ci95"][kFidTrLockChangeKey] = {c.ci.low, c.ci.high};
+    out[locked->first][kFidTrLockChangeKey] = c.change;
+    out[locked->first]["ci95"][kFidTrLockChangeKey] = {c.ci.low, c.ci.high};
   }
   return out;
 }

@@ -194,7 +194,7 @@ void InbetweeningTable(const EvalOptions& o, const motion::Dataset& data, const 
           locked.push_back(r.clip.Slice(kContext, t_b));
           unreachable.push_back(UnreachableShare(r, t_b));
         }
-        record_one(method + "_lock", locked, Mean(unreachable));
+        record_one(LockRowName(method), locked, Mean(unreachable));
       };
       const uint64_t seed = o.seeds[si] * 1000003ull + ci;
       for (const auto& [key, model] : models) {

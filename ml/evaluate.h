@@ -85,6 +85,9 @@ struct EvalOptions {
 // motion::Error for missing data or models.
 nlohmann::json RunEvaluation(const EvalOptions& options);
 
+// The row of a method's frames through the foot lock: "<method>_lock".
+inline std::string LockRowName(const std::string& method) { return method + "_lock"; }
+
 // A "<method>_lock" cell's FID_tr minus its raw row's, measured on the same
 // resampled conditions (ml::EvalCell::FidChange), with its paired interval
 // under "ci95".

@@ -2,11 +2,13 @@
 
 #include <algorithm>
 #include <cmath>
+#include <cstdio>
 #include <stdexcept>
 
 #include <nlohmann/json.hpp>
 
 #include "ml/kernels.h"
+#include "ml/predictor.h"
 #include "ml/safetensors.h"
 #include "motion/contacts.h"
 #include "motion/error.h"
@@ -141,7 +143,11 @@ torch::Tensor SampleMdm(MdmDenoiser& model, const DiffusionSchedule& s, const st
   if (guided && !c.null_action)
     throw motion::Error("this MDM was trained without a null action: classifier-free guidance needs guidance = 1");
   if (!std::isfinite(o.guidance) || o.guidance < 0.0) throw motion::Error("guidance must be a finite number >= 0");
-  if (!(o.eta >= 0.0 && o.eta <= 1.0)) throw motion::Error("eta must be in [0, 1]");
+  if (!(o.eta >= kMinDdimEta && o.eta <= kMaxDdimEta)) {
+    char range[64];
+    std::snprintf(range, sizeof range, "[%g, %g]", kMinDdimEta, kMaxDdimEta);
+    throw motion::Error(std::string("eta must be in ") + range);
+  }
   torch::Generator gen = at::detail::createCPUGenerator(o.seed);
   torch::Tensor x = at::randn({B, c.frames, c.feature_dim}, gen, at::TensorOptions().dtype(torch::kFloat32));
   torch::Tensor act = torch::tensor(actions, torch::kLong);

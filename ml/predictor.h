@@ -33,6 +33,13 @@ inline constexpr int kDefaultDiffusionSteps = 20;
 // chosen on the validation split (the MDM's model card, "DDIM noise":
 // target skating 8.3% vs 11.3% deterministic, disjoint).
 inline constexpr double kDefaultDdimEta = 1.0;
+// Its range (MdmSampleOptions::eta): 0 = deterministic DDIM, 1 = the DDPM
+// posterior's noise.
+inline constexpr double kMinDdimEta = 0.0, kMaxDdimEta = 1.0;
+// The CLI's and the studio's words for it.
+inline constexpr const char* kDdimEtaHelp =
+    "Noise of the MDM's DDIM steps (0 = deterministic, 1 = ancestral; default: the MDM card's choice; 1000 steps are "
+    "DDPM, noisy anyway)";
 
 struct PredictOptions {
   int samples = 10;            // S futures

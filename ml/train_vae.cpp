@@ -154,7 +154,6 @@ VaeTrainReport TrainVae(const VaeTrainOptions& options) {
   WindowTensor tw = BuildInbetweenWindows(data, train, stats, c);
   // The rule's contacts of the transition frames, the head's labels.
   torch::Tensor contacts = c.contact_head ? WindowContacts(data, train, c.t_s, c.t_b) : torch::Tensor();
-  VaeTrainReport rep;
   std::string distill_text;
   if (o.lock_distill > 0.0) {
     // Self-distilled copies, made once by the init model; they sit with the
@@ -171,9 +170,6 @@ VaeTrainReport TrainVae(const VaeTrainOptions& options) {
       tw = {torch::cat({tw.x, dw.x}), torch::cat({tw.gait, dw.gait})};
       if (contacts.defined()) contacts = torch::cat({contacts, WindowContacts(distilled, distilled_windows, c.t_s, c.t_b)});
     }
-    rep.distilled_windows = ds.windows;
-    rep.distilled_raw_sliding_cm_s = ds.raw_sliding_cm_s;
-    rep.distilled_locked_sliding_cm_s = ds.locked_sliding_cm_s;
     char t[400];
     std::snprintf(t, sizeof t, "; plus %d self-distilled copies, %g per window (the init model's transitions into placed "
                   "real targets turned by up to %.0f deg either way, through the foot lock, ml::LockDistilledWindows: "
@@ -232,6 +228,7 @@ VaeTrainReport TrainVae(const VaeTrainOptions& options) {
   model->to(device);
   torch::optim::Adam opt(TrainableParameters(*model, o.only_contact_head), torch::optim::AdamOptions(o.lr));
   const int64_t N = tw.x.size(0), steps_per_epoch = (N + o.batch - 1) / o.batch;
+  VaeTrainReport rep;
   rep.windows = static_cast<int>(N);
   TrainingCheckpoint ckpt(*model, opt, o.out + ".ckpt", o.checkpoint_minutes, o.resume);
   EpochLoop loop = CheckpointedEpochLoop(o, steps_per_epoch, ckpt, {"mse", "kl"});

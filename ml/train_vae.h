@@ -95,10 +95,6 @@ struct VaeTrainReport {
   double test_mse = 0.0;         // reconstruction MSE on the validation split (posterior z)
   double final_contact = 0.0;    // contact cross-entropy, last epoch mean (with a head)
   ContactAgreement val_contacts;  // the head against the rule on validation windows (with a head)
-  // With lock_distill: the copies' transitions as the init model made them
-  // and through the lock (ml::LockDistillStats, cm/s).
-  int distilled_windows = 0;
-  double distilled_raw_sliding_cm_s = 0.0, distilled_locked_sliding_cm_s = 0.0;
 };
 
 // Trains on gait windows of the train split; throws motion::Error on bad

@@ -243,8 +243,7 @@ void AddEvalCommand(CLI::App& app, int argc, char** argv) {
   cmd->add_option("--max-conditions", a->o.max_conditions, "At most N conditions per setting (0 = all)")->check(CLI::NonNegativeNumber);
   cmd->add_option("--stride", a->o.stride, "Frames between in-betweening conditions")->check(CLI::PositiveNumber);
   cmd->add_option("--steps", a->o.diffusion_steps, "MDM sampling steps in the prediction table")->check(CLI::Range(1, 1000));
-  cmd->add_option("--eta", a->o.ddim_eta, "Noise of the MDM's DDIM steps (0 = deterministic, 1 = ancestral; default: the MDM card's choice; 1000 steps are DDPM, noisy anyway)")
-      ->check(FiniteIn(0.0, 1.0));
+  cmd->add_option("--eta", a->o.ddim_eta, ml::kDdimEtaHelp)->check(FiniteIn(ml::kMinDdimEta, ml::kMaxDdimEta));
   cmd->add_option("--guidance", a->o.guidance, "MDM classifier-free guidance scale (default: the model's)")
       ->check(FiniteIn(0.0, 20.0));
   cmd->add_option("--models", a->o.model_dir, "Model folder (default assets/models)");

@@ -240,8 +240,7 @@ void AddPredictCommand(CLI::App& app) {
       ->check(FiniteIn(0.0, 20.0));
   cmd->add_option("--samples", a->samples, "Number of futures")->check(CLI::Range(1, 64));
   cmd->add_option("--steps", a->steps, "Diffusion steps (1000 = full DDPM)")->check(CLI::Range(1, 1000));
-  cmd->add_option("--eta", a->eta, "Noise of the DDIM steps (0 = deterministic, 1 = ancestral; default: the MDM card's choice; 1000 steps are DDPM, noisy anyway)")
-      ->check(FiniteIn(0.0, 1.0));
+  cmd->add_option("--eta", a->eta, ml::kDdimEtaHelp)->check(FiniteIn(ml::kMinDdimEta, ml::kMaxDdimEta));
   cmd->add_option("--guidance", a->guidance,
                   "Classifier-free guidance scale for the target (1 = none; default: the MDM's, see its model card)")
       ->check(FiniteIn(0.0, 20.0));

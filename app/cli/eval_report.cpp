@@ -142,7 +142,7 @@ std::string LockFidChanges(const json& setting) {
   const bool rank = Conditions(setting) >= ml::kMinConditionsToRank;
   std::vector<std::string> items;
   for (const std::string& m : EvalMethods()) {
-    const std::string lock = m + "_lock";
+    const std::string lock = ml::LockRowName(m);
     if (!setting.contains(m) || !setting.contains(lock) || !Has(setting[lock], ml::kFidTrLockChangeKey) ||
         !HasInterval(setting[lock], ml::kFidTrLockChangeKey) || !Has(setting[m], "fid_tr"))
       continue;
@@ -248,7 +248,7 @@ const std::vector<std::string>& EvalMethods() {
 const std::vector<std::string>& EvalMethodOrder() {
   static const std::vector<std::string> o = [] {
     std::vector<std::string> v;
-    for (const std::string& m : EvalMethods()) v.insert(v.end(), {m, m + "_lock"});
+    for (const std::string& m : EvalMethods()) v.insert(v.end(), {m, ml::LockRowName(m)});
     return v;
   }();
   return o;

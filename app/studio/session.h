@@ -35,7 +35,7 @@ inline constexpr SettingRange<int> kHistoryFramesRange{5, 1800};
 inline constexpr SettingRange<int> kSamplesRange{1, 32};
 inline constexpr SettingRange<int> kStepsRange{1, 1000};
 inline constexpr SettingRange<float> kGuidanceRange{0.0f, 10.0f};
-inline constexpr SettingRange<float> kEtaRange{0.0f, 1.0f};
+inline constexpr SettingRange<float> kEtaRange{static_cast<float>(ml::kMinDdimEta), static_cast<float>(ml::kMaxDdimEta)};
 // The noise a session file without "ddim_eta" was sampled with: such files
 // predate the setting, when every DDIM step was deterministic, so they
 // reopen as they were made rather than with today's default.
