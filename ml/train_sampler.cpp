@@ -42,9 +42,9 @@ SamplerTrainReport TrainSampler(const SamplerTrainOptions& o) {
     return BuildInbetweenWindows(data, w, stats, vc);
   };
   const WindowTensor train_windows = build(motion::Split::kTrain, o.stride, o.max_windows > 0 ? o.max_windows : 0);
-  const WindowTensor test_windows = build(motion::Split::kVal, 20, 256);
+  const WindowTensor val_windows = build(motion::Split::kVal, 20, 256);
   const torch::Tensor &x = train_windows.x, &g_train = train_windows.gait;
-  const torch::Tensor &tx = test_windows.x, &g_test = test_windows.gait;
+  const torch::Tensor &tx = val_windows.x, &g_val = val_windows.gait;
   if (x.size(0) == 0) throw motion::Error(data.root + ": no gait windows in the train split");
   SamplerConfig sc;
   sc.min_distance_scale = o.sigma;
@@ -81,7 +81,7 @@ SamplerTrainReport TrainSampler(const SamplerTrainOptions& o) {
   {
     torch::NoGradGuard ng;
     const auto [start, end] = split(tx);
-    const torch::Tensor cond = vae->Condition(start, end, g_test);
+    const torch::Tensor cond = vae->Condition(start, end, g_val);
     const torch::Tensor z = sampler(cond, torch::randn({tx.size(0), vc.latent}));
     const int64_t B = tx.size(0), L = sc.samples;
     auto rep_l = [&](const torch::Tensor& t) { return t.repeat_interleave(L, 0); };
@@ -89,8 +89,8 @@ SamplerTrainReport TrainSampler(const SamplerTrainOptions& o) {
     const auto [mu, logvar] = vae->Prior(cond);
     const torch::Tensor zr = rep_l(mu) + torch::randn({B * L, vc.latent}) * rep_l((0.5 * logvar).exp());
     const torch::Tensor yr = vae->Decode(zr, rep_l(cond), rep_l(start), rep_l(end)).view({B, L, -1});
-    rep.test_min_distance_sampler = MinPairwiseDistance(ys).mean().item<double>();
-    rep.test_min_distance_random = MinPairwiseDistance(yr).mean().item<double>();
+    rep.val_min_distance_sampler = MinPairwiseDistance(ys).mean().item<double>();
+    rep.val_min_distance_random = MinPairwiseDistance(yr).mean().item<double>();
   }
   rep.seconds = run.Seconds();
   SafetensorsFile f = ModuleToSafetensors(*sampler, true);
@@ -113,8 +113,8 @@ SamplerTrainReport TrainSampler(const SamplerTrainOptions& o) {
                 std::filesystem::path(o.out).filename().c_str(), std::filesystem::path(o.vae_path).filename().c_str(),
                 static_cast<long long>(sc.samples), static_cast<long long>(sc.hidden), o.w_div, sc.min_distance_scale, o.w_kl,
                 data.root.c_str(), MirrorNote(o.mirror), o.lr, o.batch, static_cast<unsigned long long>(o.seed), rep.epochs_done,
-                o.epochs, static_cast<long long>(rep.steps), rep.seconds / 60.0, Threads(), rep.test_min_distance_sampler,
-                rep.test_min_distance_random, o.command_line.c_str());
+                o.epochs, static_cast<long long>(rep.steps), rep.seconds / 60.0, Threads(), rep.val_min_distance_sampler,
+                rep.val_min_distance_random, o.command_line.c_str());
   motion::WriteFileAtomic(o.out + ".md", buf);
   return rep;
 }

@@ -21,7 +21,7 @@ struct SamplerTrainReport {
   int epochs_done = 0;
   int64_t steps = 0;
   double seconds = 0.0, final_loss = 0.0;
-  double test_min_distance_sampler = 0.0, test_min_distance_random = 0.0;  // mean over test conditions
+  double val_min_distance_sampler = 0.0, val_min_distance_random = 0.0;  // mean over validation conditions
 };
 
 SamplerTrainReport TrainSampler(const SamplerTrainOptions& options);

@@ -193,9 +193,9 @@ void RunTrainSampler(const TrainArgs& a, const std::string& vae, int samples) {
   o.mirror = !a.no_mirror;
   o.samples = samples;
   const ml::SamplerTrainReport r = ml::TrainSampler(o);
-  std::printf("wrote %s (+ %s.md): %d epochs, %.1f min; test min pairwise distance %.3f (sampler) vs %.3f (prior draws)\n",
-              a.out.c_str(), a.out.c_str(), r.epochs_done, r.seconds / 60.0, r.test_min_distance_sampler,
-              r.test_min_distance_random);
+  std::printf("wrote %s (+ %s.md): %d epochs, %.1f min; validation min pairwise distance %.3f (sampler) vs %.3f (prior draws)\n",
+              a.out.c_str(), a.out.c_str(), r.epochs_done, r.seconds / 60.0, r.val_min_distance_sampler,
+              r.val_min_distance_random);
 }
 
 void ExportTrainingData(const std::string& data_dir, const std::string& out) {
