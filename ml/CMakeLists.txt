@@ -1,7 +1,7 @@
 # ml/: LibTorch models, training, sampling, metrics. Only ml/ sources include
 # <torch/torch.h>; its public headers expose no torch types.
 find_package(Torch REQUIRED)
-set(AINB_ML_SOURCES runtime.cpp safetensors.cpp nn.cpp kernels.cpp ainb_vae.cpp checkpoint.cpp train_vae.cpp mdm.cpp train_mdm.cpp predictor.cpp sampler.cpp train_sampler.cpp train_common.cpp windows.cpp recognizer.cpp metrics.cpp stats.cpp eval_cell.cpp transition_model.cpp evaluate.cpp eval_tables.cpp eval_prediction.cpp wat.cpp rmi.cpp torch_fk.cpp contact_head.cpp contact_eval.cpp distill_windows.cpp)
+set(AINB_ML_SOURCES runtime.cpp safetensors.cpp nn.cpp kernels.cpp ainb_vae.cpp checkpoint.cpp train_vae.cpp mdm.cpp train_mdm.cpp predictor.cpp sampler.cpp train_sampler.cpp train_common.cpp windows.cpp recognizer.cpp metrics.cpp stats.cpp eval_cell.cpp transition_model.cpp evaluate.cpp eval_tables.cpp eval_prediction.cpp wat.cpp rmi.cpp torch_fk.cpp contact_head.cpp contact_eval.cpp distill_windows.cpp stance_root.cpp)
 if(NOT AINB_TRAINING_ONLY)
   list(APPEND AINB_ML_SOURCES bench_models.cpp)  # writes .glb
 endif()

@@ -2,6 +2,7 @@
 
 #include <nlohmann/json.hpp>
 
+#include "ml/stance_root.h"
 #include "motion/contacts.h"
 #include "motion/error.h"
 
@@ -18,7 +19,8 @@ std::string VaeConfig::ToJson() const {
                               {"latent", latent}, {"period", period}, {"gaits", gaits}, {"dropout", dropout},
                               {"decoder", decoder == VaeDecoder::kSelfAttention ? "mhsa" : "owm_cross"},
                               {"orientation_extractors", orientation_extractors},
-                              {"root_residual", root_residual}, {"contact_head", contact_head}};
+                              {"root_residual", root_residual}, {"contact_head", contact_head},
+                              {"stance_root", stance_root}};
   return j.dump();
 }
 
@@ -42,11 +44,13 @@ VaeConfig VaeConfig::FromJson(const std::string& text, const std::string& what) 
     c.orientation_extractors = j.at("orientation_extractors");
     c.root_residual = j.value("root_residual", false);  // absent in the first shipped models
     c.contact_head = j.value("contact_head", false);
+    c.stance_root = j.value("stance_root", false);  // absent before session 30
   } catch (const std::exception& e) {
     throw motion::Error(what + ": bad VAE config (" + e.what() + ")");
   }
   if (c.dim <= 0 || c.heads <= 0 || c.dim % c.heads || c.t_b <= 0 || c.t_s <= 0 || c.t_e <= 0 || c.latent <= 0)
     throw motion::Error(what + ": VAE config has impossible sizes");
+  if (c.stance_root && !c.contact_head) throw motion::Error(what + ": VAE config has a stance root without a contact head");
   return c;
 }
 
@@ -106,6 +110,11 @@ AinbVaeImpl::AinbVaeImpl(const VaeConfig& c) : config(c) {
   query_pe = register_buffer("query_pe", PeriodicPositionalEncoding(c.t_b, d, std::max(c.period, c.t_b)));
 }
 
+void AinbVaeImpl::SetFeatureStats(const motion::FeatureStats& stats) {
+  feature_mean = torch::tensor(stats.mean);
+  feature_std = torch::tensor(stats.std);
+}
+
 torch::Tensor AinbVaeImpl::Condition(const torch::Tensor& start, const torch::Tensor& end, const torch::Tensor& gait) {
   return torch::cat({start_encoder(start), end_encoder(end), action_encoder(gait)}, -1);
 }
@@ -159,6 +168,13 @@ VaeDecoded AinbVaeImpl::DecodeWithContacts(const torch::Tensor& z, const torch::
     const torch::Tensor u = torch::arange(1, T + 1, out.options()).div(static_cast<double>(T + 1)).view({1, T, 1});
     const torch::Tensor line = a + (b - a) * u;
     out = torch::cat({out.narrow(-1, 0, F - 3), out.narrow(-1, F - 3, 3) + line}, -1);
+  }
+  if (config.stance_root) {
+    // In metres for the FK, and back: the root X/Z the planted feet imply.
+    if (!feature_mean.defined()) throw motion::Error("AinB-VAE: a stance root needs the feature statistics (SetFeatureStats)");
+    const torch::Tensor mean = feature_mean.to(out.device()), std = feature_std.to(out.device());
+    const torch::Tensor last = start.narrow(1, start.size(1) - 1, 1) * std + mean;
+    out = (StanceRoot(out * std + mean, last, decoded.contact_logits) - mean) / std;
   }
   decoded.frames = out;
   return decoded;

@@ -7,6 +7,7 @@
 #include "ml/contact_head.h"
 #include "ml/nn.h"
 #include "ml/vae_config.h"
+#include "motion/dataset.h"
 
 namespace ainb::ml {
 
@@ -40,6 +41,10 @@ struct VaeDecoded {
 
 struct AinbVaeImpl : torch::nn::Module {
   explicit AinbVaeImpl(const VaeConfig& c);
+  // The normalisation of the features (the model file's); needed only to
+  // decode with config.stance_root (metres for its FK). Not module state:
+  // never saved with the tensors.
+  void SetFeatureStats(const motion::FeatureStats& stats);
 
   // Condition features of (start, end, gait): (B, 3*dim) = [F^s, F^e, F^a].
   torch::Tensor Condition(const torch::Tensor& start, const torch::Tensor& end, const torch::Tensor& gait_one_hot);
@@ -68,6 +73,7 @@ struct AinbVaeImpl : torch::nn::Module {
   torch::nn::ModuleList decoder;
   torch::nn::LayerNorm out_norm{nullptr};
   torch::Tensor query_pe;  // buffer (T_b, dim)
+  torch::Tensor feature_mean, feature_std;  // (feature_dim), CPU, from SetFeatureStats
 };
 TORCH_MODULE(AinbVae);
 

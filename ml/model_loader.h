@@ -6,6 +6,7 @@
 #pragma once
 
 #include <string>
+#include <type_traits>
 
 #include "ml/ainb_vae.h"
 #include "ml/checkpoint.h"
@@ -55,6 +56,7 @@ template <typename Module, typename Config>
 Module BuildModel(const ModelFile<Config>& m, const Config& config, const std::string& optional = "") {
   Module module(config);
   LoadModuleTensors(*module, m.file, m.path, optional);
+  if constexpr (std::is_same_v<Config, VaeConfig>) module->SetFeatureStats(m.stats);  // the stance root's units
   module->eval();
   return module;
 }

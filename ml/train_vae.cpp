@@ -125,6 +125,9 @@ VaeTrainReport TrainVae(const VaeTrainOptions& options) {
     o.config = init->config;
   }
   if (o.w_contact > 0.0) o.config.contact_head = true;
+  if (o.stance_root) o.config.stance_root = true;
+  if (o.config.stance_root && !o.config.contact_head)
+    throw motion::Error("train vae: --stance-root needs a contact head (--w-contact > 0, or an --init model with one)");
   TrainingRun run = StartTraining("train vae", o.out, o.threads, o.seed, o.data_dir, o.progress, o.mirror, o.device);
   const torch::Device device = TorchDevice(o.device);
   const motion::Dataset& data = run.data;
@@ -225,6 +228,7 @@ VaeTrainReport TrainVae(const VaeTrainOptions& options) {
 
   AinbVae model(c);
   if (init) LoadModuleTensors(*model, init->file, o.init, kContactHeadName);
+  model->SetFeatureStats(stats);
   model->to(device);
   torch::optim::Adam opt(TrainableParameters(*model, o.only_contact_head), torch::optim::AdamOptions(o.lr));
   const int64_t N = tw.x.size(0), steps_per_epoch = (N + o.batch - 1) / o.batch;
@@ -370,6 +374,7 @@ VaeTrainReport TrainVae(const VaeTrainOptions& options) {
                 "- Architecture: start/end/in-betweening Transformer encoders (dim %lld, %lld heads, %lld layers, FFN %lld, "
                 "periodic positional encoding, period %lld; periodic causal bias in the in-betweening encoder), action MLP, "
                 "root translation decoded as an offset from the line between the contexts: %s, "
+                "%s: %s, "
                 "posterior and learnable-prior MLPs (latent %lld), %s, output T_b x %lld features\n"
                 "- Data: %s, gait clips (Walk/Jog/Run/Step), train split (docs/data.md)%s; %d windows of %lld+%lld+%lld "
                 "frames at stride %d, canonicalised on the last start frame; %s\n"
@@ -379,7 +384,7 @@ VaeTrainReport TrainVae(const VaeTrainOptions& options) {
                 "- Command: `%s`\n",
                 std::filesystem::path(o.out).filename().c_str(), static_cast<long long>(c.dim), static_cast<long long>(c.heads),
                 static_cast<long long>(c.layers), static_cast<long long>(c.ffn), static_cast<long long>(c.period),
-                c.root_residual ? "yes" : "no",
+                c.root_residual ? "yes" : "no", kStanceRootCardName, c.stance_root ? "yes" : "no",
                 static_cast<long long>(c.latent),
                 c.decoder == VaeDecoder::kSelfAttention ? "self-attention decoder (ablation w. MHSA)"
                 : c.orientation_extractors          ? "orientation-warping module + cross-attention decoder"

@@ -76,6 +76,10 @@ struct VaeTrainOptions : CheckpointedTrainOptions {  // the shared fields: ml/tr
   // other tensor stays as in init, so the frames, and a sampler trained
   // for init, are unchanged.
   bool only_contact_head = false;
+  // Decode the root's horizontal path from the planted feet (VaeConfig::
+  // stance_root; needs a contact head); also turns it on over an init
+  // model without it.
+  bool stance_root = false;
   std::string device = kDefaultDevice;    // "cpu", "cuda" or "cuda:N" (ml::CheckDevice)
   // > 1: turn-balanced windows (ml::BalanceTurns), no window repeated more
   // than this many times per epoch; 1 = every window once.

@@ -12,6 +12,10 @@ enum class VaeDecoder {
   kSelfAttention,      // ablation "w. MHSA": plain self-attention decoder, no OWM
 };
 
+// How a card's Architecture line names the stance root; "<this>: yes" marks
+// a model that has it (the evaluation report lists them as a departure).
+constexpr const char* kStanceRootCardName = "root X/Z from the planted feet (stance root, ml::StanceRoot; not in the paper)";
+
 struct VaeConfig {
   int64_t feature_dim = 147;  // motion::kFeatureDim
   int64_t t_s = 5, t_b = 40, t_e = 5;
@@ -30,6 +34,10 @@ struct VaeConfig {
   // trained against the height/speed rule on the real frames. False in
   // older weights.
   bool contact_head = false;
+  // The root's horizontal path from the planted feet (ml::StanceRoot,
+  // weighted by the contact head's probabilities; needs contact_head):
+  // a departure from the paper, off in every model before session 30.
+  bool stance_root = false;
 
   // "ainb" / "ainb_mhsa" / "ainb_no_ofe".
   std::string VariantName() const;

@@ -153,6 +153,10 @@ endif()
 if(NOT report MATCHES "pivot-turned copies of the in-betweening windows [^;]*for `ainb_vae_t40.safetensors`")
   message(FATAL_ERROR "report.md does not say which models trained on pivot-turned windows\nreproduce: ${cmd_text}")
 endif()
+# ... and which decode their root from the planted feet (their cards' Architecture lines).
+if(NOT report MATCHES "Root path[^\n]*`ainb_vae_t40.safetensors`[^\n]*--stance-root")
+  message(FATAL_ERROR "report.md does not say which models have the stance root\nreproduce: ${cmd_text}")
+endif()
 # A mis-timed end context (--end-shift): recorded and said; the real
 # transition no longer reaches the end, so its seam jumps.
 set(shift_cmd ${AINB} eval --data ${DATA} --split val --samples 1 --max-conditions 4 --threads 2 --no-prediction

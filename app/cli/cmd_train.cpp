@@ -44,7 +44,7 @@ struct TrainArgs {
   std::string root_encoding;  // mdm; empty = the init's (from scratch: velocity)
   double w_div = 200.0, sigma = 20.0;  // sampler
   uint64_t seed = 1;
-  bool resume = false, no_mirror = false;
+  bool resume = false, no_mirror = false, stance_root = false;
   int balance_turns = 1;  // vae, rmi
   std::string command_line;
 };
@@ -138,6 +138,7 @@ void RunTrainVae(const TrainArgs& a) {
   o.tempo_warp = a.tempo_warp;
   o.stop_warp = a.stop_warp;
   o.lock_distill = a.lock_distill;
+  o.stance_root = a.stance_root;
   o.mirror = !a.no_mirror;
   o.balance_turns = a.balance_turns;
   o.device = a.device;
@@ -280,6 +281,9 @@ void AddTrainCommand(CLI::App& app, int argc, char** argv) {
                       " degrees into placed real targets, as prediction makes them, given the init model's transitions "
                       "through the foot lock, so the model learns to hold the feet it slides (0 = off)")
       ->check(CLI::Range(0.0, ml::kMaxLockDistillFraction));
+  vae->add_flag("--stance-root", a->stance_root,
+                "Decode the root's horizontal path from the feet the contact head calls planted, so they hold still "
+                "but for a ramp to the decoded end (not in the paper; needs a contact head; also over an --init model)");
   vae->add_option("--w-root", a->w_root, "Weight of the 3 root-translation features in the MSE (1 = plain MSE)")
       ->check(FinitePositive());
   vae->add_option("--stride", a->stride, "Frames between training windows")->check(CLI::PositiveNumber);

@@ -12,6 +12,7 @@
 #include "ml/predictor.h"
 #include "ml/stats.h"
 #include "ml/train_vae.h"
+#include "ml/vae_config.h"
 
 namespace ainb::cli {
 namespace {
@@ -220,6 +221,18 @@ std::string Departures(const json& meta) {
       << "; some slowed to a stop (the real motion slowed over the transition: `--stop-warp`) for "
       << (slowed.empty() ? "none" : slowed) << "; not mirrored: " << (plain.empty() ? "none" : plain)
       << ". Differences between models of different recipes mix the method with the recipe.\n";
+  // Which AinB-VAEs decode their root from the planted feet (their cards' Architecture lines).
+  std::string stance;
+  for (const std::string& file : ml::GenerativeModelFiles())
+    if (CardLine(dir, file, "Architecture").find(std::string(ml::kStanceRootCardName) + ": yes") != std::string::npos)
+      add(stance, file);
+  s << "- **Root path**: the paper's decoder outputs the root translation with the pose; "
+    << (stance.empty() ? std::string("so do all of ours")
+                       : stance + " instead take the root's horizontal path from the feet their own contact heads call "
+                                  "planted (`ainb train vae --stance-root`, ml/stance_root.h), so those feet move only by the "
+                                  "ramp that brings the path to the decoded last frame; their raw rows include it, the foot "
+                                  "lock comes after")
+    << ".\n";
   s << "- **Sampling**: the MDM samples with " << meta.value("diffusion_steps", 50)
     << " respaced DDIM steps (not the 1000-step DDPM chain; noise eta = " << meta.value("ddim_eta", 0.0)
     << ", 0 deterministic, 1 ancestral) and classifier-free guidance "

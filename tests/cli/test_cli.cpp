@@ -238,6 +238,8 @@ TEST(Cli, TrainingResumedFromItsCheckpointEqualsAnUninterruptedRun) {
       // Self-distilled copies from the VAE just trained: its transitions are
       // drawn once, from the run's generator, so a resumed run is exact too.
       {"vae_distill", "vae --init " + vae + " --lock-distill 0.5 --turn-warp 0.5 --turn-warp-redraw"},
+      // The root from the planted feet (a contact head trained with it).
+      {"vae_stance", "vae --dim 32 --layers 1 --ffn 64 --latent 8 --w-contact 1 --stance-root --turn-warp 0.5"},
       {"sampler", "sampler --vae " + vae}};
   for (const auto& [name, kind] : kinds) {
     SCOPED_TRACE(name);
@@ -354,6 +356,9 @@ TEST(Cli, TrainSettingsAreFiniteAndInRange) {
   const CliRun distill = Ainb("train vae --lock-distill 0.5 --out /tmp/never_train.safetensors --data /nonexistent_data_dir");
   EXPECT_NE(distill.code, 0) << distill.out;
   EXPECT_NE(distill.out.find("--lock-distill needs --init"), std::string::npos) << distill.out;
+  const CliRun stance = Ainb("train vae --stance-root --out /tmp/never_train.safetensors --data /nonexistent_data_dir");
+  EXPECT_NE(stance.code, 0) << stance.out;
+  EXPECT_NE(stance.out.find("--stance-root needs a contact head"), std::string::npos) << stance.out;
   EXPECT_FALSE(fs::exists("/tmp/never_train.safetensors"));
 }
 

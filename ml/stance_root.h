@@ -1,0 +1,33 @@
+// The stance root (VaeConfig::stance_root): the decoded root's horizontal
+// path replaced by the one the planted feet imply, so a foot the model's
+// own contact head calls planted does not slide by construction. A
+// departure from the paper (its decoder outputs the root directly); the
+// README's "Departures" says so. ml-internal (torch).
+#pragma once
+
+#include <torch/torch.h>
+
+namespace ainb::ml {
+
+// How much of the end residual every frame takes beyond its share of
+// unplanted time (StanceRoot): 0 would put all of it into frames with no
+// foot down, which walks never have.
+constexpr double kStanceResidualFloor = 0.1;
+
+// frames: (B, T, kFeatureDim) decoded transition frames, denormalised,
+// root X/Z as positions in metres (motion::RootEncoding::kPosition);
+// last_start: (B, 1, kFeatureDim) the last start-context frame, the same
+// units; contact_logits: (B, T, 4) the model's foot contacts of those
+// frames (motion::FootJointSlot order; used detached, as weights only).
+// Per frame t, the root's horizontal step is a blend, by the most certain
+// contact's probability a(t), of the decoded step and the step that keeps
+// the planted joints still (minus their root-relative displacement,
+// contact-weighted, from FK on the canonical skeleton). What that path
+// misses of the decoded last frame's root is added back as a ramp,
+// weighted by (1 - a(t)) + kStanceResidualFloor, so the last frame's root
+// is the decoded one and the seam into the end context is unchanged.
+// Returns frames with root X/Z replaced (Y, rotations untouched);
+// differentiable in frames (rotations and root).
+torch::Tensor StanceRoot(const torch::Tensor& frames, const torch::Tensor& last_start, const torch::Tensor& contact_logits);
+
+}  // namespace ainb::ml

@@ -1,0 +1,162 @@
+// The stance root (ml::StanceRoot) and the AinB-VAE's switch for it.
+#include <cstdio>
+
+#include <gtest/gtest.h>
+#include <torch/torch.h>
+
+#include "ml/ainb_vae.h"
+#include "ml/stance_root.h"
+#include "ml/torch_fk.h"
+#include "motion/builtin_clip.h"
+#include "motion/contacts.h"
+#include "motion/dataset.h"
+#include "motion/error.h"
+#include "motion/skeleton.h"
+#include "tiny_models.h"
+
+using namespace ainb;
+using namespace ainb::ml;
+
+namespace {
+
+constexpr int kFrames = 41;  // the last start frame + 40 transition frames
+constexpr int64_t kRootX = motion::kFeatureDim - 3, kRootZ = motion::kFeatureDim - 1;
+
+// A window of the built-in walk, canonicalised on its first frame: (1, kFrames, F).
+torch::Tensor WalkWindow() {
+  std::vector<float> f = motion::EncodeWindow(motion::MakeBuiltinWalk(), 10, kFrames, 0);
+  return torch::from_blob(f.data(), {1, kFrames, motion::kFeatureDim}).clone();
+}
+
+// The foot slots' global positions (1, T, 4, 3).
+torch::Tensor Feet(const torch::Tensor& frames) {
+  std::vector<int64_t> joints;
+  for (int s = 0; s < motion::kFootSlotCount; ++s) joints.push_back(motion::FootSlotJoint(s));
+  return FeaturePositions(frames, motion::CanonicalSkeleton()).index_select(2, torch::tensor(joints));
+}
+
+// Logits of the rule's contacts on the real window (low and slow), +-20.
+torch::Tensor RuleLogits(const torch::Tensor& window) {
+  const motion::ContactParams p;
+  const torch::Tensor feet = Feet(window);
+  const torch::Tensor y = feet.select(-1, 1);
+  const torch::Tensor height = torch::tensor({p.ankle_height_threshold_m, p.toe_height_threshold_m,
+                                              p.ankle_height_threshold_m, p.toe_height_threshold_m});
+  const torch::Tensor xz = feet.index_select(-1, torch::tensor(std::vector<int64_t>{0, 2}));
+  torch::Tensor speed = torch::zeros_like(y);
+  speed.narrow(1, 1, kFrames - 1).copy_((xz.narrow(1, 1, kFrames - 1) - xz.narrow(1, 0, kFrames - 1)).norm(2, -1) * 30.0);
+  const torch::Tensor planted = (y < height) & (speed < p.contact_speed_threshold_m_s);
+  return (planted.to(torch::kFloat) * 40.0 - 20.0).narrow(1, 1, kFrames - 1);
+}
+
+// Mean horizontal speed (m/s) of the slots over the steps where `logits`
+// call them planted.
+double PlantedSpeed(const torch::Tensor& frames, const torch::Tensor& logits) {
+  const torch::Tensor xz = Feet(frames).index_select(-1, torch::tensor(std::vector<int64_t>{0, 2}));
+  const torch::Tensor speed = (xz.narrow(1, 1, kFrames - 1) - xz.narrow(1, 0, kFrames - 1)).norm(2, -1) * 30.0;
+  const torch::Tensor planted = logits > 0;
+  return (speed * planted).sum().item<double>() / std::max<int64_t>(1, planted.sum().item<int64_t>());
+}
+
+// The window with its transition root X/Z replaced by a straight line at a
+// constant speed from the first frame to the last: legs that do not match
+// the root's path, as a decoder makes them.
+torch::Tensor StraightRoot(const torch::Tensor& window) {
+  torch::Tensor w = window.clone();
+  for (int64_t k : {kRootX, kRootZ}) {
+    const torch::Tensor a = window.select(2, k).select(1, 0), b = window.select(2, k).select(1, kFrames - 1);
+    const torch::Tensor u = torch::arange(kFrames, torch::kFloat) / static_cast<double>(kFrames - 1);
+    w.select(2, k).copy_(a.unsqueeze(1) + (b - a).unsqueeze(1) * u.unsqueeze(0));
+  }
+  return w;
+}
+
+}  // namespace
+
+// Planted feet that slide under a decoded root stay (nearly) put under the
+// stance root, and the root meets the decoded last frame.
+TEST(StanceRoot, KeepsThePlantedFeetOfARealWalkStill) {
+  const torch::Tensor real = WalkWindow();
+  const torch::Tensor logits = RuleLogits(real);
+  ASSERT_GT((logits > 0).sum().item<int64_t>(), 40) << "the walk plants its feet";
+  const torch::Tensor decoded = StraightRoot(real);
+  const torch::Tensor out = StanceRoot(decoded.narrow(1, 1, kFrames - 1), decoded.narrow(1, 0, 1), logits);
+  const torch::Tensor framed = torch::cat({decoded.narrow(1, 0, 1), out}, 1);
+  const double before = PlantedSpeed(decoded, logits), after = PlantedSpeed(framed, logits), real_speed = PlantedSpeed(real, logits);
+  EXPECT_GT(before, 0.05) << "the straight root slides the real feet";
+  EXPECT_LT(after, 0.5 * before) << "before " << before << " m/s, real " << real_speed;
+  EXPECT_LT(after, real_speed + 0.05);
+  std::printf("planted feet: %.3f m/s under the straight root, %.3f under the stance root, %.3f real\n", before, after, real_speed);
+  // The last frame's root is the decoded one, the height and every rotation untouched.
+  EXPECT_TRUE(torch::allclose(out.select(1, kFrames - 2).narrow(-1, kRootX, 3),
+                              decoded.select(1, kFrames - 1).narrow(-1, kRootX, 3), 1e-5, 1e-5));
+  const torch::Tensor middle = decoded.narrow(1, 1, kFrames - 1);
+  EXPECT_TRUE(out.narrow(-1, 0, kRootX).equal(middle.narrow(-1, 0, kRootX)));
+  EXPECT_TRUE(out.select(-1, kRootX + 1).equal(middle.select(-1, kRootX + 1)));
+}
+
+TEST(StanceRoot, WithNoFootPlantedTheDecodedRootStays) {
+  const torch::Tensor decoded = StraightRoot(WalkWindow());
+  const torch::Tensor off = torch::full({1, kFrames - 1, motion::kFootSlotCount}, -30.0f);
+  const torch::Tensor out = StanceRoot(decoded.narrow(1, 1, kFrames - 1), decoded.narrow(1, 0, 1), off);
+  EXPECT_TRUE(torch::allclose(out, decoded.narrow(1, 1, kFrames - 1), 1e-5, 1e-5));
+}
+
+// The path is the legs': the root's gradient reaches the rotations.
+TEST(StanceRoot, TheRootIsDifferentiableInTheRotations) {
+  const torch::Tensor real = WalkWindow();
+  torch::Tensor frames = real.narrow(1, 1, kFrames - 1).clone().requires_grad_(true);
+  StanceRoot(frames, real.narrow(1, 0, 1), RuleLogits(real)).select(-1, kRootZ).sum().backward();
+  EXPECT_GT(frames.grad().narrow(-1, 0, kRootX).abs().sum().item<double>(), 0.0);
+}
+
+TEST(StanceRoot, RejectsBadShapes) {
+  const torch::Tensor real = WalkWindow();
+  const torch::Tensor logits = RuleLogits(real);
+  EXPECT_THROW(StanceRoot(real.narrow(1, 1, 5), real.narrow(1, 0, 1), logits), motion::Error);
+  EXPECT_THROW(StanceRoot(real.narrow(1, 1, kFrames - 1), real.narrow(1, 0, 2), logits), motion::Error);
+  EXPECT_THROW(StanceRoot(real.narrow(1, 1, kFrames - 1).narrow(-1, 0, 12), real.narrow(1, 0, 1), logits), motion::Error);
+}
+
+TEST(StanceRoot, ConfigRoundTripsAndNeedsAContactHead) {
+  VaeConfig c;
+  c.contact_head = true;
+  c.stance_root = true;
+  EXPECT_TRUE(VaeConfig::FromJson(c.ToJson(), "x").stance_root);
+  c.stance_root = false;
+  EXPECT_FALSE(VaeConfig::FromJson(c.ToJson(), "x").stance_root);
+  c.stance_root = true;
+  c.contact_head = false;
+  EXPECT_THROW(VaeConfig::FromJson(c.ToJson(), "x"), motion::Error);
+}
+
+// A model with the switch decodes only once it knows the features' units.
+TEST(StanceRoot, TheVaeNeedsItsFeatureStatistics) {
+  VaeConfig c = test_models::TinyVaeConfig(VaeDecoder::kOwmCrossAttention, true, true);
+  c.feature_dim = motion::kFeatureDim;  // the stance root's FK needs the real features
+  c.stance_root = true;
+  torch::manual_seed(1);
+  AinbVae vae(c);
+  vae->eval();
+  torch::NoGradGuard ng;
+  const torch::Tensor start = torch::randn({2, c.t_s, c.feature_dim}), end = torch::randn({2, c.t_e, c.feature_dim});
+  const torch::Tensor gait = torch::zeros({2, c.gaits}), noise = torch::zeros({2, c.latent});
+  EXPECT_THROW(vae->SampleWithContacts(start, end, gait, noise), motion::Error);
+  motion::FeatureStats stats;
+  stats.mean.assign(static_cast<size_t>(c.feature_dim), 0.0f);
+  stats.std.assign(static_cast<size_t>(c.feature_dim), 1.0f);
+  vae->SetFeatureStats(stats);
+  const VaeDecoded d = vae->SampleWithContacts(start, end, gait, noise);
+  EXPECT_EQ(d.frames.sizes(), (std::vector<int64_t>{2, c.t_b, c.feature_dim}));
+  // The same weights without the switch differ only in the root's X/Z.
+  VaeConfig plain = c;
+  plain.stance_root = false;
+  AinbVae without(plain);
+  without->eval();
+  const auto a = vae->named_parameters(), b = without->named_parameters();
+  for (const auto& p : a) b[p.key()].copy_(p.value());
+  const torch::Tensor e = without->SampleWithContacts(start, end, gait, noise).frames;
+  EXPECT_TRUE(d.frames.narrow(-1, 0, c.feature_dim - 3).equal(e.narrow(-1, 0, c.feature_dim - 3)));
+  EXPECT_TRUE(d.frames.select(-1, c.feature_dim - 2).equal(e.select(-1, c.feature_dim - 2)));
+  EXPECT_FALSE(torch::allclose(d.frames, e));
+}
