@@ -11,6 +11,7 @@
 #include "motion/contacts.h"
 #include "motion/dataset.h"
 #include "motion/error.h"
+#include "motion/kinematics.h"
 #include "motion/skeleton.h"
 #include "tiny_models.h"
 
@@ -35,18 +36,14 @@ torch::Tensor Feet(const torch::Tensor& frames) {
   return FeaturePositions(frames, motion::CanonicalSkeleton()).index_select(2, torch::tensor(joints));
 }
 
-// Logits of the rule's contacts on the real window (low and slow), +-20.
-torch::Tensor RuleLogits(const torch::Tensor& window) {
-  const motion::ContactParams p;
-  const torch::Tensor feet = Feet(window);
-  const torch::Tensor y = feet.select(-1, 1);
-  const torch::Tensor height = torch::tensor({p.ankle_height_threshold_m, p.toe_height_threshold_m,
-                                              p.ankle_height_threshold_m, p.toe_height_threshold_m});
-  const torch::Tensor xz = feet.index_select(-1, torch::tensor(std::vector<int64_t>{0, 2}));
-  torch::Tensor speed = torch::zeros_like(y);
-  speed.narrow(1, 1, kFrames - 1).copy_((xz.narrow(1, 1, kFrames - 1) - xz.narrow(1, 0, kFrames - 1)).norm(2, -1) * 30.0);
-  const torch::Tensor planted = (y < height) & (speed < p.contact_speed_threshold_m_s);
-  return (planted.to(torch::kFloat) * 40.0 - 20.0).narrow(1, 1, kFrames - 1);
+// Logits (+-20) of the height/speed rule's contacts (motion::AnalyzeContacts)
+// on WalkWindow's transition frames 1..kFrames-1.
+torch::Tensor RuleLogits() {
+  const motion::ContactAnalysis a = motion::AnalyzeContacts(motion::Canonicalize(motion::MakeBuiltinWalk().Slice(10, kFrames), 0));
+  torch::Tensor planted = torch::zeros({1, kFrames - 1, motion::kFootSlotCount});
+  for (int t = 1; t < kFrames; ++t)
+    for (int s = 0; s < motion::kFootSlotCount; ++s) planted[0][t - 1][s] = a.contact[static_cast<size_t>(t) * motion::kFootSlotCount + s];
+  return planted * 40.0 - 20.0;
 }
 
 // Mean horizontal speed (m/s) of the slots over the steps where `logits`
@@ -77,7 +74,7 @@ torch::Tensor StraightRoot(const torch::Tensor& window) {
 // stance root, and the root meets the decoded last frame.
 TEST(StanceRoot, KeepsThePlantedFeetOfARealWalkStill) {
   const torch::Tensor real = WalkWindow();
-  const torch::Tensor logits = RuleLogits(real);
+  const torch::Tensor logits = RuleLogits();
   ASSERT_GT((logits > 0).sum().item<int64_t>(), 40) << "the walk plants its feet";
   const torch::Tensor decoded = StraightRoot(real);
   const torch::Tensor out = StanceRoot(decoded.narrow(1, 1, kFrames - 1), decoded.narrow(1, 0, 1), logits);
@@ -106,13 +103,13 @@ TEST(StanceRoot, WithNoFootPlantedTheDecodedRootStays) {
 TEST(StanceRoot, TheRootIsDifferentiableInTheRotations) {
   const torch::Tensor real = WalkWindow();
   torch::Tensor frames = real.narrow(1, 1, kFrames - 1).clone().requires_grad_(true);
-  StanceRoot(frames, real.narrow(1, 0, 1), RuleLogits(real)).select(-1, kRootZ).sum().backward();
+  StanceRoot(frames, real.narrow(1, 0, 1), RuleLogits()).select(-1, kRootZ).sum().backward();
   EXPECT_GT(frames.grad().narrow(-1, 0, kRootX).abs().sum().item<double>(), 0.0);
 }
 
 TEST(StanceRoot, RejectsBadShapes) {
   const torch::Tensor real = WalkWindow();
-  const torch::Tensor logits = RuleLogits(real);
+  const torch::Tensor logits = RuleLogits();
   EXPECT_THROW(StanceRoot(real.narrow(1, 1, 5), real.narrow(1, 0, 1), logits), motion::Error);
   EXPECT_THROW(StanceRoot(real.narrow(1, 1, kFrames - 1), real.narrow(1, 0, 2), logits), motion::Error);
   EXPECT_THROW(StanceRoot(real.narrow(1, 1, kFrames - 1).narrow(-1, 0, 12), real.narrow(1, 0, 1), logits), motion::Error);
