@@ -18,9 +18,18 @@ inline std::string SharedDataRoot() {
   return std::filesystem::is_directory(p, ec) ? std::filesystem::weakly_canonical(p, ec).string() : "";
 }
 
-// A fresh, empty scratch folder for one test.
+// A fresh, empty scratch folder for one test: test-scratch/<Suite.Test>/<name>.
+// The running test's name is part of the path because CTest runs the tests
+// of one file in parallel processes, so two tests asking for the same `name`
+// must not remove each other's files.
 inline std::string ScratchDir(const std::string& name) {
-  const std::filesystem::path p = std::filesystem::path(AINB_BINARY_DIR) / "test-scratch" / name;
+  std::string test = "no-test";
+  if (const auto* info = ::testing::UnitTest::GetInstance()->current_test_info()) {
+    test = std::string(info->test_suite_name()) + "." + info->name();
+    for (char& c : test)
+      if (c == '/') c = '_';  // parameterised tests are named Suite/Case.Test/0
+  }
+  const std::filesystem::path p = std::filesystem::path(AINB_BINARY_DIR) / "test-scratch" / test / name;
   std::filesystem::remove_all(p);
   std::filesystem::create_directories(p);
   return p.string();

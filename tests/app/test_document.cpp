@@ -20,7 +20,7 @@ namespace {
 class DocumentTest : public ::testing::Test {
  protected:
   void SetUp() override {
-    dir_ = ainb::test::ScratchDir(::testing::UnitTest::GetInstance()->current_test_info()->name());
+    dir_ = ainb::test::ScratchDir("fixture");
     setenv("AINB_STATE_DIR", (dir_ + "/state").c_str(), 1);  // recent files stay in the scratch folder
   }
   void TearDown() override { unsetenv("AINB_STATE_DIR"); }

@@ -24,7 +24,7 @@ namespace {
 class JobsTest : public ::testing::Test {
  protected:
   void SetUp() override {
-    dir_ = ainb::test::ScratchDir(::testing::UnitTest::GetInstance()->current_test_info()->name());
+    dir_ = ainb::test::ScratchDir("fixture");
     setenv("AINB_STATE_DIR", (dir_ + "/state").c_str(), 1);
     auto fake = std::make_unique<FakePredictor>();
     fake_ = fake.get();
