@@ -21,6 +21,10 @@ std::string VaeConfig::ToJson() const {
                               {"orientation_extractors", orientation_extractors},
                               {"root_residual", root_residual}, {"contact_head", contact_head},
                               {"stance_root", stance_root}};
+  if (stance_root) {
+    j["stance_residual_floor"] = stance_residual_floor;
+    j["stance_residual_smoothing"] = stance_residual_smoothing;
+  }
   return j.dump();
 }
 
@@ -45,12 +49,18 @@ VaeConfig VaeConfig::FromJson(const std::string& text, const std::string& what) 
     c.root_residual = j.value("root_residual", false);  // absent in the first shipped models
     c.contact_head = j.value("contact_head", false);
     c.stance_root = j.value("stance_root", false);  // absent before session 30
+    c.stance_residual_floor = j.value("stance_residual_floor", c.stance_residual_floor);  // absent before session 33
+    c.stance_residual_smoothing = j.value("stance_residual_smoothing", c.stance_residual_smoothing);
   } catch (const std::exception& e) {
     throw motion::Error(what + ": bad VAE config (" + e.what() + ")");
   }
   if (c.dim <= 0 || c.heads <= 0 || c.dim % c.heads || c.t_b <= 0 || c.t_s <= 0 || c.t_e <= 0 || c.latent <= 0)
     throw motion::Error(what + ": VAE config has impossible sizes");
   if (c.stance_root && !c.contact_head) throw motion::Error(what + ": VAE config has a stance root without a contact head");
+  if (!(c.stance_residual_floor >= 0.0 && c.stance_residual_floor <= 100.0) || c.stance_residual_smoothing < 0 ||
+      c.stance_residual_smoothing > kMaxStanceResidualSmoothing)
+    throw motion::Error(what + ": VAE config has a stance residual floor (0-100) or smoothing (0-" +
+                        std::to_string(kMaxStanceResidualSmoothing) + " frames) out of range");
   return c;
 }
 
@@ -174,7 +184,7 @@ VaeDecoded AinbVaeImpl::DecodeWithContacts(const torch::Tensor& z, const torch::
     if (!feature_mean.defined()) throw motion::Error("AinB-VAE: a stance root needs the feature statistics (SetFeatureStats)");
     const torch::Tensor mean = feature_mean.to(out.device()), std = feature_std.to(out.device());
     const torch::Tensor last = start.narrow(1, start.size(1) - 1, 1) * std + mean;
-    out = (StanceRoot(out * std + mean, last, decoded.contact_logits) - mean) / std;
+    out = (StanceRoot(out * std + mean, last, decoded.contact_logits, StanceRootParamsOf(config)) - mean) / std;
   }
   decoded.frames = out;
   return decoded;

@@ -77,7 +77,9 @@ JoinedFeet MeasureJoinedFeet(const motion::Clip& whole, int k1, int k2) {
   const motion::ContactAnalysis a = motion::AnalyzeContacts(span, n, whole.Fps());
   const motion::SlidingStats s = motion::SlidingOverPairs(a, span, n, whole.Fps(), k1, k2, true);
   const motion::SeamJump j1 = motion::MeasureSeam(span, n, whole.Fps(), k1), j2 = motion::MeasureSeam(span, n, whole.Fps(), k2);
-  return {s.mean_sliding_cm_s, s.skating_ratio, 0.5 * (j1.pos_cm + j2.pos_cm), 0.5 * (j1.vel_cm_s + j2.vel_cm_s), s.contact_ratio};
+  const double jitter_cm = 100.0 * motion::RootJitterM(whole.Slice(k1 - 2, k2 - k1 + 4));
+  return {s.mean_sliding_cm_s, s.skating_ratio, 0.5 * (j1.pos_cm + j2.pos_cm), 0.5 * (j1.vel_cm_s + j2.vel_cm_s), s.contact_ratio,
+          jitter_cm};
 }
 
 int EvalCell::AddUnit(int condition) {
@@ -103,14 +105,15 @@ void EvalCell::AddFeatures(int unit, const std::vector<std::vector<float>>& f, c
 
 void EvalCell::SetFeet(int unit, const std::vector<JoinedFeet>& per_sample) {
   if (per_sample.empty()) return;
-  double s[5] = {0, 0, 0, 0, 0};
+  double s[6] = {0, 0, 0, 0, 0, 0};
   for (const JoinedFeet& j : per_sample) {
     s[0] += j.sliding_cm_s, s[1] += j.skating_ratio, s[2] += j.seam_pos_cm, s[3] += j.seam_vel_cm_s, s[4] += j.contact_ratio;
+    s[5] += j.root_jitter_cm;
   }
   const double n = static_cast<double>(per_sample.size());
   Unit& u = At(unit);
   u.value[kSliding] = s[0] / n, u.value[kSkating] = s[1] / n, u.value[kSeamPos] = s[2] / n, u.value[kSeamVel] = s[3] / n;
-  u.value[kContact] = s[4] / n;
+  u.value[kContact] = s[4] / n, u.value[kRootJitter] = s[5] / n;
 }
 
 PairedFidChange EvalCell::FidChange(const EvalCell& a, const EvalCell& b, const FrechetReference& ref, uint64_t seed) {

@@ -31,7 +31,7 @@ enum UnitMetric : int {
   kL2q,          // LaFAN1 L2Q, mean over samples
   kContact,      // fraction of foot-joint frame pairs in contact, same pairs as kSliding
   kUnreachable,  // foot-lock rows: fraction of the frames the lock edited where a leg could not reach its target
-  kRootJitter,   // cm, target rows: the root's frame-to-frame jitter (motion::RootJitterM), mean over samples
+  kRootJitter,   // cm, the root's frame-to-frame jitter (motion::RootJitterM), mean over samples: target rows over the whole target, transition rows over the generated frames (JoinedFeet)
   kUnitMetricCount
 };
 // metrics.json keys: "ade", "apd", "sliding_cm_s", "skating_ratio",
@@ -43,9 +43,11 @@ const char* UnitMetricKey(int metric);
 // generated frames are [k1, k2), joined to context at k1 and k2 (both >= 2,
 // k2 + 1 < frames). Sliding and skating over the pairs (k1-1, k1) ..
 // (k2-1, k2), seam pairs in contact by height alone; seam jumps the mean of
-// the two joins (motion::MeasureSeam).
+// the two joins (motion::MeasureSeam); root jitter (cm) that of the frames
+// [k1, k2), each against its two neighbours either side (context included),
+// so a root that jumps within the transition shows.
 struct JoinedFeet {
-  double sliding_cm_s = 0, skating_ratio = 0, seam_pos_cm = 0, seam_vel_cm_s = 0, contact_ratio = 0;
+  double sliding_cm_s = 0, skating_ratio = 0, seam_pos_cm = 0, seam_vel_cm_s = 0, contact_ratio = 0, root_jitter_cm = 0;
 };
 JoinedFeet MeasureJoinedFeet(const motion::Clip& whole, int k1, int k2);
 

@@ -1,5 +1,6 @@
 #include "ml/stance_root.h"
 
+#include <algorithm>
 #include <string>
 
 #include "ml/torch_fk.h"
@@ -10,7 +11,8 @@
 
 namespace ainb::ml {
 
-torch::Tensor StanceRoot(const torch::Tensor& frames, const torch::Tensor& last_start, const torch::Tensor& contact_logits) {
+torch::Tensor StanceRoot(const torch::Tensor& frames, const torch::Tensor& last_start, const torch::Tensor& contact_logits,
+                         const StanceRootParams& params) {
   const int64_t F = motion::kFeatureDim;
   if (frames.dim() != 3 || frames.size(-1) != F || last_start.dim() != 3 || last_start.size(1) != 1 ||
       last_start.size(0) != frames.size(0) || last_start.size(-1) != F || contact_logits.dim() != 3 ||
@@ -18,6 +20,8 @@ torch::Tensor StanceRoot(const torch::Tensor& frames, const torch::Tensor& last_
       contact_logits.size(2) != motion::kFootSlotCount)
     throw motion::Error("stance root: needs (B, T, " + std::to_string(F) + ") frames, (B, 1, " + std::to_string(F) +
                         ") last start frame and (B, T, 4) contact logits");
+  if (!(params.residual_floor >= 0.0) || params.residual_smoothing < 0)
+    throw motion::Error("stance root: needs a residual floor >= 0 and a smoothing >= 0");
   const int64_t T = frames.size(1);
   const auto long_options = torch::TensorOptions().dtype(torch::kLong).device(frames.device());
   std::vector<int64_t> slots;
@@ -36,7 +40,13 @@ torch::Tensor StanceRoot(const torch::Tensor& frames, const torch::Tensor& last_
   const torch::Tensor decoded_step = root_xz.narrow(1, 1, T) - root_xz.narrow(1, 0, T);
   torch::Tensor path = root_xz.narrow(1, 0, 1) + (a * stance_step + (1.0 - a) * decoded_step).cumsum(1);  // (B, T, 2)
   const torch::Tensor residual = root_xz.narrow(1, T, 1) - path.narrow(1, T - 1, 1);  // (B, 1, 2)
-  const torch::Tensor share = (1.0 - a) + kStanceResidualFloor;
+  torch::Tensor share = (1.0 - a) + std::max(params.residual_floor, 1e-6);  // (B, T, 1); 0: still a ramp where every frame is planted
+  if (params.residual_smoothing > 0) {
+    namespace nnf = torch::nn::functional;
+    const int64_t r = params.residual_smoothing;
+    const torch::Tensor padded = nnf::pad(share.transpose(1, 2), nnf::PadFuncOptions({r, r}).mode(torch::kReplicate));  // (B, 1, T + 2r)
+    share = nnf::avg_pool1d(padded, nnf::AvgPool1dFuncOptions(2 * r + 1).stride(1)).transpose(1, 2);
+  }
   path = path + residual * (share.cumsum(1) / share.sum(1, true));
   const torch::Tensor root = torch::stack({path.select(-1, 0), frames.select(-1, F - 2), path.select(-1, 1)}, -1);
   return torch::cat({frames.narrow(-1, 0, F - 3), root}, -1);

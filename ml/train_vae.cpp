@@ -97,6 +97,36 @@ torch::Tensor ImposedTurnLoss(AinbVaeImpl& model, const VaeConfig& c, const Feat
   return StanceFootLoss(FeaturePositions(framed * scale.std + scale.mean, motion::CanonicalSkeleton()), grounded, 30.0f);
 }
 
+namespace {
+
+// The stance root's settings of `o` applied to `config` (those set).
+void ApplyStanceSettings(const VaeTrainOptions& o, VaeConfig& config) {
+  if (!std::isnan(o.stance_residual_floor)) {
+    if (!(o.stance_residual_floor >= 0.0 && o.stance_residual_floor <= 100.0))
+      throw motion::Error("train vae: --stance-residual-floor must be 0-100");
+    config.stance_residual_floor = o.stance_residual_floor;
+  }
+  if (o.stance_residual_smoothing >= 0) {
+    if (o.stance_residual_smoothing > kMaxStanceResidualSmoothing)
+      throw motion::Error("train vae: --stance-residual-smoothing must be 0-" + std::to_string(kMaxStanceResidualSmoothing));
+    config.stance_residual_smoothing = o.stance_residual_smoothing;
+  }
+}
+
+}  // namespace
+
+void SetVaeDecodeSettings(const VaeTrainOptions& o) {
+  if (o.init.empty() || o.out.empty()) throw motion::Error("train vae: --settings-only needs --init and --out");
+  if (std::isnan(o.stance_residual_floor) && o.stance_residual_smoothing < 0)
+    throw motion::Error("train vae: --settings-only needs --stance-residual-floor or --stance-residual-smoothing");
+  ModelFile<VaeConfig> m = ReadModel<VaeConfig>(o.init);
+  if (!m.config.stance_root) throw motion::Error(o.init + ": has no stance root, so no stance settings to set");
+  ApplyStanceSettings(o, m.config);
+  m.file.metadata["config"] = m.config.ToJson();
+  m.file.metadata["settings_command"] = o.command_line;
+  WriteSafetensors(o.out, m.file);
+}
+
 VaeTrainReport TrainVae(const VaeTrainOptions& options) {
   CheckContactOptions("train vae", options.w_contact, options.init, options.only_contact_head);
   if (!(options.turn_warp >= 0.0 && options.turn_warp <= kMaxTurnWarpFraction))
@@ -126,6 +156,7 @@ VaeTrainReport TrainVae(const VaeTrainOptions& options) {
   }
   if (o.w_contact > 0.0) o.config.contact_head = true;
   if (o.stance_root) o.config.stance_root = true;
+  ApplyStanceSettings(o, o.config);
   if (o.config.stance_root && !o.config.contact_head)
     throw motion::Error("train vae: --stance-root needs a contact head (--w-contact > 0, or an --init model with one)");
   TrainingRun run = StartTraining("train vae", o.out, o.threads, o.seed, o.data_dir, o.progress, o.mirror, o.device);

@@ -4,6 +4,7 @@
 #include "ml/train_options.h"
 #include <cstdint>
 #include <functional>
+#include <limits>
 #include <memory>
 #include <string>
 
@@ -80,6 +81,13 @@ struct VaeTrainOptions : CheckpointedTrainOptions {  // the shared fields: ml/tr
   // stance_root; needs a contact head); also turns it on over an init
   // model without it.
   bool stance_root = false;
+  // >= 0: the stance root's residual floor (VaeConfig::stance_residual_floor)
+  // set in the config, over an init model's too; NaN: the init's, or the
+  // default.
+  double stance_residual_floor = std::numeric_limits<double>::quiet_NaN();
+  // >= 0: VaeConfig::stance_residual_smoothing set likewise; < 0: the
+  // init's, or the default.
+  int64_t stance_residual_smoothing = -1;
   std::string device = kDefaultDevice;    // "cpu", "cuda" or "cuda:N" (ml::CheckDevice)
   // > 1: turn-balanced windows (ml::BalanceTurns), no window repeated more
   // than this many times per epoch; 1 = every window once.
@@ -104,5 +112,13 @@ struct VaeTrainReport {
 // Trains on gait windows of the train split; throws motion::Error on bad
 // data or an unwritable output.
 VaeTrainReport TrainVae(const VaeTrainOptions& options);
+
+// No training: options.init's file written to options.out with the stance
+// root's decode settings options.stance_residual_floor / _smoothing (those
+// set) in its config; every tensor and other metadata as they were (so a
+// sampler trained for it still fits), the command recorded under
+// "settings_command". Throws motion::Error when the init has no stance root
+// or nothing is set; the output is written atomically.
+void SetVaeDecodeSettings(const VaeTrainOptions& options);
 
 }  // namespace ainb::ml

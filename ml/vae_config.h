@@ -16,6 +16,9 @@ enum class VaeDecoder {
 // a model that has it (the evaluation report lists them as a departure).
 constexpr const char* kStanceRootCardName = "root X/Z from the planted feet (stance root, ml::StanceRoot; not in the paper)";
 
+// The most frames VaeConfig::stance_residual_smoothing may name.
+constexpr int64_t kMaxStanceResidualSmoothing = 20;
+
 struct VaeConfig {
   int64_t feature_dim = 147;  // motion::kFeatureDim
   int64_t t_s = 5, t_b = 40, t_e = 5;
@@ -38,6 +41,15 @@ struct VaeConfig {
   // weighted by the contact head's probabilities; needs contact_head):
   // a departure from the paper, off in every model before session 30.
   bool stance_root = false;
+  // The stance root's share of the end residual every frame takes beyond
+  // its unplanted time, >= 0 (ml::StanceRootParams says how it acts).
+  // Absent in files before session 33, which decode with this default.
+  double stance_residual_floor = 0.1;
+  // ... and the half-width, in frames (0 to kMaxStanceResidualSmoothing), of the moving average those
+  // per-frame shares go through first (0 = none), so the residual does not
+  // land in one or two frames as a jump of the root. Absent before session
+  // 33 (0).
+  int64_t stance_residual_smoothing = 0;
 
   // "ainb" / "ainb_mhsa" / "ainb_no_ofe".
   std::string VariantName() const;

@@ -29,7 +29,8 @@ foreach(path "inbetweening;T40;ainb;sliding_cm_s" "inbetweening;T40;interp;fid_t
              "prediction;T40;inertialization_lock;sliding_cm_s" "prediction_targets;T40;mdm_lock;skating_ratio"
              "inbetweening;T40;ainb_lock;unreachable_ratio" "prediction;T40;ainb_lock;unreachable_ratio"
              "prediction_targets;T40;mdm_lock;unreachable_ratio" "prediction_targets;T40;mdm;root_jitter_cm"
-             "prediction_targets;T40;real;ci95;root_jitter_cm;1"
+             "prediction_targets;T40;real;ci95;root_jitter_cm;1" "inbetweening;T40;ainb;root_jitter_cm"
+             "prediction;T40;ainb;ci95;root_jitter_cm;1"
              "prediction_real_targets;T40;ainb;sliding_cm_s" "prediction_real_targets;T40;inertialization_lock;ci95;sliding_cm_s;1"
              "inbetweening;T40;ainb_lock;fid_tr_lock_change" "inbetweening;T20;ainb_lock;ci95;fid_tr_lock_change;1"
              "prediction;T40;ainb_lock;ci95;fid_tr_lock_change;0" "prediction_targets;T40;mdm_lock;fid_tr_lock_change")

@@ -1,6 +1,7 @@
 // `ainb train vae|sampler|mdm|recognizer|wat|rmi`: the project's training commands.
 #include <cstdio>
 #include <filesystem>
+#include <limits>
 
 #include <CLI/CLI.hpp>
 
@@ -44,7 +45,9 @@ struct TrainArgs {
   std::string root_encoding;  // mdm; empty = the init's (from scratch: velocity)
   double w_div = 200.0, sigma = 20.0;  // sampler
   uint64_t seed = 1;
-  bool resume = false, no_mirror = false, stance_root = false;
+  bool resume = false, no_mirror = false, stance_root = false, settings_only = false;
+  double stance_residual_floor = std::numeric_limits<double>::quiet_NaN();  // vae; NaN: the init's or the default
+  int64_t stance_residual_smoothing = -1;                                    // vae; < 0: the init's or the default
   int balance_turns = 1;  // vae, rmi
   std::string command_line;
 };
@@ -139,6 +142,8 @@ void RunTrainVae(const TrainArgs& a) {
   o.stop_warp = a.stop_warp;
   o.lock_distill = a.lock_distill;
   o.stance_root = a.stance_root;
+  o.stance_residual_floor = a.stance_residual_floor;
+  o.stance_residual_smoothing = a.stance_residual_smoothing;
   o.mirror = !a.no_mirror;
   o.balance_turns = a.balance_turns;
   o.device = a.device;
@@ -152,6 +157,11 @@ void RunTrainVae(const TrainArgs& a) {
   if (a.variant == "mhsa") o.config.decoder = ml::VaeDecoder::kSelfAttention;
   else if (a.variant == "no_ofe") o.config.orientation_extractors = false;
   else if (a.variant != "ainb") throw motion::Error("train vae: --variant must be ainb, mhsa or no_ofe");
+  if (a.settings_only) {
+    ml::SetVaeDecodeSettings(o);
+    std::printf("wrote %s: the weights of %s with the stance settings given (no training)\n", a.out.c_str(), a.init.c_str());
+    return;
+  }
   const ml::VaeTrainReport r = ml::TrainVae(o);
   std::printf("wrote %s (+ %s.md): %d epochs, %lld steps, %.1f min, final loss %.4f (mse %.4f, kl %.3f), validation mse %.4f%s\n",
               a.out.c_str(), a.out.c_str(), r.epochs_done, static_cast<long long>(r.steps), r.seconds / 60.0, r.final_loss,
@@ -284,6 +294,21 @@ void AddTrainCommand(CLI::App& app, int argc, char** argv) {
   vae->add_flag("--stance-root", a->stance_root,
                 "Decode the root's horizontal path from the feet the contact head calls planted, so they hold still "
                 "but for a ramp to the decoded end (not in the paper; needs a contact head; also over an --init model)");
+  const ml::VaeConfig defaults;
+  char floor_text[16];
+  std::snprintf(floor_text, sizeof floor_text, "%g", defaults.stance_residual_floor);
+  vae->add_option("--stance-residual-floor", a->stance_residual_floor,
+                  std::string("The stance root's share of its end residual on every frame beyond the frames no foot is "
+                              "sure to be down in (0 = only those; default: the --init model's, else ") + floor_text + ")")
+      ->check(FiniteNonNegative() & CLI::Range(0.0, 100.0));
+  vae->add_option("--stance-residual-smoothing", a->stance_residual_smoothing,
+                  "Half-width in frames of the moving average the stance root's per-frame residual shares go through, "
+                  "so the residual does not jump the root in one frame (0 = none; default: the --init model's, else " +
+                      std::to_string(defaults.stance_residual_smoothing) + ")")
+      ->check(CLI::Range(int64_t{0}, ml::kMaxStanceResidualSmoothing));
+  vae->add_flag("--settings-only", a->settings_only,
+                "No training: write the --init model to --out with the --stance-residual-* settings given, every "
+                "tensor as it was (a sampler trained for it still fits)");
   vae->add_option("--w-root", a->w_root, "Weight of the 3 root-translation features in the MSE (1 = plain MSE)")
       ->check(FinitePositive());
   vae->add_option("--stride", a->stride, "Frames between training windows")->check(CLI::PositiveNumber);

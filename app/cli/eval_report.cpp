@@ -30,8 +30,8 @@ const std::vector<Metric> kQuality = {{"fid_tr", "FID_tr", -1}, {"fid_te", "FID_
 const Metric kSkating = {"skating_ratio", "skating (GMD)", -1}, kSliding = {"sliding_cm_s", "sliding (cm/s)", -1},
              kOutOfReach = {"unreachable_ratio", "out of reach", -1}, kRootJitter = {"root_jitter_cm", "root jitter (cm)", -1};
 const std::vector<Metric> kFeet = {kSkating, kSliding, {"seam_pos_jump_cm", "seam pos jump (cm)", -1},
-                                   {"seam_vel_jump_cm_s", "seam vel jump (cm/s)", -1}, {"contact_ratio", "feet down", 0},
-                                   kOutOfReach};
+                                   {"seam_vel_jump_cm_s", "seam vel jump (cm/s)", -1}, kRootJitter,
+                                   {"contact_ratio", "feet down", 0}, kOutOfReach};
 
 std::string Format(const std::string& key, double v) {
   char b[32];
@@ -356,7 +356,9 @@ std::string EvalReport(const json& r, const ReportInfo& info) {
        "its 5-pair running mean above 0.5 m/s); sliding = mean foot speed in contact (cm/s). Sliding and skating "
        "cover the transition and its two seam frame pairs, where contact is decided by height alone, so a planted "
        "foot's jump at a join counts; seam pos / vel jump = deviation of the first frame (velocity) after each join "
-       "from a constant-velocity continuation, mean over the root and four foot joints and both joins; feet down = "
+       "from a constant-velocity continuation, mean over the root and four foot joints and both joins; root jitter = "
+       "the root's mean distance from the mean of itself and its two neighbours either side (3D, cm), over the "
+       "generated frames (transition rows) or the whole target (target rows): a root that jumps shows; feet down = "
        "share of the four foot joints' frame pairs in contact (the pairs sliding is over; not ranked: a cleanup "
        "that lifts feet off the floor lowers it and with it the frames sliding counts). `real` is "
        "the ground truth itself: its figures are the floor a model should approach.\n\n";

@@ -334,7 +334,7 @@ TEST(Cli, TrainSettingsAreFiniteAndInRange) {
   for (const char* bad : {"mdm --lr nan", "mdm --lr inf", "mdm --w-vel nan", "mdm --w-vel -1", "mdm --w-foot nan",
                           "mdm --w-foot -1", "mdm --foot-min-alpha-bar 1", "mdm --foot-min-alpha-bar nan", "mdm --cfg-dropout nan",
                           "mdm --w-root nan", "mdm --ema 1", "mdm --ema -0.1", "mdm --ema nan", "mdm --root-encoding sideways", "mdm --w-contact nan", "mdm --max-minutes nan", "mdm --checkpoint-minutes -1",
-                          "vae --w-kl nan", "vae --w-mse inf", "vae --w-foot nan", "vae --w-turn nan", "vae --w-turn -1", "vae --turn-warp nan", "vae --turn-warp 4.5", "vae --tempo-warp 0.6", "vae --tempo-warp nan", "vae --stop-warp 1.5", "vae --stop-warp nan", "vae --lock-distill 1.5", "vae --lock-distill nan", "vae --w-pos nan", "vae --w-pos -1", "vae --max-minutes -1", "sampler --sigma nan",
+                          "vae --w-kl nan", "vae --w-mse inf", "vae --w-foot nan", "vae --w-turn nan", "vae --w-turn -1", "vae --turn-warp nan", "vae --turn-warp 4.5", "vae --tempo-warp 0.6", "vae --tempo-warp nan", "vae --stop-warp 1.5", "vae --stop-warp nan", "vae --lock-distill 1.5", "vae --lock-distill nan", "vae --w-pos nan", "vae --w-pos -1", "vae --stance-residual-floor -1", "vae --stance-residual-floor nan", "vae --stance-residual-smoothing 21", "vae --stance-residual-smoothing -2", "vae --max-minutes -1", "sampler --sigma nan",
                           "sampler --w-div nan", "rmi --target-noise nan", "rmi --w-pos nan", "rmi --w-pos -1", "rmi --balance-turns 0", "vae --balance-turns 65", "wat --lr nan", "recognizer --lr nan"}) {
     const std::string b(bad);
     const std::string flag = b.substr(b.find(' ') + 1, b.rfind(' ') - b.find(' ') - 1);

@@ -59,6 +59,23 @@ TEST(EvalCell, JoinedFeetSeeAHardCutAtItsSeam) {
   EXPECT_GT(c.seam_vel_cm_s, r.seam_vel_cm_s);
 }
 
+// Root jitter over the generated frames: the same walk whose root jumps 30
+// cm sideways at one transition frame and back at the next jitters more by
+// about the jump's share of the 20 frames, while its seams stay as they were.
+TEST(EvalCell, JoinedFeetSeeARootThatJumpsWithinTheTransition) {
+  const ainb::motion::Clip real = ainb::motion::MakeBuiltinWalk().Slice(0, 30);
+  ainb::motion::ClipData d = real.Data();
+  d.root_translation_m[15].x += 0.3f;
+  const ainb::motion::Clip jumped = ainb::motion::Clip::Create(d);
+  const JoinedFeet r = MeasureJoinedFeet(real, 5, 25), j = MeasureJoinedFeet(jumped, 5, 25);
+  EXPECT_LT(r.root_jitter_cm, 2.0) << "the real walk (its root bobs and sways)";
+  EXPECT_GT(j.root_jitter_cm, r.root_jitter_cm + 1.0) << "real " << r.root_jitter_cm << " cm, jumped " << j.root_jitter_cm;
+  EXPECT_NEAR(j.seam_pos_cm, r.seam_pos_cm, 1e-6);
+  EvalCell cell;
+  cell.SetFeet(cell.AddUnit(0), {r, j});
+  EXPECT_NEAR(cell.At(0).value[kRootJitter], 0.5 * (r.root_jitter_cm + j.root_jitter_cm), 1e-9);
+}
+
 // A locked row's FID against its raw row's, paired: the same resampled
 // conditions for both, so what they share cancels and the interval is far
 // narrower than either row's own.

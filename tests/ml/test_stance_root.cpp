@@ -1,18 +1,23 @@
 // The stance root (ml::StanceRoot) and the AinB-VAE's switch for it.
 #include <cstdio>
+#include <filesystem>
 
 #include <gtest/gtest.h>
 #include <torch/torch.h>
 
 #include "ml/ainb_vae.h"
+#include "ml/model_loader.h"
+#include "ml/safetensors.h"
 #include "ml/stance_root.h"
 #include "ml/torch_fk.h"
+#include "ml/train_vae.h"
 #include "motion/builtin_clip.h"
 #include "motion/contacts.h"
 #include "motion/dataset.h"
 #include "motion/error.h"
 #include "motion/kinematics.h"
 #include "motion/skeleton.h"
+#include "test_support.h"
 #include "tiny_models.h"
 
 using namespace ainb;
@@ -127,6 +132,78 @@ TEST(StanceRoot, ConfigRoundTripsAndNeedsAContactHead) {
   EXPECT_THROW(VaeConfig::FromJson(c.ToJson(), "x"), motion::Error);
 }
 
+// The residual floor lives in the file's config; files without it (before
+// session 33) decode with the default, and impossible values are refused.
+TEST(StanceRoot, ResidualFloorRoundTripsDefaultsAndRefusesImpossibleValues) {
+  VaeConfig c;
+  c.contact_head = c.stance_root = true;
+  c.stance_residual_floor = 0.02;
+  c.stance_residual_smoothing = 3;
+  const VaeConfig back = VaeConfig::FromJson(c.ToJson(), "x");
+  EXPECT_DOUBLE_EQ(back.stance_residual_floor, 0.02);
+  EXPECT_EQ(back.stance_residual_smoothing, 3);
+  const std::string old =
+      R"({"feature_dim":147,"t_s":5,"t_b":40,"t_e":5,"dim":128,"heads":4,"layers":2,"ffn":256,"latent":64,"period":30,)"
+      R"("gaits":4,"dropout":0.1,"decoder":"owm_cross","orientation_extractors":true,"root_residual":true,"contact_head":true,"stance_root":true})";
+  const VaeConfig defaults = VaeConfig::FromJson(old, "old.safetensors");
+  EXPECT_DOUBLE_EQ(defaults.stance_residual_floor, VaeConfig{}.stance_residual_floor);
+  EXPECT_EQ(defaults.stance_residual_smoothing, VaeConfig{}.stance_residual_smoothing);
+  c.stance_residual_floor = -0.1;
+  EXPECT_THROW(VaeConfig::FromJson(c.ToJson(), "x"), motion::Error);
+  c.stance_residual_floor = 0.1;
+  for (int64_t bad : {int64_t{-1}, kMaxStanceResidualSmoothing + 1}) {
+    c.stance_residual_smoothing = bad;
+    EXPECT_THROW(VaeConfig::FromJson(c.ToJson(), "x"), motion::Error) << "smoothing " << bad;
+  }
+  const torch::Tensor real = WalkWindow();
+  EXPECT_THROW(StanceRoot(real.narrow(1, 1, kFrames - 1), real.narrow(1, 0, 1), RuleLogits(), {-0.1, 0}), motion::Error);
+  EXPECT_THROW(StanceRoot(real.narrow(1, 1, kFrames - 1), real.narrow(1, 0, 1), RuleLogits(), {0.1, -1}), motion::Error);
+}
+
+// With a flight (frames where no foot is down), a lower floor puts more of
+// the end residual there and less under the planted feet; floor 0 still
+// meets the decoded last frame, with a flight or without one.
+TEST(StanceRoot, ALowerResidualFloorMovesTheResidualIntoTheFlight) {
+  const torch::Tensor logits = RuleLogits();
+  torch::Tensor decoded = StraightRoot(WalkWindow());
+  // An end 30 cm beyond where the legs take the root.
+  decoded.select(2, kRootZ).narrow(1, 1, kFrames - 1) += torch::linspace(0.3 / (kFrames - 1), 0.3, kFrames - 1).unsqueeze(0);
+  const torch::Tensor start = decoded.narrow(1, 0, 1), middle = decoded.narrow(1, 1, kFrames - 1);
+  const torch::Tensor flight = torch::cat({logits.narrow(1, 0, 30), torch::full({1, 10, 4}, -20.0f)}, 1);
+  for (const torch::Tensor& l : {logits, flight}) {
+    const torch::Tensor out = StanceRoot(middle, start, l, {0.0, 0});
+    EXPECT_FALSE(out.isnan().any().item<bool>());
+    EXPECT_TRUE(torch::allclose(out.select(1, kFrames - 2).narrow(-1, kRootX, 3), decoded.select(1, kFrames - 1).narrow(-1, kRootX, 3),
+                                1e-4, 1e-4));
+  }
+  double speed[2];
+  const double floors[2] = {0.1, 0.0};
+  for (int i = 0; i < 2; ++i)
+    speed[i] = PlantedSpeed(torch::cat({start, StanceRoot(middle, start, flight, {floors[i], 0})}, 1), flight);
+  EXPECT_LT(speed[1], 0.8 * speed[0]) << "floor 0.1: " << speed[0] << " m/s, 0: " << speed[1];
+}
+
+// With floor 0 a residual lands where the head is least sure, one frame
+// here: a jump of the root there; smoothing spreads it over its neighbours.
+TEST(StanceRoot, SmoothingSpreadsAResidualThatWouldJump) {
+  torch::Tensor decoded = StraightRoot(WalkWindow());
+  decoded.select(2, kRootZ).narrow(1, 1, kFrames - 1) += torch::linspace(0.3 / (kFrames - 1), 0.3, kFrames - 1).unsqueeze(0);
+  const torch::Tensor start = decoded.narrow(1, 0, 1), middle = decoded.narrow(1, 1, kFrames - 1);
+  torch::Tensor logits = torch::full({1, kFrames - 1, motion::kFootSlotCount}, 20.0f);
+  logits.select(1, 20).fill_(-20.0f);  // one frame with no foot down
+  double jump[2];
+  for (int r = 0; r < 2; ++r) {
+    const torch::Tensor out = StanceRoot(middle, start, logits, {0.0, r * 3});
+    const torch::Tensor z = torch::cat({start, out}, 1).select(-1, kRootZ);
+    const torch::Tensor step = (z.narrow(1, 1, kFrames - 1) - z.narrow(1, 0, kFrames - 1)).abs();
+    jump[r] = step.max().item<double>();
+    EXPECT_TRUE(torch::allclose(out.select(1, kFrames - 2).narrow(-1, kRootX, 3), decoded.select(1, kFrames - 1).narrow(-1, kRootX, 3),
+                                1e-4, 1e-4));
+  }
+  EXPECT_GT(jump[0], 0.2) << "floor 0 without smoothing: the residual in one frame";
+  EXPECT_LT(jump[1], 0.4 * jump[0]) << "largest root step " << jump[0] << " m unsmoothed, " << jump[1] << " m over 7 frames";
+}
+
 // A model with the switch decodes only once it knows the features' units.
 TEST(StanceRoot, TheVaeNeedsItsFeatureStatistics) {
   VaeConfig c = test_models::TinyVaeConfig(VaeDecoder::kOwmCrossAttention, true, true);
@@ -156,4 +233,42 @@ TEST(StanceRoot, TheVaeNeedsItsFeatureStatistics) {
   EXPECT_TRUE(d.frames.narrow(-1, 0, c.feature_dim - 3).equal(e.narrow(-1, 0, c.feature_dim - 3)));
   EXPECT_TRUE(d.frames.select(-1, c.feature_dim - 2).equal(e.select(-1, c.feature_dim - 2)));
   EXPECT_FALSE(torch::allclose(d.frames, e));
+}
+
+// `ainb train vae --settings-only`: the shipped weights with other stance
+// settings, every tensor and the rest of the metadata as they were.
+TEST(StanceRoot, SettingsOnlyRewritesTheSettingsAndNothingElse) {
+  const std::string shipped = std::string(AINB_SOURCE_DIR) + "/assets/models/ainb_vae_t40.safetensors";
+  const std::string dir = ainb::test::ScratchDir("settings_only");
+  VaeTrainOptions o;
+  o.init = shipped;
+  o.out = dir + "/x.safetensors";
+  o.command_line = "ainb train vae --settings-only";
+  EXPECT_THROW(SetVaeDecodeSettings(o), motion::Error) << "nothing to set";
+  o.stance_residual_floor = 0.05;
+  o.stance_residual_smoothing = 3;
+  SetVaeDecodeSettings(o);
+  const ModelFile<VaeConfig> before = ReadModel<VaeConfig>(shipped), after = ReadModel<VaeConfig>(o.out);
+  EXPECT_DOUBLE_EQ(after.config.stance_residual_floor, 0.05);
+  EXPECT_EQ(after.config.stance_residual_smoothing, 3);
+  EXPECT_EQ(TensorFingerprint(after.file), TensorFingerprint(before.file));
+  for (const auto& [key, value] : before.file.metadata) {
+    if (key == "config" || key == "settings_command") continue;
+    EXPECT_EQ(after.file.metadata.at(key), value) << key;
+  }
+  EXPECT_EQ(after.file.metadata.at("settings_command"), o.command_line);
+  VaeConfig back = after.config;
+  back.stance_residual_floor = before.config.stance_residual_floor;
+  back.stance_residual_smoothing = before.config.stance_residual_smoothing;
+  EXPECT_EQ(back.ToJson(), before.config.ToJson()) << "only the stance settings changed";
+  // A model without a stance root has no such settings.
+  SafetensorsFile without = before.file;
+  VaeConfig c = before.config;
+  c.stance_root = false;
+  without.metadata["config"] = c.ToJson();
+  WriteSafetensors(dir + "/plain.safetensors", without);
+  o.init = dir + "/plain.safetensors";
+  o.out = dir + "/never.safetensors";
+  EXPECT_THROW(SetVaeDecodeSettings(o), motion::Error);
+  EXPECT_FALSE(std::filesystem::exists(o.out));
 }
