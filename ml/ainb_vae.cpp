@@ -57,11 +57,17 @@ VaeConfig VaeConfig::FromJson(const std::string& text, const std::string& what) 
   if (c.dim <= 0 || c.heads <= 0 || c.dim % c.heads || c.t_b <= 0 || c.t_s <= 0 || c.t_e <= 0 || c.latent <= 0)
     throw motion::Error(what + ": VAE config has impossible sizes");
   if (c.stance_root && !c.contact_head) throw motion::Error(what + ": VAE config has a stance root without a contact head");
-  if (!(c.stance_residual_floor >= 0.0 && c.stance_residual_floor <= 100.0) || c.stance_residual_smoothing < 0 ||
-      c.stance_residual_smoothing > kMaxStanceResidualSmoothing)
-    throw motion::Error(what + ": VAE config has a stance residual floor (0-100) or smoothing (0-" +
-                        std::to_string(kMaxStanceResidualSmoothing) + " frames) out of range");
+  if (const std::string problem = c.StanceSettingsProblem(); !problem.empty())
+    throw motion::Error(what + ": VAE config: " + problem);
   return c;
+}
+
+std::string VaeConfig::StanceSettingsProblem() const {
+  if (!(stance_residual_floor >= 0.0 && stance_residual_floor <= kMaxStanceResidualFloor))
+    return "stance residual floor must be 0-" + std::to_string(static_cast<int>(kMaxStanceResidualFloor));
+  if (stance_residual_smoothing < 0 || stance_residual_smoothing > kMaxStanceResidualSmoothing)
+    return "stance residual smoothing must be 0-" + std::to_string(kMaxStanceResidualSmoothing) + " frames";
+  return "";
 }
 
 ContextEncoderImpl::ContextEncoderImpl(const VaeConfig& c, bool causal_periodic_bias) : config(c), causal(causal_periodic_bias) {

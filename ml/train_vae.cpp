@@ -101,16 +101,9 @@ namespace {
 
 // The stance root's settings of `o` applied to `config` (those set).
 void ApplyStanceSettings(const VaeTrainOptions& o, VaeConfig& config) {
-  if (!std::isnan(o.stance_residual_floor)) {
-    if (!(o.stance_residual_floor >= 0.0 && o.stance_residual_floor <= 100.0))
-      throw motion::Error("train vae: --stance-residual-floor must be 0-100");
-    config.stance_residual_floor = o.stance_residual_floor;
-  }
-  if (o.stance_residual_smoothing >= 0) {
-    if (o.stance_residual_smoothing > kMaxStanceResidualSmoothing)
-      throw motion::Error("train vae: --stance-residual-smoothing must be 0-" + std::to_string(kMaxStanceResidualSmoothing));
-    config.stance_residual_smoothing = o.stance_residual_smoothing;
-  }
+  if (!std::isnan(o.stance_residual_floor)) config.stance_residual_floor = o.stance_residual_floor;
+  if (o.stance_residual_smoothing >= 0) config.stance_residual_smoothing = o.stance_residual_smoothing;
+  if (const std::string problem = config.StanceSettingsProblem(); !problem.empty()) throw motion::Error("train vae: " + problem);
 }
 
 }  // namespace

@@ -16,7 +16,9 @@ enum class VaeDecoder {
 // a model that has it (the evaluation report lists them as a departure).
 constexpr const char* kStanceRootCardName = "root X/Z from the planted feet (stance root, ml::StanceRoot; not in the paper)";
 
-// The most frames VaeConfig::stance_residual_smoothing may name.
+// The largest VaeConfig::stance_residual_floor and stance_residual_smoothing
+// (frames) a config may hold.
+constexpr double kMaxStanceResidualFloor = 100.0;
 constexpr int64_t kMaxStanceResidualSmoothing = 20;
 
 struct VaeConfig {
@@ -54,6 +56,9 @@ struct VaeConfig {
   // "ainb" / "ainb_mhsa" / "ainb_no_ofe".
   std::string VariantName() const;
   std::string ToJson() const;
+  // Empty when the stance root's settings are in range, else the reason
+  // (one line, naming the setting).
+  std::string StanceSettingsProblem() const;
   static VaeConfig FromJson(const std::string& json, const std::string& what);
 };
 

@@ -300,7 +300,7 @@ void AddTrainCommand(CLI::App& app, int argc, char** argv) {
   vae->add_option("--stance-residual-floor", a->stance_residual_floor,
                   std::string("The stance root's share of its end residual on every frame beyond the frames no foot is "
                               "sure to be down in (0 = only those; default: the --init model's, else ") + floor_text + ")")
-      ->check(FiniteNonNegative() & CLI::Range(0.0, 100.0));
+      ->check(FiniteNonNegative() & CLI::Range(0.0, ml::kMaxStanceResidualFloor));
   vae->add_option("--stance-residual-smoothing", a->stance_residual_smoothing,
                   "Half-width in frames of the moving average the stance root's per-frame residual shares go through, "
                   "so the residual does not jump the root in one frame (0 = none; default: the --init model's, else " +
