@@ -1,6 +1,7 @@
 #include "ml/predictor.h"
 
 #include <chrono>
+#include <cmath>
 #include <cstring>
 #include <cstdlib>
 #include <filesystem>
@@ -385,6 +386,20 @@ PredictedSample WithTargetPlaced(const PredictedSample& sample, const motion::Ta
   out.turn_deg = placement.turn_deg;
   out.distance_m = placement.distance_m;
   return out;
+}
+
+motion::TargetPlacement PlacementFor(const PredictedSample& sample, float turn_deg, float distance_m, motion::Gait gait) {
+  const int tr = LastTransitionSegment(sample);
+  if (tr < 0) throw motion::Error("placing the target: the sample has no transition followed by a target");
+  const PredictedSegment& ts = sample.segments[tr];
+  const PredictedSegment& gs = sample.segments[tr + 1];
+  motion::TargetPlacement p{std::isnan(turn_deg) ? sample.turn_deg : turn_deg, distance_m};
+  if (std::isnan(distance_m)) {
+    const bool as_made = sample.target_as_made && sample.target_as_made->FrameCount() == gs.count;
+    const motion::Clip target = as_made ? *sample.target_as_made : sample.clip.Slice(gs.first, gs.count);
+    p.distance_m = motion::DefaultPlacementDistanceM(gait, ts.count, p.turn_deg, motion::TransitionEndSpeeds(sample.clip, ts.first - 1, target));
+  }
+  return p;
 }
 
 Prediction Predictor::PredictChain(const motion::Clip& history, const std::vector<std::pair<std::string, motion::Gait>>& stages,

@@ -128,7 +128,8 @@ motion::FootLockResult LockSample(const PredictedSample& sample, const motion::F
                                   LockContactSource source = kDefaultLockContacts);
 
 // Whether every sample has the same frames before its last transition
-// (a one-stage prediction's samples do; a chain's do not).
+// (a one-stage prediction's samples do, and those of Continue, which all
+// continue one sample; PredictChain's do not).
 bool SharedHistory(const std::vector<PredictedSample>& samples);
 // The sample's last transition segment (index into segments) when a target
 // follows it, else -1.
@@ -139,6 +140,13 @@ int LastTransitionSegment(const PredictedSample& sample);
 // as they were, for Predictor::Retransition to regenerate. Throws
 // motion::Error when the sample has no transition followed by a target.
 PredictedSample WithTargetPlaced(const PredictedSample& sample, const motion::TargetPlacement& placement);
+// The placement a prediction with these settings gives the sample's last
+// target, as Predict places it: turn_deg NaN = the sample's own turn (a
+// drawn turn stays), distance_m NaN = the default distance for `gait`
+// (motion::DefaultPlacementDistanceM from the ends' speeds and the turn), so
+// that a target moved with WithTargetPlaced to it is where a prediction at
+// those settings puts it. Throws motion::Error as WithTargetPlaced does.
+motion::TargetPlacement PlacementFor(const PredictedSample& sample, float turn_deg, float distance_m, motion::Gait gait);
 
 struct Prediction {
   std::vector<PredictedSample> samples;
@@ -194,7 +202,7 @@ class Predictor {
                                        const PredictOptions& options) = 0;
   // New transitions for every sample (as Retransition), targets kept: one
   // batch through the transition model when the samples share their history
-  // (a one-stage prediction; the noise is `seed`'s and the diversity
+  // (SharedHistory; the noise is `seed`'s and the diversity
   // sampler's latents are spread over the samples as in Predict), else
   // Retransition(sample i, gait, seed + i). Deterministic for the same input.
   virtual std::vector<PredictedSample> RetransitionAll(const std::vector<PredictedSample>& samples, motion::Gait gait,

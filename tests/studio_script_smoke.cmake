@@ -1,7 +1,8 @@
 # The studio's scripted mode drives the real UI: load -> predict -> scrub ->
 # compare -> export (glb whole and per segment, BVH, screenshot, filmstrip,
 # session) -> validator; then the saved session reopens and re-predicts the
-# same samples; then bad scripts fail with a message naming the line.
+# same samples, a target move and a chain's last-stage move reopen as shown;
+# then bad scripts fail with a message naming the line.
 # WINDOW=1 runs in a GLFW window under Xvfb instead of OSMesa.
 file(REMOVE_RECURSE ${OUT})
 file(MAKE_DIRECTORY ${OUT})
@@ -14,6 +15,22 @@ if(WINDOW)
 else()
   set(run ${STUDIO} --headless)
 endif()
+# Opens SESSION, lets its prediction re-run and exports NAME.glb; fails
+# unless that is EXPECTED_GLB byte for byte (the frames that were shown).
+function(expect_reopens session expected_glb name)
+  file(WRITE ${OUT}/${name}.txt "wait\nexpect_state done\nexport_glb ${OUT}/${name}.glb\n")
+  execute_process(COMMAND ${run} --session ${session} --script ${OUT}/${name}.txt
+                  RESULT_VARIABLE rc OUTPUT_VARIABLE out ERROR_VARIABLE err TIMEOUT 300)
+  file(SHA256 ${expected_glb} want)
+  if(rc EQUAL 0)
+    file(SHA256 ${OUT}/${name}.glb got)
+  endif()
+  if(NOT rc EQUAL 0 OR NOT want STREQUAL got)
+    message(FATAL_ERROR "${session} does not reopen to the frames of ${expected_glb} (${rc}): ${out} ${err}\n"
+                        "reproduce: ${STUDIO} --headless --session ${session} --script ${OUT}/${name}.txt")
+  endif()
+endfunction()
+
 file(WRITE ${OUT}/smoke.txt "
 load builtin
 now 120
@@ -43,6 +60,7 @@ chain bow Step
 wait
 expect_samples 3
 export_glb ${OUT}/chain.glb
+save ${OUT}/chain.json
 ")
 execute_process(COMMAND ${run} --script ${OUT}/smoke.txt --stats ${OUT}/stats.json
                 RESULT_VARIABLE rc OUTPUT_VARIABLE out ERROR_VARIABLE err TIMEOUT 300)
@@ -82,17 +100,8 @@ if(NOT irc EQUAL 0 OR NOT iout MATCHES "frames +221 at 30 fps")
 endif()
 
 # Reopening the session re-runs the prediction with its seeds.
-file(WRITE ${OUT}/reopen.txt "wait\nexpect_samples 3\nexpect_state done\nexport_glb ${OUT}/reopened.glb\n")
-execute_process(COMMAND ${run} --session ${OUT}/session.json --script ${OUT}/reopen.txt
-                RESULT_VARIABLE rc OUTPUT_VARIABLE out ERROR_VARIABLE err TIMEOUT 300)
-if(NOT rc EQUAL 0)
-  message(FATAL_ERROR "reopening the session failed (${rc}): ${out} ${err}")
-endif()
+expect_reopens(${OUT}/session.json ${OUT}/sample.glb reopened)
 file(SHA256 ${OUT}/sample.glb h1)
-file(SHA256 ${OUT}/reopened.glb h2)
-if(NOT h1 STREQUAL h2)
-  message(FATAL_ERROR "the reopened session's sample differs from the saved one (not deterministic)")
-endif()
 
 # A live target move (Ctrl+drag, here `place`): a sequence of ground points,
 # each superseding the last job; only the transitions are regenerated with
@@ -110,13 +119,28 @@ file(SHA256 ${OUT}/moved.glb hm)
 if(moved_auto OR moved_seed EQUAL 0 OR hm STREQUAL h1)
   message(FATAL_ERROR "the move did not change the placement and transitions: ${moved}")
 endif()
-file(WRITE ${OUT}/moved_reopen.txt "wait\nexpect_state done\nexport_glb ${OUT}/moved_reopened.glb\n")
-execute_process(COMMAND ${run} --session ${OUT}/moved.json --script ${OUT}/moved_reopen.txt
+expect_reopens(${OUT}/moved.json ${OUT}/moved.glb moved_reopened)
+
+# A chain reopens to the frames it showed; its last stage moves live (`set
+# turn`, as the Turn control), the first stage's placement is kept, and the
+# moved chain reopens to the same frames too.
+expect_reopens(${OUT}/chain.json ${OUT}/chain.glb chain_reopened)
+file(SHA256 ${OUT}/chain.glb hc)
+file(WRITE ${OUT}/chain_move.txt "wait\nset turn 30\nset distance 1.2\nwait\nexpect_state done\nexport_glb ${OUT}/chain_moved.glb\nsave ${OUT}/chain_moved.json\n")
+execute_process(COMMAND ${run} --session ${OUT}/chain.json --script ${OUT}/chain_move.txt
                 RESULT_VARIABLE rc OUTPUT_VARIABLE out ERROR_VARIABLE err TIMEOUT 300)
-file(SHA256 ${OUT}/moved_reopened.glb hm2)
-if(NOT rc EQUAL 0 OR NOT hm STREQUAL hm2)
-  message(FATAL_ERROR "the moved session does not reopen to the same frames (${rc}): ${out} ${err}")
+if(NOT rc EQUAL 0)
+  message(FATAL_ERROR "moving the chain's last stage failed (${rc}): ${out} ${err}\nreproduce: ${STUDIO} --headless --session ${OUT}/chain.json --script ${OUT}/chain_move.txt")
 endif()
+file(READ ${OUT}/chain_moved.json chain_moved)
+string(JSON first_turn GET "${chain_moved}" turn_deg)
+string(JSON last_turn GET "${chain_moved}" chain 0 turn_deg)
+string(JSON last_seed GET "${chain_moved}" chain 0 transition_seed)
+file(SHA256 ${OUT}/chain_moved.glb hcm)
+if(NOT first_turn MATCHES "^90(\\.0*)?$" OR NOT last_turn MATCHES "^30(\\.0*)?$" OR last_seed EQUAL 0 OR hcm STREQUAL hc)
+  message(FATAL_ERROR "the chain's last stage did not move alone: ${chain_moved}")
+endif()
+expect_reopens(${OUT}/chain_moved.json ${OUT}/chain_moved.glb chain_moved_reopened)
 
 # The foot lock (on by default) changes what is shown and exported; off, the
 # export is the models' raw frames, and the session records the choice.

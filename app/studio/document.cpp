@@ -121,11 +121,13 @@ void StudioDocument::Set(const std::string& k, const std::string& val) {
     if (val != "auto") s.guidance = InRange(kGuidanceRange, static_cast<float>(NumberOrThrow(k, val)), k, val);
     s.auto_guidance = val == "auto";
   } else if (k == "turn") {
-    if (val != "random") s.turn_deg = InRange(kTurnRange, static_cast<float>(NumberOrThrow(k, val)), k, val);
-    s.random_turn = val == "random";
+    StagePlacement& p = s.LastPlacement();
+    if (val != "random") p.turn_deg = InRange(kTurnRange, static_cast<float>(NumberOrThrow(k, val)), k, val);
+    p.random_turn = val == "random";
   } else if (k == "distance") {
-    if (val != "auto") s.distance_m = InRange(kDistanceRange, static_cast<float>(NumberOrThrow(k, val)), k, val);
-    s.auto_distance = val == "auto";
+    StagePlacement& p = s.LastPlacement();
+    if (val != "auto") p.distance_m = InRange(kDistanceRange, static_cast<float>(NumberOrThrow(k, val)), k, val);
+    p.auto_distance = val == "auto";
   } else if (k == "sampler") s.use_sampler = OnOff(k, val);
   else if (k == "foot_lock") SetFootLock(OnOff(k, val));
   else throw motion::Error("unknown setting '" + k + "'");
@@ -172,11 +174,9 @@ bool StudioDocument::ApplyResult(JobOutput out) {
     session_.chosen_sample = 0;
   } else if (out.kind == JobOutput::Kind::kPlaceTarget) {
     // The placement the job used (the session may have moved on since: a
-    // newer job is then queued and will replace this result).
-    session_.turn_deg = out.request.turn_deg;
-    session_.random_turn = false;
-    session_.distance_m = out.request.distance_m;
-    session_.auto_distance = false;
+    // newer job is then queued and will replace this result); a chained
+    // stage's comes with the chain below.
+    session_.placement = out.request.placement;
   }
   session_.chain = out.request.chain;
   session_.transition_seed = out.request.transition_seed;
@@ -203,46 +203,64 @@ void StudioDocument::ApplyFootLock() {
   if (prediction_ && session_.foot_lock)
     for (ml::PredictedSample& s : prediction_->samples) {
       s.clip = ml::LockSample(s).clip;
-      s.transition_sliding = motion::AnalyzeContacts(s.clip.Slice(s.history_frames, s.transition_frames)).stats;
+      // The last transition's, as the model reports it (a chain's last stage).
+      const int tr = ml::LastTransitionSegment(s);
+      if (tr >= 0) s.transition_sliding = motion::AnalyzeContacts(s.clip.Slice(s.segments[tr].first, s.segments[tr].count)).stats;
     }
   RebuildDisplay();
 }
 
 bool StudioDocument::CanPlaceTarget() const {
-  if (!raw_prediction_ || !session_.chain.empty()) return false;
+  if (!raw_prediction_ || !ml::SharedHistory(raw_prediction_->samples)) return false;
   for (const ml::PredictedSample& s : raw_prediction_->samples)
     if (ml::LastTransitionSegment(s) < 0) return false;
   return true;
 }
 
-bool StudioDocument::PlaceTargetAt(const glm::vec3& ground_point) {
+std::pair<const motion::Clip*, int> StudioDocument::PlacementBase() const {
+  if (!session_.chain.empty() && CanPlaceTarget()) {
+    // A chain's samples share every frame before their last transition (in
+    // the source's world frame, as the history is).
+    const ml::PredictedSample& s = raw_prediction_->samples[0];
+    return {&s.clip, s.segments[ml::LastTransitionSegment(s)].first - 1};
+  }
   const auto [first, count] = HistoryRange();
-  const int last = first + count - 1;
-  motion::TargetPlacement p = motion::PlacementThrough(source_->RootTranslation(last), motion::RootHeadingRad(*source_, last), ground_point);
+  return {source_.get(), first + count - 1};
+}
+
+glm::vec3 StudioDocument::PlacementOrigin() const {
+  const auto [clip, last] = PlacementBase();
+  return clip->RootTranslation(last);
+}
+
+bool StudioDocument::PlaceTargetAt(const glm::vec3& ground_point) {
+  const auto [clip, last] = PlacementBase();
+  motion::TargetPlacement p = motion::PlacementThrough(clip->RootTranslation(last), motion::RootHeadingRad(*clip, last), ground_point);
   p.distance_m = std::min(p.distance_m, kDistanceRange.hi);
-  if (!session_.random_turn && !session_.auto_distance && std::fabs(p.turn_deg - session_.turn_deg) < 0.1f &&
-      std::fabs(p.distance_m - session_.distance_m) < 1e-3f)
+  StagePlacement& sp = session_.LastPlacement();
+  if (!sp.random_turn && !sp.auto_distance && std::fabs(p.turn_deg - sp.turn_deg) < 0.1f &&
+      std::fabs(p.distance_m - sp.distance_m) < 1e-3f)
     return false;
-  session_.turn_deg = p.turn_deg;
-  session_.random_turn = false;
-  session_.auto_distance = false;
-  session_.distance_m = p.distance_m;
+  sp.turn_deg = p.turn_deg;
+  sp.random_turn = false;
+  sp.auto_distance = false;
+  sp.distance_m = p.distance_m;
   MarkDirty();
   return true;
 }
 
 motion::PlacedStart StudioDocument::PlacementPreview(int transition_frames) const {
-  const auto [first, count] = HistoryRange();
-  const float turn = session_.random_turn ? 0.0f : session_.turn_deg;
+  const auto [clip, last] = PlacementBase();
+  const StagePlacement& sp = session_.LastPlacement();
+  const float turn = sp.random_turn ? 0.0f : sp.turn_deg;
   // Before predicting, the targets' start speeds are not known yet: the
   // gait's stands in for them, so each sample's start lies near the arrow.
-  const int last = first + count - 1;
   motion::PlacementSpeeds ends;
-  ends.history_m_s = motion::HistoryEndSpeedMS(*source_, last, first);
-  const float dist = session_.auto_distance
-                         ? motion::DefaultPlacementDistanceM(GaitOrThrow(session_.gait), transition_frames, turn, ends)
-                         : session_.distance_m;
-  return motion::PlacementStartAfter(*source_, last, {turn, dist});
+  ends.history_m_s = motion::HistoryEndSpeedMS(*clip, last, clip == source_.get() ? HistoryRange().first : 0);
+  const float dist = sp.auto_distance
+                         ? motion::DefaultPlacementDistanceM(GaitOrThrow(session_.LastGait()), transition_frames, turn, ends)
+                         : sp.distance_m;
+  return motion::PlacementStartAfter(*clip, last, {turn, dist});
 }
 
 // ------------------------------------------------------------------ display

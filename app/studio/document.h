@@ -104,17 +104,22 @@ class StudioDocument {
   bool ApplyResult(JobOutput out);
   void SetFootLock(bool on);
   // Whether moving the target keeps the targets and regenerates only the
-  // transitions: a one-stage prediction exists.
+  // transitions: a prediction exists whose samples share every frame before
+  // their last transition (one stage, or a chain continuing one sample).
   bool CanPlaceTarget() const;
-  // The placement that puts the target's start at `ground_point`, relative
-  // to the history's last frame; sets the session's turn and distance (turn
-  // no longer random, distance no longer automatic). Returns false (nothing
-  // changed) when the point gives the same placement to 1 mm and 0.1 degree.
+  // The placement that puts the last stage's target start at
+  // `ground_point`, relative to the frame before its transition (the
+  // history's last frame without a chain); sets that stage's turn and
+  // distance (StudioSession::LastPlacement: turn no longer random, distance
+  // no longer automatic). Returns false (nothing changed) when the point
+  // gives the same placement to 1 mm and 0.1 degree.
   bool PlaceTargetAt(const glm::vec3& ground_point);
-  // The placement arrow's start and end (where the target's first root goes
-  // and its heading) for the current settings; transition_frames is the
-  // transition model's.
+  // The placement arrow's start and end (where the last stage's target's
+  // first root goes and its heading) for the current settings;
+  // transition_frames is the transition model's.
   motion::PlacedStart PlacementPreview(int transition_frames) const;
+  // The root the last stage is placed from (the arrow's tail).
+  glm::vec3 PlacementOrigin() const;
 
   // ---- display ----
   const std::vector<DisplaySample>& Display() const { return display_; }
@@ -142,6 +147,10 @@ class StudioDocument {
   void RebuildDisplay();
   void RebuildCompare();
   void ApplyFootLock();  // prediction_ from raw_prediction_, then the display
+  // The clip and frame the last stage is placed after: the history's last
+  // frame of the source, or with a chain the frame before the samples' last
+  // transition.
+  std::pair<const motion::Clip*, int> PlacementBase() const;
 
   std::unique_ptr<motion::Clip> source_;
   std::unique_ptr<renderer::PreparedClip> source_prepared_;

@@ -7,6 +7,15 @@
 #include "motion/error.h"
 
 namespace ainb::studio {
+namespace {
+
+// A stage's placement as the predictor's options (NaN = drawn / automatic).
+void PlaceAs(ml::PredictOptions& o, const StagePlacement& p) {
+  o.turn_deg = p.random_turn ? NAN : p.turn_deg;
+  o.distance_m = p.auto_distance ? NAN : p.distance_m;
+}
+
+}  // namespace
 
 PredictionJobs::PredictionJobs(std::unique_ptr<ml::Predictor> predictor, std::string status, bool low_priority)
     : predictor_(std::move(predictor)), status_(std::move(status)), worker_(std::make_unique<JobWorker<JobOutput>>(low_priority)) {
@@ -43,8 +52,7 @@ ml::PredictOptions PredictionJobs::OptionsFor(const StudioSession& s) const {
   // A fixed scale only applies to a model trained for guidance.
   o.guidance = s.auto_guidance || !(predictor_ && predictor_->SupportsGuidance()) ? NAN : s.guidance;
   o.seed = s.seed;
-  o.turn_deg = s.random_turn ? NAN : s.turn_deg;
-  o.distance_m = s.auto_distance ? NAN : s.distance_m;
+  PlaceAs(o, s.placement);
   o.use_sampler = s.use_sampler;
   return o;
 }
@@ -85,8 +93,13 @@ void PredictionJobs::StartPredict(StudioDocument& doc, bool restores_session) {
     for (const ChainedStage& st : request.chain) {
       ml::PredictOptions co = o;
       co.seed = st.seed;
+      PlaceAs(co, st.placement);
       const int from = std::min<int>(st.from_sample, static_cast<int>(pred.samples.size()) - 1);
       ml::Prediction next = p->Continue(pred.samples[from], st.action, GaitOrThrow(st.gait), co);
+      if (!st.transition_gait.empty() || st.transition_seed > 0) {
+        const motion::Gait g = GaitOrThrow(st.transition_gait.empty() ? st.gait : st.transition_gait);
+        next.samples = p->RetransitionAll(next.samples, g, st.transition_seed, co);
+      }
       next.mdm_ms += pred.mdm_ms;
       next.vae_ms += pred.vae_ms;
       pred = std::move(next);
@@ -100,12 +113,14 @@ void PredictionJobs::StartRetransition(StudioDocument& doc, const std::string& g
   if (!doc.HasPrediction()) throw motion::Error("no prediction to make new transitions for");
   if (!gait.empty()) GaitOrThrow(gait);  // validates before the job
   StudioSession request = doc.Session();
-  request.transition_seed = request.transition_seed + 1000 + request.seed;  // a new z
-  request.transition_gait = gait;
+  // The last stage's transitions (a chain's last, else the first stage's).
+  uint64_t& seed = request.LastTransitionSeed();
+  seed = seed + 1000 + request.LastSeed();  // a new z
+  request.LastTransitionGait() = gait;
   const ml::Prediction current = doc.RawPrediction();  // the models' own targets, re-locked after
-  const motion::Gait g = GaitOrThrow(gait.empty() ? request.gait : gait);
+  const motion::Gait g = GaitOrThrow(gait.empty() ? request.LastGait() : gait);
   ml::Predictor* p = predictor_.get();
-  StartJob(JobOutput::Kind::kRetransition, doc, request, [p, current, g, seed = request.transition_seed](const ml::PredictOptions& o) {
+  StartJob(JobOutput::Kind::kRetransition, doc, request, [p, current, g, seed](const ml::PredictOptions& o) {
     ml::Prediction pred = current;
     pred.samples = p->RetransitionAll(current.samples, g, seed, o);
     return pred;
@@ -118,34 +133,43 @@ void PredictionJobs::StartChain(StudioDocument& doc, const std::string& action, 
   predictor_->RequireAction(action);
   GaitOrThrow(gait);
   StudioSession request = doc.Session();
-  const ChainedStage st{action, gait, request.seed + 7919ull * (request.chain.size() + 1), request.chosen_sample};
+  // Placed as the controls say now (the last stage's placement).
+  const ChainedStage st{action, gait, request.seed + 7919ull * (request.chain.size() + 1), request.chosen_sample,
+                        request.LastPlacement()};
   request.chain.push_back(st);
-  const ml::PredictedSample from = doc.Prediction().samples[request.chosen_sample];
+  // The models' own frames, as a reopened session continues them (the foot
+  // lock then runs over the whole chain, as over any prediction).
+  const ml::PredictedSample from = doc.RawPrediction().samples[request.chosen_sample];
   ml::Predictor* p = predictor_.get();
   StartJob(JobOutput::Kind::kChain, doc, request, [p, from, st](const ml::PredictOptions& o) {
     ml::PredictOptions co = o;
     co.seed = st.seed;
+    PlaceAs(co, st.placement);
     return p->Continue(from, st.action, GaitOrThrow(st.gait), co);
   });
 }
 
 void PredictionJobs::StartPlaceTarget(StudioDocument& doc) {
   RequireModels();
-  if (!doc.CanPlaceTarget()) throw motion::Error("moving the target needs a one-stage prediction (not a chain)");
+  if (!doc.CanPlaceTarget()) throw motion::Error("moving the target needs a prediction whose samples share their last transition's start");
   StudioSession request = doc.Session();
-  if (request.transition_seed == 0) request.transition_seed = 1000 + request.seed;  // then kept over the whole drag
+  // The last stage's targets (a chain's last, else the first stage's).
+  uint64_t& seed = request.LastTransitionSeed();
+  if (seed == 0) seed = 1000 + request.LastSeed();  // then kept over the whole drag
   const ml::Prediction current = doc.RawPrediction();
+  ml::PredictOptions at;
+  PlaceAs(at, request.LastPlacement());
+  const motion::Gait stage_gait = GaitOrThrow(request.LastGait());
   std::vector<ml::PredictedSample> placed;
-  for (const ml::PredictedSample& s : current.samples) {
-    // Automatic distance: each sample keeps the one it was placed at.
-    const motion::TargetPlacement at{request.random_turn ? s.turn_deg : request.turn_deg,
-                                     request.auto_distance ? s.distance_m : request.distance_m};
-    placed.push_back(ml::WithTargetPlaced(s, at));
-  }
-  const motion::Gait g = GaitOrThrow(request.transition_gait.empty() ? request.gait : request.transition_gait);
+  for (const ml::PredictedSample& s : current.samples)
+    // A drawn turn stays each sample's own, an automatic distance is the
+    // one a prediction at the new turn gives: the reopened session's.
+    placed.push_back(ml::WithTargetPlaced(s, ml::PlacementFor(s, at.turn_deg, at.distance_m, stage_gait)));
+  const std::string& tg = request.LastTransitionGait();
+  const motion::Gait g = tg.empty() ? stage_gait : GaitOrThrow(tg);
   ml::Predictor* p = predictor_.get();
   StartJob(JobOutput::Kind::kPlaceTarget, doc, request,
-           [p, current, placed = std::move(placed), g, seed = request.transition_seed](const ml::PredictOptions& o) {
+           [p, current, placed = std::move(placed), g, seed](const ml::PredictOptions& o) {
              ml::Prediction pred = current;
              pred.samples = p->RetransitionAll(placed, g, seed, o);
              return pred;

@@ -43,14 +43,17 @@ class PredictionJobs {
   // Throws motion::Error when there are no models, no prediction to work on
   // (retransition, chain, place target) or a bad setting (short history).
   void StartPredict(StudioDocument& doc) { StartPredict(doc, false); }
-  // New transitions for every sample, targets kept; gait "" = the session's.
+  // New transitions for every sample's last stage, targets kept; gait "" =
+  // the stage's own. Recorded in that stage (StudioSession::LastTransitionSeed).
   void StartRetransition(StudioDocument& doc, const std::string& gait);
-  // One more stage after the chosen sample.
+  // One more stage after the chosen sample (the models' own frames), placed
+  // as the controls say now (StudioSession::LastPlacement).
   void StartChain(StudioDocument& doc, const std::string& action, const std::string& gait);
-  // The live move: every sample's target placed at the session's turn and
-  // distance (its own motion kept, ml::WithTargetPlaced), then only the
-  // transitions regenerated, with the session's transition seed (set now if
-  // it was 0) so that reopening the session makes the same frames.
+  // The live move: every sample's last target placed at the last stage's
+  // turn and distance (its own motion kept, ml::PlacementFor and
+  // ml::WithTargetPlaced), then only those transitions regenerated, with the
+  // stage's transition seed (set now if it was 0) so that reopening the
+  // session makes the same frames.
   void StartPlaceTarget(StudioDocument& doc);
 
   // Loads a source / opens a session, cancelling any running job first; a

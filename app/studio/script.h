@@ -6,7 +6,9 @@
 //   load PATH|builtin        now FRAME               history FRAMES
 //   set KEY VALUE            (action, gait, samples, seed, steps, eta E, turn DEG|random,
 //                             distance M|auto, sampler on|off, guidance S|auto,
-//                             foot_lock on|off)
+//                             foot_lock on|off; with a prediction shown, turn and
+//                             distance move its last stage's targets, as the
+//                             panel's controls do)
 //   predict                  wait                    cancel
 //   retransition [GAIT]      chain ACTION GAIT
 //   place X Z                (the target's start moved to this ground point, metres,

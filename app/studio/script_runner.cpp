@@ -68,6 +68,8 @@ void ScriptRunner::Run(const ScriptCommand& c) {
       doc_.MarkDirty();
     } else {
       doc_.Set(c.args[0], c.args[1]);
+      // As the Turn / Distance controls: a prediction's last stage moves live.
+      if ((c.args[0] == "turn" || c.args[0] == "distance") && doc_.CanPlaceTarget()) jobs_.StartPlaceTarget(doc_);
     }
   } else if (v == "predict") jobs_.StartPredict(doc_);
   else if (v == "wait") waiting_ = true, jobs_.Poll(doc_);

@@ -44,14 +44,33 @@ void CheckSetting(const SettingRange<T>& r, T v, const std::string& what, const 
   throw motion::Error(what + ": '" + key + "' must be " + r.Text() + " (got " + got.str() + ")");
 }
 
+void CheckPlacement(const StagePlacement& p, const std::string& what, const char* turn_key, const char* distance_key) {
+  CheckSetting(kTurnRange, p.turn_deg, what, turn_key);
+  CheckSetting(kDistanceRange, p.distance_m, what, distance_key);
+}
+
+// The placement's keys, in the session's top level and in each chained stage.
+void WritePlacement(json& j, const StagePlacement& p) {
+  j["random_turn"] = p.random_turn;
+  j["turn_deg"] = p.turn_deg;
+  j["auto_distance"] = p.auto_distance;
+  j["distance_m"] = p.distance_m;
+}
+void ReadPlacement(const json& j, StagePlacement& p, const std::string& what) {
+  Read(j, "random_turn", p.random_turn, what);
+  Read(j, "turn_deg", p.turn_deg, what);
+  Read(j, "auto_distance", p.auto_distance, what);
+  Read(j, "distance_m", p.distance_m, what);
+}
+
 void CheckSettingRanges(const StudioSession& s, const std::string& what) {
   CheckSetting(kHistoryFramesRange, s.history_frames, what, "history_frames");
   CheckSetting(kSamplesRange, s.samples, what, "samples");
   CheckSetting(kStepsRange, s.diffusion_steps, what, "diffusion_steps");
   CheckSetting(kEtaRange, s.ddim_eta, what, "ddim_eta");
   CheckSetting(kGuidanceRange, s.guidance, what, "guidance");
-  CheckSetting(kTurnRange, s.turn_deg, what, "turn_deg");
-  CheckSetting(kDistanceRange, s.distance_m, what, "distance_m");
+  CheckPlacement(s.placement, what, "turn_deg", "distance_m");
+  for (const ChainedStage& c : s.chain) CheckPlacement(c.placement, what, "chain turn_deg", "chain distance_m");
 }
 
 }  // namespace
@@ -80,10 +99,6 @@ std::string SessionToJson(const StudioSession& s) {
             {"ddim_eta", s.ddim_eta},
             {"auto_guidance", s.auto_guidance},
             {"guidance", s.guidance},
-            {"random_turn", s.random_turn},
-            {"turn_deg", s.turn_deg},
-            {"auto_distance", s.auto_distance},
-            {"distance_m", s.distance_m},
             {"use_sampler", s.use_sampler},
             {"foot_lock", s.foot_lock},
             {"transition_seed", s.transition_seed},
@@ -92,9 +107,18 @@ std::string SessionToJson(const StudioSession& s) {
             {"chosen_sample", s.chosen_sample},
             {"show_all_samples", s.show_all_samples},
             {"compare", s.compare}};
+  WritePlacement(j, s.placement);
   j["chain"] = json::array();
-  for (const ChainedStage& c : s.chain)
-    j["chain"].push_back({{"action", c.action}, {"gait", c.gait}, {"seed", c.seed}, {"from_sample", c.from_sample}});
+  for (const ChainedStage& c : s.chain) {
+    json st = {{"action", c.action},
+               {"gait", c.gait},
+               {"seed", c.seed},
+               {"from_sample", c.from_sample},
+               {"transition_seed", c.transition_seed},
+               {"transition_gait", c.transition_gait}};
+    WritePlacement(st, c.placement);
+    j["chain"].push_back(st);
+  }
   return motion::JsonText(j) + "\n";
 }
 
@@ -120,10 +144,7 @@ StudioSession SessionFromJson(const std::string& text, const std::string& what) 
   Read(j, "ddim_eta", s.ddim_eta, what);
   Read(j, "auto_guidance", s.auto_guidance, what);
   Read(j, "guidance", s.guidance, what);
-  Read(j, "random_turn", s.random_turn, what);
-  Read(j, "turn_deg", s.turn_deg, what);
-  Read(j, "auto_distance", s.auto_distance, what);
-  Read(j, "distance_m", s.distance_m, what);
+  ReadPlacement(j, s.placement, what);
   Read(j, "use_sampler", s.use_sampler, what);
   Read(j, "foot_lock", s.foot_lock, what);
   Read(j, "transition_seed", s.transition_seed, what);
@@ -140,7 +161,14 @@ StudioSession SessionFromJson(const std::string& text, const std::string& what) 
       Read(c, "gait", st.gait, what);
       Read(c, "seed", st.seed, what);
       Read(c, "from_sample", st.from_sample, what);
+      // Files from before stages kept their own placement: they were placed
+      // as the session's settings said.
+      st.placement = s.placement;
+      ReadPlacement(c, st.placement, what);
+      Read(c, "transition_seed", st.transition_seed, what);
+      Read(c, "transition_gait", st.transition_gait, what);
       CheckGait(st.gait, what, "chain gait");
+      if (!st.transition_gait.empty()) CheckGait(st.transition_gait, what, "chain transition_gait");
       CheckRange(st.from_sample >= 0 && st.from_sample < 32, what, "'chain from_sample' must be 0..31");
       s.chain.push_back(st);
     }

@@ -12,13 +12,26 @@
 
 namespace ainb::studio {
 
+// Where a stage's targets go, relative to the frame before its transition
+// (motion/placement.h): the ranges are kTurnRange and kDistanceRange below.
+struct StagePlacement {
+  bool random_turn = false;    // true: each sample draws its heading change
+  float turn_deg = 0.0f;       // target heading change (when !random_turn)
+  bool auto_distance = true;   // distance from the ends' speeds (the gait's as a floor) and the turn (motion::DefaultPlacementDistanceM)
+  float distance_m = 1.6f;     // when !auto_distance
+};
+
 // A stage chained after the prediction: continues sample `from_sample` of
-// the stage before it.
+// the stage before it, placed and (when regenerated) transitioned as its own
+// fields say, so that reopening a session makes the frames it showed.
 struct ChainedStage {
   std::string action;       // future action (model vocabulary)
   std::string gait = "Walk";  // Walk / Jog / Run / Step
   uint64_t seed = 1;
   int from_sample = 0;
+  StagePlacement placement;  // a session file without it: the session's own
+  uint64_t transition_seed = 0;  // > 0: its transitions regenerated with this seed
+  std::string transition_gait;   // non-empty: regenerated with this gait
 };
 
 // A setting's closed range. Contains() is false for NaN.
@@ -56,19 +69,25 @@ struct StudioSession {
   float ddim_eta = static_cast<float>(ml::kDefaultDdimEta);
   bool auto_guidance = true;   // the MDM's default classifier-free guidance scale
   float guidance = 1.5f;       // when !auto_guidance, kGuidanceRange (1 = none)
-  bool random_turn = false;    // true: each sample draws its heading change
-  float turn_deg = 0.0f;       // target heading change, kTurnRange (when !random_turn)
-  bool auto_distance = true;   // distance from the ends' speeds (the gait's as a floor) and the turn (motion::DefaultPlacementDistanceM)
-  float distance_m = 1.6f;     // when !auto_distance, kDistanceRange
+  StagePlacement placement;    // the first stage's
   bool use_sampler = true;     // the diversity sampler, when one is loaded
   bool foot_lock = true;       // planted feet held after the history (motion/foot_lock.h)
-  uint64_t transition_seed = 0;  // > 0: transitions regenerated with this seed (targets kept)
-  std::string transition_gait;   // non-empty: transitions regenerated with this gait
+  uint64_t transition_seed = 0;  // > 0: the first stage's transitions regenerated with this seed (targets kept)
+  std::string transition_gait;   // non-empty: ... regenerated with this gait
   std::vector<ChainedStage> chain;
   bool has_prediction = false; // re-run the prediction on open
   int chosen_sample = 0;
   bool show_all_samples = false;
   std::string compare = "none";  // none / interp / inertialization
+
+  // The last stage (the last chained one, else the first): the one the
+  // placement controls, a live target move and new transitions act on.
+  StagePlacement& LastPlacement() { return chain.empty() ? placement : chain.back().placement; }
+  const StagePlacement& LastPlacement() const { return chain.empty() ? placement : chain.back().placement; }
+  uint64_t& LastTransitionSeed() { return chain.empty() ? transition_seed : chain.back().transition_seed; }
+  std::string& LastTransitionGait() { return chain.empty() ? transition_gait : chain.back().transition_gait; }
+  const std::string& LastGait() const { return chain.empty() ? gait : chain.back().gait; }
+  uint64_t LastSeed() const { return chain.empty() ? seed : chain.back().seed; }
 };
 
 // Throws motion::Error when a value is outside its range (NaN included): a

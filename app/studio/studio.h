@@ -96,7 +96,7 @@ class Studio : public ScriptHost {
       ShowError(e.what());
     }
   }
-  // A live edit of the target's placement: with a one-stage prediction, only
+  // A live edit of the last stage's placement (CanPlaceTarget): only
   // its transitions are regenerated (superseding a running job).
   void PlacementChanged();
 

@@ -112,17 +112,22 @@ void Studio::DrawPredictPanel() {
       ImGui::SetTooltip("Classifier-free guidance: higher follows the action more closely, lower varies more (1 = none).");
     if (!session.auto_guidance && ImGui::SliderFloat("Guidance", &session.guidance, kGuidanceRange.lo, kGuidanceRange.hi, "%.1f")) doc_.MarkDirty();
   }
-  if (ImGui::Checkbox("Random heading change", &session.random_turn)) doc_.MarkDirty();
+  // The last stage's placement (a chain's last stage, else the prediction's).
+  StagePlacement& placement = session.LastPlacement();
+  if (ImGui::Checkbox("Random heading change", &placement.random_turn)) doc_.MarkDirty();
   // With a prediction, moving the target regenerates only its transitions, live.
   bool placed = false;
-  if (!session.random_turn && ImGui::SliderFloat("Turn", &session.turn_deg, kTurnRange.lo, kTurnRange.hi, "%.0f deg")) placed = true;
-  if (ImGui::Checkbox("Auto distance", &session.auto_distance)) placed = true;
-  if (!session.auto_distance && ImGui::SliderFloat("Distance", &session.distance_m, kDistanceRange.lo, kDistanceRange.hi, "%.2f m")) placed = true;
+  if (!placement.random_turn && ImGui::SliderFloat("Turn", &placement.turn_deg, kTurnRange.lo, kTurnRange.hi, "%.0f deg")) placed = true;
+  if (ImGui::Checkbox("Auto distance", &placement.auto_distance)) placed = true;
+  if (!placement.auto_distance && ImGui::SliderFloat("Distance", &placement.distance_m, kDistanceRange.lo, kDistanceRange.hi, "%.2f m"))
+    placed = true;
   if (placed) {
     doc_.MarkDirty();
     PlacementChanged();
   }
-  ImGui::TextDisabled(doc_.CanPlaceTarget() ? "Ctrl+drag on the ground moves the targets." : "Ctrl+drag on the ground places the target.");
+  ImGui::TextDisabled(!doc_.CanPlaceTarget()         ? "Ctrl+drag on the ground places the target."
+                      : session.chain.empty() ? "Ctrl+drag on the ground moves the targets."
+                                              : "Ctrl+drag moves the last stage's targets.");
   if (jobs_->HasModels() && jobs_->Model()->HasSampler() && ImGui::Checkbox("Diversity sampler", &session.use_sampler)) doc_.MarkDirty();
   ImGui::Separator();
   const JobState st = jobs_->State();

@@ -59,8 +59,7 @@ void Studio::HandleViewport() {
 
 void Studio::AddPlacementArrow(renderer::Scene& scene) const {
   if (!jobs_->HasModels()) return;  // the default distance is the transition model's
-  const auto [first, count] = doc_.HistoryRange();
-  const glm::vec3 p = doc_.Source().RootTranslation(first + count - 1);
+  const glm::vec3 p = doc_.PlacementOrigin();
   const motion::PlacedStart at = doc_.PlacementPreview(jobs_->TransitionFrames());
   const glm::vec3 start(p.x, 0.02f, p.z);
   const glm::vec3 end(at.position.x, 0.02f, at.position.z);

@@ -108,12 +108,12 @@ TEST_F(DocumentTest, EverySettingsRangeIsEnforced) {
   EXPECT_EQ(ErrorOfSet(doc, "foot_lock", "yes"), "foot_lock is on or off (got 'yes')");
   EXPECT_EQ(ErrorOfSet(doc, "colour", "red"), "unknown setting 'colour'");
   doc.Set("turn", "random");
-  EXPECT_TRUE(doc.Session().random_turn);
+  EXPECT_TRUE(doc.Session().placement.random_turn);
   doc.Set("turn", "45");
-  EXPECT_FALSE(doc.Session().random_turn);
-  EXPECT_FLOAT_EQ(doc.Session().turn_deg, 45.0f);
+  EXPECT_FALSE(doc.Session().placement.random_turn);
+  EXPECT_FLOAT_EQ(doc.Session().placement.turn_deg, 45.0f);
   doc.Set("distance", "auto");
-  EXPECT_TRUE(doc.Session().auto_distance);
+  EXPECT_TRUE(doc.Session().placement.auto_distance);
   doc.Set("guidance", "auto");
   EXPECT_TRUE(doc.Session().auto_guidance);
   // What the document accepts, the session file keeps and reads back.
@@ -140,8 +140,8 @@ TEST_F(DocumentTest, SelectionAndPlacementNeedAPrediction) {
   const float from = ainb::motion::HistoryEndSpeedMS(doc.Source(), last, first);
   EXPECT_NEAR(glm::length(glm::vec2(ahead.x - p.x, ahead.z - p.z)), std::max((from + 1.2f) / 2.0f, 0.4f) * 41.0f / 30.0f, 1e-4f);
   EXPECT_TRUE(doc.PlaceTargetAt(ahead));
-  EXPECT_NEAR(doc.Session().turn_deg, 0.0f, 0.05f);
-  EXPECT_FALSE(doc.Session().auto_distance);
+  EXPECT_NEAR(doc.Session().placement.turn_deg, 0.0f, 0.05f);
+  EXPECT_FALSE(doc.Session().placement.auto_distance);
   EXPECT_FALSE(doc.PlaceTargetAt(ahead));  // the same point: nothing changes
   const glm::vec3 start = doc.PlacementPreview(40).position;
   EXPECT_NEAR(start.x, ahead.x, 1e-4f);

@@ -159,9 +159,108 @@ TEST_F(JobsTest, RetransitionKeepsTheTargetsAndChainAddsAStage) {
   EXPECT_EQ(doc_.Session().chain[0].from_sample, 1);
   EXPECT_EQ(doc_.Chosen(), 0);
   EXPECT_EQ(doc_.RawPrediction().samples[0].segments.size(), 5u);
-  EXPECT_FALSE(doc_.CanPlaceTarget());  // a chain's placement is not edited live
-  EXPECT_THROW(jobs_->StartPlaceTarget(doc_), Error);
+  EXPECT_TRUE(doc_.CanPlaceTarget());  // its samples continue one sample: the last stage moves live
   EXPECT_THROW(jobs_->StartChain(doc_, "dance", "Walk"), Error);
+}
+
+namespace {
+
+// The frames of every sample, bit for bit.
+void ExpectSameFrames(const ainb::ml::Prediction& a, const ainb::ml::Prediction& b) {
+  ASSERT_EQ(a.samples.size(), b.samples.size());
+  for (size_t i = 0; i < a.samples.size(); ++i) {
+    const auto& x = a.samples[i].clip;
+    const auto& y = b.samples[i].clip;
+    ASSERT_EQ(x.FrameCount(), y.FrameCount()) << "sample " << i;
+    EXPECT_TRUE(SameBits(BodyRotations(x, 0, x.FrameCount()), BodyRotations(y, 0, y.FrameCount()))) << "sample " << i;
+    for (int f = 0; f < x.FrameCount(); ++f) ASSERT_EQ(x.RootTranslation(f), y.RootTranslation(f)) << "sample " << i << " frame " << f;
+  }
+}
+
+// What a session reopened from `doc` makes.
+ainb::ml::Prediction Reopened(StudioDocument& doc, const std::string& path) {
+  doc.SaveSessionTo(path);
+  StudioDocument reopened;
+  PredictionJobs jobs(std::make_unique<FakePredictor>(), "fake", /*low_priority=*/false);
+  jobs.Open(reopened, path);
+  const auto until = std::chrono::steady_clock::now() + std::chrono::seconds(10);
+  while (jobs.Busy() && std::chrono::steady_clock::now() < until) std::this_thread::sleep_for(std::chrono::milliseconds(2));
+  jobs.Poll(reopened);
+  if (!reopened.HasPrediction()) ADD_FAILURE() << "the reopened session made no prediction";
+  return reopened.HasPrediction() ? reopened.RawPrediction() : ainb::ml::Prediction{};
+}
+
+}  // namespace
+
+// A chain's last stage moves live as a one-stage prediction's target does:
+// only its transitions are made anew, the first stage stays bit for bit, and
+// the session keeps each stage's placement and regenerated transitions, so
+// reopening it makes the frames shown; so does a turn moved with the
+// distance left automatic.
+TEST_F(JobsTest, ChainsMoveTheirLastStageLiveAndReopenAsShown) {
+  doc_.Set("turn", "60");
+  jobs_->StartPredict(doc_);
+  Finish();
+  doc_.Set("turn", "40");  // automatic distance: the one a prediction at 40 degrees places at
+  jobs_->StartPlaceTarget(doc_);
+  Finish();
+  EXPECT_TRUE(doc_.Session().placement.auto_distance);
+  ExpectSameFrames(doc_.RawPrediction(), Reopened(doc_, dir_ + "/one.json"));
+
+  doc_.Select(1);
+  jobs_->StartChain(doc_, "bow", "Walk");
+  Finish();
+  ASSERT_EQ(doc_.Session().chain.size(), 1u);
+  EXPECT_FLOAT_EQ(doc_.Session().chain[0].placement.turn_deg, 40.0f);  // placed as the controls said
+  const ainb::ml::Prediction chained = doc_.RawPrediction();
+  const int last_tr = chained.samples[0].segments[3].first;
+  jobs_->StartRetransition(doc_, "Jog");  // the last stage's transitions
+  Finish();
+  EXPECT_EQ(doc_.Session().chain[0].transition_gait, "Jog");
+  EXPECT_GT(doc_.Session().chain[0].transition_seed, 0u);
+  EXPECT_EQ(doc_.Session().transition_gait, "");  // the first stage's stay as they were
+  ASSERT_TRUE(doc_.CanPlaceTarget());
+
+  // A drag from the last stage's start; then a turn slider move.
+  const glm::vec3 origin = doc_.PlacementOrigin();
+  EXPECT_EQ(origin, chained.samples[0].clip.RootTranslation(last_tr - 1));
+  const float yaw = ainb::motion::RootHeadingRad(chained.samples[0].clip, last_tr - 1);
+  glm::vec3 ground;
+  for (int k = 1; k <= 3; ++k) {  // ahead, sweeping to the left
+    const float a = yaw + 0.2f * k, d = 1.0f + 0.2f * k;
+    ground = origin + glm::vec3(d * std::sin(a), 0.0f, d * std::cos(a));
+    ASSERT_TRUE(doc_.PlaceTargetAt(ground));
+    jobs_->StartPlaceTarget(doc_);
+  }
+  Finish();
+  ASSERT_FALSE(jobs_->Failure().has_value()) << *jobs_->Failure();
+  EXPECT_FLOAT_EQ(doc_.Session().placement.turn_deg, 40.0f);  // the first stage's placement is kept
+  EXPECT_FALSE(doc_.Session().chain[0].placement.auto_distance);
+  for (size_t i = 0; i < doc_.RawPrediction().samples.size(); ++i) {
+    SCOPED_TRACE(i);
+    const ainb::ml::PredictedSample& s = doc_.RawPrediction().samples[i];
+    const ainb::ml::PredictedSample& o = chained.samples[i];
+    ASSERT_EQ(s.segments.size(), 5u);
+    // Every frame before the last transition as it was; the last target starts at the ground point.
+    EXPECT_TRUE(SameBits(BodyRotations(s.clip, 0, last_tr), BodyRotations(o.clip, 0, last_tr)));
+    EXPECT_EQ(s.clip.RootTranslation(last_tr - 1), o.clip.RootTranslation(last_tr - 1));
+    EXPECT_NEAR(s.clip.RootTranslation(s.segments[4].first).x, ground.x, 1e-3f);
+    EXPECT_NEAR(s.clip.RootTranslation(s.segments[4].first).z, ground.z, 1e-3f);
+    // The Inspect panel's sliding is the last transition's, as shown (locked).
+    const ainb::ml::PredictedSample& shown = doc_.Prediction().samples[i];
+    EXPECT_EQ(shown.transition_sliding.mean_sliding_cm_s,
+              ainb::motion::AnalyzeContacts(shown.clip.Slice(shown.segments[3].first, shown.segments[3].count)).stats.mean_sliding_cm_s);
+  }
+  ExpectSameFrames(doc_.RawPrediction(), Reopened(doc_, dir_ + "/drag.json"));
+
+  doc_.Set("distance", "auto");
+  doc_.Set("turn", "-30");
+  EXPECT_FLOAT_EQ(doc_.Session().chain[0].placement.turn_deg, -30.0f);
+  jobs_->StartPlaceTarget(doc_);
+  Finish();
+  EXPECT_FLOAT_EQ(doc_.Session().placement.turn_deg, 40.0f);
+  EXPECT_NEAR(doc_.RawPrediction().samples[2].turn_deg, -30.0f, 1e-4f);
+  ExpectSameFrames(doc_.RawPrediction(), Reopened(doc_, dir_ + "/slider.json"));
 }
 
 TEST_F(JobsTest, FailuresAreReportedOnceAndKept) {
@@ -270,8 +369,8 @@ TEST_F(JobsTest, LiveDragRegeneratesOnlyTransitions) {
   EXPECT_EQ(jobs_->Started(JobOutput::Kind::kPlaceTarget), 8);
   EXPECT_LT(fake_->retransitions, 8 * 3);  // superseded jobs stopped early
   const ainb::motion::TargetPlacement last = ainb::motion::PlacementThrough(now, yaw, path.back());
-  EXPECT_NEAR(doc_.Session().turn_deg, last.turn_deg, 1e-3f);
-  EXPECT_NEAR(doc_.Session().distance_m, last.distance_m, 1e-4f);
+  EXPECT_NEAR(doc_.Session().placement.turn_deg, last.turn_deg, 1e-3f);
+  EXPECT_NEAR(doc_.Session().placement.distance_m, last.distance_m, 1e-4f);
   EXPECT_GT(doc_.Session().transition_seed, 0u);  // recorded, so a reopened session makes the same frames
   for (int i = 0; i < 3; ++i) {
     SCOPED_TRACE(i);

@@ -62,17 +62,20 @@ TEST_F(ScriptRunnerTest, PredictsPlacesAndExports) {
   StudioRun r;
   const std::string script = "set samples 2\nset action bow\nset turn 30\npredict\nwait\nexpect_samples 2\nexpect_state done\n"
                              "place 0.5 1.5\nplace 0.6 1.6\nwait\nselect 1\ncompare interp\nscreenshot " + dir_ + "/a.png\n"
-                             "frames 3\nfilmstrip " + dir_ + "/f.png\nexport_bvh " + dir_ + "/a.bvh\nsave " + dir_ + "/s.json\n";
+                             "frames 3\nfilmstrip " + dir_ + "/f.png\nexport_bvh " + dir_ + "/a.bvh\nsave " + dir_ + "/s.json\n"
+                             "set turn -20\nwait\nsave " + dir_ + "/t.json\n";  // as the Turn control: a live move
   EXPECT_EQ(r.Script(script), "");
   EXPECT_EQ(r.doc.Session().action, "bow");
   EXPECT_EQ(r.doc.Chosen(), 1);
   EXPECT_EQ(r.jobs.Started(JobOutput::Kind::kPredict), 1);
-  EXPECT_EQ(r.jobs.Started(JobOutput::Kind::kPlaceTarget), 2);
+  EXPECT_EQ(r.jobs.Started(JobOutput::Kind::kPlaceTarget), 3);
+  EXPECT_FLOAT_EQ(LoadSession(dir_ + "/t.json").placement.turn_deg, -20.0f);
+  EXPECT_NEAR(r.doc.RawPrediction().samples[0].turn_deg, -20.0f, 1e-4f);
   EXPECT_EQ(r.host.screenshots, std::vector<std::string>{dir_ + "/a.png"});
   EXPECT_EQ(r.host.filmstrips.size(), 1u);
   EXPECT_TRUE(std::filesystem::exists(dir_ + "/a.bvh"));
   EXPECT_EQ(LoadSession(dir_ + "/s.json").compare, "interp");
-  EXPECT_FALSE(LoadSession(dir_ + "/s.json").auto_distance);  // the placed distance is kept
+  EXPECT_FALSE(LoadSession(dir_ + "/s.json").placement.auto_distance);  // the placed distance is kept
 }
 
 TEST_F(ScriptRunnerTest, ErrorsNameTheLine) {

@@ -37,15 +37,15 @@ TEST(Session, RoundTripsEveryField) {
   s.seed = 123456789012ull;
   s.diffusion_steps = 200;
   s.ddim_eta = 0.25f;
-  s.random_turn = true;
-  s.turn_deg = -135.0f;
-  s.auto_distance = false;
-  s.distance_m = 2.5f;
+  s.placement.random_turn = true;
+  s.placement.turn_deg = -135.0f;
+  s.placement.auto_distance = false;
+  s.placement.distance_m = 2.5f;
   s.use_sampler = false;
   s.foot_lock = false;
   s.transition_seed = 9;
   s.transition_gait = "Step";
-  s.chain = {{"bow", "Walk", 42, 3}};
+  s.chain = {{"bow", "Walk", 42, 3, {false, 70.0f, false, 3.25f}, 77, "Run"}, {"kick", "Jog", 43, 0}};
   s.has_prediction = true;
   s.chosen_sample = 6;
   s.show_all_samples = true;
@@ -53,8 +53,28 @@ TEST(Session, RoundTripsEveryField) {
   const StudioSession r = SessionFromJson(SessionToJson(s), "mem");
   EXPECT_EQ(SessionToJson(r), SessionToJson(s));
   EXPECT_EQ(r.seed, 123456789012ull);
-  ASSERT_EQ(r.chain.size(), 1u);
+  ASSERT_EQ(r.chain.size(), 2u);
   EXPECT_EQ(r.chain[0].from_sample, 3);
+  // Each chained stage keeps its own placement and regenerated transitions.
+  EXPECT_FLOAT_EQ(r.chain[0].placement.turn_deg, 70.0f);
+  EXPECT_FALSE(r.chain[0].placement.auto_distance);
+  EXPECT_FLOAT_EQ(r.chain[0].placement.distance_m, 3.25f);
+  EXPECT_EQ(r.chain[0].transition_seed, 77u);
+  EXPECT_EQ(r.chain[0].transition_gait, "Run");
+  EXPECT_TRUE(r.chain[1].placement.auto_distance);
+  EXPECT_EQ(r.chain[1].transition_seed, 0u);
+  EXPECT_FLOAT_EQ(r.LastPlacement().distance_m, r.chain[1].placement.distance_m);
+  EXPECT_EQ(r.LastGait(), "Jog");
+  // A file from before stages kept their own placement: its stages were
+  // placed as the session's settings said, and reopen so.
+  const StudioSession old = SessionFromJson(
+      "{\"format\": \"ainb-studio-session\", \"turn_deg\": 30, \"auto_distance\": false, \"distance_m\": 2,"
+      " \"chain\": [{\"action\": \"bow\", \"seed\": 5}]}",
+      "old.json");
+  ASSERT_EQ(old.chain.size(), 1u);
+  EXPECT_FLOAT_EQ(old.chain[0].placement.turn_deg, 30.0f);
+  EXPECT_FALSE(old.chain[0].placement.auto_distance);
+  EXPECT_FLOAT_EQ(old.chain[0].placement.distance_m, 2.0f);
   EXPECT_FALSE(r.foot_lock);
   EXPECT_FLOAT_EQ(r.ddim_eta, 0.25f);
   EXPECT_TRUE(SessionFromJson("{\"format\": \"ainb-studio-session\"}", "mem").foot_lock);  // on by default
@@ -73,6 +93,10 @@ TEST(Session, ErrorsNameTheFileAndTheProblem) {
   EXPECT_NE(ErrorOf(head + "\"samples\": 0}").find("'samples' must be 1..32"), std::string::npos);
   EXPECT_NE(ErrorOf(head + "\"gait\": \"Crawl\"}").find("Walk, Jog, Run or Step"), std::string::npos);
   EXPECT_NE(ErrorOf(head + "\"turn_deg\": 400}").find("'turn_deg'"), std::string::npos);
+  EXPECT_NE(ErrorOf(head + "\"chain\": [{\"action\": \"bow\", \"distance_m\": -1}]}").find("'chain distance_m' must be 0..20"),
+            std::string::npos);
+  EXPECT_NE(ErrorOf(head + "\"chain\": [{\"action\": \"bow\", \"transition_gait\": \"Hop\"}]}").find("chain transition_gait"),
+            std::string::npos);
   EXPECT_NE(ErrorOf(head + "\"ddim_eta\": 1.5}").find("'ddim_eta' must be 0..1"), std::string::npos);
   EXPECT_NE(ErrorOf(head + "\"compare\": \"cubic\"}").find("'compare'"), std::string::npos);
   EXPECT_NE(ErrorOf(head + "\"chosen_sample\": 5, \"samples\": 5}").find("'chosen_sample'"), std::string::npos);
@@ -92,11 +116,14 @@ TEST(Session, RangesAreOneAndNonFiniteValuesAreNeverSaved) {
   EXPECT_THROW(SessionToJson(s), ainb::motion::Error);
   s.guidance = kGuidanceRange.hi;
   s.samples = kSamplesRange.hi;
-  s.distance_m = kDistanceRange.hi;
+  s.placement.distance_m = kDistanceRange.hi;
   s.history_frames = kHistoryFramesRange.hi;
   const StudioSession back = SessionFromJson(SessionToJson(s), "edge.json");
   EXPECT_EQ(back.samples, kSamplesRange.hi);
-  EXPECT_FLOAT_EQ(back.distance_m, kDistanceRange.hi);
+  EXPECT_FLOAT_EQ(back.placement.distance_m, kDistanceRange.hi);
+  s.chain = {{"bow", "Walk", 1, 0, {false, std::nanf(""), true, 1.0f}}};
+  EXPECT_THROW(SessionToJson(s), ainb::motion::Error);  // a stage's placement too
+  s.chain.clear();
   s.samples = kSamplesRange.hi + 1;
   EXPECT_THROW(SessionToJson(s), ainb::motion::Error);
 }

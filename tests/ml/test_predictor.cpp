@@ -145,6 +145,21 @@ TEST(Predictor, TargetsPlacedAnewAndTransitionsInOneBatch) {
     EXPECT_FLOAT_EQ(moved[i].turn_deg, 60.0f);
     EXPECT_FLOAT_EQ(moved[i].distance_m, 2.5f);
   }
+  // The settings as a prediction reads them: no distance = the automatic
+  // one at the new turn, no turn = the sample's own.
+  o.distance_m = NAN;
+  const Prediction turned_auto = p->Predict(history, "kick", motion::Gait::kWalk, o);
+  for (int i = 0; i < 3; ++i) {
+    const motion::TargetPlacement at = PlacementFor(straight.samples[i], 60.0f, NAN, motion::Gait::kWalk);
+    EXPECT_FLOAT_EQ(at.turn_deg, 60.0f);
+    EXPECT_EQ(at.distance_m, turned_auto.samples[i].distance_m) << i;
+    const PredictedSample m = WithTargetPlaced(straight.samples[i], at);
+    const int f = m.segments[2].first + 7;
+    EXPECT_EQ(m.clip.RootTranslation(f), turned_auto.samples[i].clip.RootTranslation(f)) << i;
+  }
+  EXPECT_EQ(PlacementFor(straight.samples[1], NAN, 2.0f, motion::Gait::kWalk).turn_deg, straight.samples[1].turn_deg);
+  EXPECT_THROW(PlacementFor(PredictedSample{history}, 0.0f, NAN, motion::Gait::kWalk), motion::Error);
+  o.distance_m = 2.5f;
   EXPECT_TRUE(SharedHistory(moved));
   const std::vector<PredictedSample> a = p->RetransitionAll(moved, motion::Gait::kWalk, 11, o);
   const std::vector<PredictedSample> b = p->RetransitionAll(moved, motion::Gait::kWalk, 11, o);
