@@ -372,15 +372,30 @@ int LastTransitionSegment(const PredictedSample& s) {
   return tr;
 }
 
-PredictedSample WithTargetPlaced(const PredictedSample& sample, const motion::TargetPlacement& placement) {
+namespace {
+
+// A sample's last transition and the target after it, and that target as
+// the model made it (its frames as placed where it was not kept).
+struct LastTarget {
+  const PredictedSegment& transition;
+  const PredictedSegment& target;
+  motion::Clip as_made;
+};
+LastTarget LastTargetOf(const PredictedSample& sample) {
   const int tr = LastTransitionSegment(sample);
   if (tr < 0) throw motion::Error("placing the target: the sample has no transition followed by a target");
-  const PredictedSegment& ts = sample.segments[tr];
   const PredictedSegment& gs = sample.segments[tr + 1];
-  const motion::Clip before = sample.clip.Slice(0, gs.first);
-  const bool as_made = sample.target_as_made && sample.target_as_made->FrameCount() == gs.count;
-  const motion::Clip target = motion::PlaceTarget(as_made ? *sample.target_as_made : sample.clip.Slice(gs.first, gs.count),
-                                                  motion::PlacementStartAfter(sample.clip, ts.first - 1, placement));
+  const bool kept = sample.target_as_made && sample.target_as_made->FrameCount() == gs.count;
+  return {sample.segments[tr], gs, kept ? *sample.target_as_made : sample.clip.Slice(gs.first, gs.count)};
+}
+
+}  // namespace
+
+PredictedSample WithTargetPlaced(const PredictedSample& sample, const motion::TargetPlacement& placement) {
+  const LastTarget last = LastTargetOf(sample);
+  const motion::Clip before = sample.clip.Slice(0, last.target.first);
+  const motion::Clip target =
+      motion::PlaceTarget(last.as_made, motion::PlacementStartAfter(sample.clip, last.transition.first - 1, placement));
   PredictedSample out = sample;
   out.clip = motion::ConcatClips({&before, &target}, "prediction");
   out.turn_deg = placement.turn_deg;
@@ -389,16 +404,11 @@ PredictedSample WithTargetPlaced(const PredictedSample& sample, const motion::Ta
 }
 
 motion::TargetPlacement PlacementFor(const PredictedSample& sample, float turn_deg, float distance_m, motion::Gait gait) {
-  const int tr = LastTransitionSegment(sample);
-  if (tr < 0) throw motion::Error("placing the target: the sample has no transition followed by a target");
-  const PredictedSegment& ts = sample.segments[tr];
-  const PredictedSegment& gs = sample.segments[tr + 1];
+  const LastTarget last = LastTargetOf(sample);
   motion::TargetPlacement p{std::isnan(turn_deg) ? sample.turn_deg : turn_deg, distance_m};
-  if (std::isnan(distance_m)) {
-    const bool as_made = sample.target_as_made && sample.target_as_made->FrameCount() == gs.count;
-    const motion::Clip target = as_made ? *sample.target_as_made : sample.clip.Slice(gs.first, gs.count);
-    p.distance_m = motion::DefaultPlacementDistanceM(gait, ts.count, p.turn_deg, motion::TransitionEndSpeeds(sample.clip, ts.first - 1, target));
-  }
+  if (std::isnan(distance_m))
+    p.distance_m = motion::DefaultPlacementDistanceM(gait, last.transition.count, p.turn_deg,
+                                                     motion::TransitionEndSpeeds(sample.clip, last.transition.first - 1, last.as_made));
   return p;
 }
 

@@ -211,31 +211,29 @@ void StudioDocument::ApplyFootLock() {
 }
 
 bool StudioDocument::CanPlaceTarget() const {
-  if (!raw_prediction_ || !ml::SharedHistory(raw_prediction_->samples)) return false;
-  for (const ml::PredictedSample& s : raw_prediction_->samples)
-    if (ml::LastTransitionSegment(s) < 0) return false;
-  return true;
+  // SharedHistory also requires each sample's last transition to lead into a target.
+  return raw_prediction_ && ml::SharedHistory(raw_prediction_->samples);
 }
 
-std::pair<const motion::Clip*, int> StudioDocument::PlacementBase() const {
+StudioDocument::PlacementFrames StudioDocument::PlacementBase() const {
   if (!session_.chain.empty() && CanPlaceTarget()) {
     // A chain's samples share every frame before their last transition (in
     // the source's world frame, as the history is).
     const ml::PredictedSample& s = raw_prediction_->samples[0];
-    return {&s.clip, s.segments[ml::LastTransitionSegment(s)].first - 1};
+    return {&s.clip, 0, s.segments[ml::LastTransitionSegment(s)].first - 1};
   }
   const auto [first, count] = HistoryRange();
-  return {source_.get(), first + count - 1};
+  return {source_.get(), first, first + count - 1};
 }
 
 glm::vec3 StudioDocument::PlacementOrigin() const {
-  const auto [clip, last] = PlacementBase();
-  return clip->RootTranslation(last);
+  const PlacementFrames b = PlacementBase();
+  return b.clip->RootTranslation(b.last);
 }
 
 bool StudioDocument::PlaceTargetAt(const glm::vec3& ground_point) {
-  const auto [clip, last] = PlacementBase();
-  motion::TargetPlacement p = motion::PlacementThrough(clip->RootTranslation(last), motion::RootHeadingRad(*clip, last), ground_point);
+  const PlacementFrames b = PlacementBase();
+  motion::TargetPlacement p = motion::PlacementThrough(b.clip->RootTranslation(b.last), motion::RootHeadingRad(*b.clip, b.last), ground_point);
   p.distance_m = std::min(p.distance_m, kDistanceRange.hi);
   StagePlacement& sp = session_.LastPlacement();
   if (!sp.random_turn && !sp.auto_distance && std::fabs(p.turn_deg - sp.turn_deg) < 0.1f &&
@@ -250,13 +248,13 @@ bool StudioDocument::PlaceTargetAt(const glm::vec3& ground_point) {
 }
 
 motion::PlacedStart StudioDocument::PlacementPreview(int transition_frames) const {
-  const auto [clip, last] = PlacementBase();
+  const auto [clip, first, last] = PlacementBase();
   const StagePlacement& sp = session_.LastPlacement();
   const float turn = sp.random_turn ? 0.0f : sp.turn_deg;
   // Before predicting, the targets' start speeds are not known yet: the
   // gait's stands in for them, so each sample's start lies near the arrow.
   motion::PlacementSpeeds ends;
-  ends.history_m_s = motion::HistoryEndSpeedMS(*clip, last, clip == source_.get() ? HistoryRange().first : 0);
+  ends.history_m_s = motion::HistoryEndSpeedMS(*clip, last, first);
   const float dist = sp.auto_distance
                          ? motion::DefaultPlacementDistanceM(GaitOrThrow(session_.LastGait()), transition_frames, turn, ends)
                          : sp.distance_m;

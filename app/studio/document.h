@@ -147,10 +147,14 @@ class StudioDocument {
   void RebuildDisplay();
   void RebuildCompare();
   void ApplyFootLock();  // prediction_ from raw_prediction_, then the display
-  // The clip and frame the last stage is placed after: the history's last
-  // frame of the source, or with a chain the frame before the samples' last
-  // transition.
-  std::pair<const motion::Clip*, int> PlacementBase() const;
+  // Where the last stage is placed from: the source's history window (its
+  // first and last frame), or with a chain the samples' frames up to the one
+  // before their last transition.
+  struct PlacementFrames {
+    const motion::Clip* clip;
+    int first, last;
+  };
+  PlacementFrames PlacementBase() const;
 
   std::unique_ptr<motion::Clip> source_;
   std::unique_ptr<renderer::PreparedClip> source_prepared_;
