@@ -95,6 +95,8 @@ motion::FootLockParams LockParams(const EvalOptions& o) {
   if (std::isfinite(o.foot_lock_clearance)) p.swing_clearance_m = static_cast<float>(o.foot_lock_clearance);
   if (std::isfinite(o.foot_lock_step_height)) p.step_height_m = static_cast<float>(o.foot_lock_step_height);
   if (std::isfinite(o.foot_lock_end_slide)) p.end_slide_limit_m = static_cast<float>(o.foot_lock_end_slide);
+  if (o.foot_lock_fade) p.fade_release = true;
+  if (o.foot_lock_no_heel_holds) p.heel_holds = false;
   if (o.foot_lock_hold) {
     p.steps = false;
     p.swing_clearance_m = 0.0f;

@@ -56,6 +56,11 @@ struct EvalOptions {
   // The foot lock as before steps and swing lift (motion::FootLockParams::
   // steps = false, swing_clearance_m = 0), to compare with.
   bool foot_lock_hold = false;
+  // The foot lock with its release fading on the generated motion
+  // (motion::FootLockParams::fade_release), to compare with.
+  bool foot_lock_fade = false;
+  // The foot lock without heel holds (motion::FootLockParams::heel_holds = false), to compare with.
+  bool foot_lock_no_heel_holds = false;
   // The foot lock's swing clearance (m; NaN = motion::FootLockParams'; 0 = no swing lift).
   double foot_lock_clearance = NAN;
   // The foot lock's step height (m; NaN = motion::FootLockParams').

@@ -20,6 +20,15 @@ struct Leg {
 constexpr Leg kLegs[2] = {{kLeftHip, kLeftKnee, kLeftAnkle, kLeftFoot, kLeftAnkleSlot, kLeftToeSlot},
                           {kRightHip, kRightKnee, kRightAnkle, kRightFoot, kRightAnkleSlot, kRightToeSlot}};
 
+float Flat(const glm::vec3& v) { return std::sqrt(v.x * v.x + v.z * v.z); }
+
+// A joint held horizontally at `lock` with weight w; its height stays as
+// generated (within the contact band while the rule calls it planted, and
+// free to rise at lift-off, so the hold does not fight the leg's reach).
+glm::vec3 Held(const glm::vec3& generated, const glm::vec3& lock, float w) {
+  return glm::vec3(generated.x + (lock.x - generated.x) * w, generated.y, generated.z + (lock.z - generated.z) * w);
+}
+
 // A lock of one joint: where it is held, and how strongly (1 in contact,
 // easing to 0 after it).
 struct Lock {
@@ -27,6 +36,13 @@ struct Lock {
   glm::vec3 at{0.0f};   // where the run began
   int since_end = -1;   // frames since the run ended (-1: in the run)
   int blend = 0;        // frames this lock eases out over (set when its run ends)
+  // With FootLockParams::fade_release: the horizontal correction on the
+  // run's last frame (held minus generated), which eases out after it on
+  // top of the generated motion, so a foot lifting off keeps its generated
+  // swing instead of being pulled back towards where it stood.
+  bool fade = false;
+  glm::vec3 release_offset{0.0f};
+  glm::vec3 last_generated{0.0f};  // the joint as generated on the run's latest frame
   // A run that lasts into the fixed end frames: its target moves evenly from
   // `at` (frame `first`) to where the fixed end holds the joint (`end_at`,
   // frame `end`), so neither context is left with a jump.
@@ -40,6 +56,14 @@ struct Lock {
   glm::vec3 Target(int f) const {
     if (!to_end || step_to_end || end <= first) return at;
     return glm::mix(at, end_at, static_cast<float>(f - first) / static_cast<float>(end - first));
+  }
+  // Where the joint is written on frame f, generated at `generated`, with
+  // weight w (1 in the run, EaseOut after it): held horizontally at the
+  // target in the run; after it eased towards the target, or with `fade`
+  // the generated motion plus the fading correction.
+  glm::vec3 Written(const glm::vec3& generated, int f, float w) const {
+    if (since_end < 0 || !fade) return Held(generated, Target(f), w);
+    return glm::vec3(generated.x + release_offset.x * w, generated.y, generated.z + release_offset.z * w);
   }
 };
 
@@ -56,20 +80,12 @@ struct Step {
 // before the context begins, so the foot stands still across the join.
 constexpr int kEndStepSettleFrames = 2;
 
-float Flat(const glm::vec3& v) { return std::sqrt(v.x * v.x + v.z * v.z); }
-
-// A joint held horizontally at `lock` with weight w; its height stays as
-// generated (within the contact band while the rule calls it planted, and
-// free to rise at lift-off, so the hold does not fight the leg's reach).
-glm::vec3 Held(const glm::vec3& generated, const glm::vec3& lock, float w) {
-  return glm::vec3(generated.x + (lock.x - generated.x) * w, generated.y, generated.z + (lock.z - generated.z) * w);
-}
 
 // How far a toe at height toe_y moving horizontally at speed_m_s must be
 // raised to clear the floor: up to `clearance`, not at all below speed v0,
 // in full from v1 on (m/s, v0 < v1).
 float SwingLift(float clearance, float toe_y, float speed_m_s, float v0, float v1) {
-  if (toe_y >= clearance) return 0.0f;
+  if (clearance <= 0.0f || toe_y >= clearance) return 0.0f;  // 0 = never, even for a toe below the floor
   return (clearance - toe_y) * std::clamp((speed_m_s - v0) / (v1 - v0), 0.0f, 1.0f);
 }
 // A free toe is lifted from GMD's skating speed on, in full from the rule's
@@ -142,32 +158,49 @@ bool FootLockJob::Run() const {
   if (end_fixed < frame_count)
     Forward(s, root_translation_m[end_fixed], local_rotations.data() + static_cast<size_t>(end_fixed) * n, end_pos,
             scratch_rotations.data() + n);
+  // Whether a contact slot holds its joint on frame f: as its flag says; an
+  // ankle without heel_holds only while its toe is down too.
+  auto down = [&](int f, int slot) {
+    const uint8_t* c = contact.data() + static_cast<size_t>(f) * kFootSlotCount;
+    const bool ankle = slot == kLeftAnkleSlot || slot == kRightAnkleSlot;
+    return c[slot] != 0 && (!ankle || params.heel_holds || c[slot + 1] != 0);
+  };
   // A run of a joint (contact slot) starts at f, held at `at`.
   auto start_run = [&](Lock& l, int slot, int joint, const glm::vec3& at, int f) {
     l.at = at;
     l.first = f;
     int last = f;
-    while (last + 1 < frame_count && contact[static_cast<size_t>(last + 1) * kFootSlotCount + slot]) ++last;
+    while (last + 1 < frame_count && down(last + 1, slot)) ++last;
     l.to_end = end_fixed < frame_count && last >= end_fixed && f < end_fixed;
     l.end = end_fixed;
     l.end_at = end_pos[joint];
     l.step_to_end = l.to_end && params.steps && Flat(l.end_at - at) > params.end_slide_limit_m;
     l.active = true;
     l.since_end = -1;
+    l.fade = params.fade_release;
   };
   auto track = [&](Lock& l, int slot, int joint, const glm::vec3& here, int f) {
-    const bool in_contact = contact[static_cast<size_t>(f) * kFootSlotCount + slot] != 0;
+    const bool in_contact = down(f, slot);
     if (in_contact) {
       // A new run starts where the foot is: generated, or where the lock
       // easing out of the previous run still holds it.
       if (!l.active) start_run(l, slot, joint, here, f);
-      else if (l.since_end >= 0) start_run(l, slot, joint, Held(here, l.Target(f), EaseOut(l.since_end + 1, l.blend)), f);
+      else if (l.since_end >= 0) start_run(l, slot, joint, l.Written(here, f, EaseOut(l.since_end + 1, l.blend)), f);
+      l.last_generated = here;
     } else if (l.active) {
       if (l.since_end < 0) {
-        // The run just ended: ease out.
+        // The run just ended: ease out, over more frames the farther the
+        // foot is from the generated motion. With `fade`, its correction on
+        // its last frame fades (none where that frame is a copied history
+        // frame).
+        const bool ran = l.first < f;
+        const int last = ran ? f - 1 : f;
+        const glm::vec3 off = !l.fade ? l.Target(f) - here
+                              : last < first_editable ? glm::vec3(0.0f)
+                                                      : l.Target(last) - (ran ? l.last_generated : here);
+        l.release_offset = glm::vec3(off.x, 0.0f, off.z);
         l.since_end = 0;
-        const glm::vec3 off = l.Target(f) - here;
-        l.blend = travel_frames(std::sqrt(off.x * off.x + off.z * off.z));
+        l.blend = travel_frames(Flat(off));
       } else {
         ++l.since_end;
       }
@@ -222,14 +255,14 @@ bool FootLockJob::Run() const {
       const glm::quat foot = in_rot[L.ankle];
       const glm::vec3 hip = in_pos[L.hip], knee0 = in_pos[L.knee], ankle0 = in_pos[L.ankle];
       const float a = glm::length(s.rest_offsets_m[L.knee]), b = glm::length(s.rest_offsets_m[L.ankle]);
-      glm::vec3 target;
+      glm::vec3 target(0.0f);
       if (!st.active) {
         // Where the ankle goes on `frame` (that frame's generated pose
         // pos/rot): held itself with weight w, or around the toe held with
         // weight w at the foot's generated attitude.
-        auto ankle_held_at = [&](const glm::vec3* pos, int frame, float w) { return Held(pos[L.ankle], al.Target(frame), w); };
+        auto ankle_held_at = [&](const glm::vec3* pos, int frame, float w) { return al.Written(pos[L.ankle], frame, w); };
         auto around_toe_at = [&](const glm::vec3* pos, const glm::quat* rot, int frame, float w) {
-          return Held(pos[L.toe], tl.Target(frame), w) - rot[L.ankle] * toe_offset;
+          return tl.Written(pos[L.toe], frame, w) - rot[L.ankle] * toe_offset;
         };
         const glm::vec3 ankle_held = ankle_held_at(in_pos, f, wa);
         // A toe run that begins while the ankle is held starts where the held
@@ -258,7 +291,7 @@ bool FootLockJob::Run() const {
           if (glm::length(target - hip) > release_reach) return true;
           const int slot = toe_in ? L.toe_slot : L.ankle_slot;
           const int until = std::min(f + params.release_lookahead_frames, end_fixed - 1);
-          for (int g = f + 1; g <= until && contact[static_cast<size_t>(g) * kFootSlotCount + slot]; ++g) {
+          for (int g = f + 1; g <= until && down(g, slot); ++g) {
             Forward(s, root_translation_m[g], local_rotations.data() + static_cast<size_t>(g) * n, ahead_pos, ahead_rot);
             const glm::vec3 then = toe_in ? around_toe_at(ahead_pos, ahead_rot, g, 1.0f) : ankle_held_at(ahead_pos, g, 1.0f);
             if (glm::length(then - ahead_pos[L.hip]) > release_reach) return true;

@@ -10,8 +10,9 @@
 // fixes the ankle horizontally, and the toe's run then starts where the held ankle puts
 // the toe, so the hand-over does not jump. After a run ends its lock eases out
 // over `blend_frames` (smoothstep), so the foot rejoins the generated motion
-// without a pop; a run starts where the foot already is, so no ease-in is
-// needed. The hip-knee-ankle chain is solved
+// without a pop (or, with `fade_release`, the correction it made on its last
+// frame fades on top of the generated motion); a run starts where the foot
+// already is, so no ease-in is needed. The hip-knee-ankle chain is solved
 // analytically with the knee kept on the side the input pose bends it to
 // (its pole); bone lengths never change (only rotations are written). A hold
 // the body has moved away from (the hip farther from it than
@@ -41,6 +42,15 @@ struct FootLockParams {
   // Frames over which a lock eases out after its contact run ends (>= 0);
   // more where the foot must travel farther to rejoin the generated motion.
   int blend_frames = 4;
+  // false: a lock easing out blends the foot from its hold towards the
+  // generated motion, so a foot lifting off is held back against its swing
+  // at first; true: the correction the run ended with fades on top of the
+  // generated motion, so the foot keeps its swing. true changes real motion
+  // less and leaves fewer legs out of reach in in-betweening, but a foot
+  // that glides on the floor (inertialization's) then glides on: its locked
+  // T20 sliding doubles. Chosen on the validation split (README, "Ease-out
+  // and heel holds").
+  bool fade_release = false;
   // The fastest the foot may travel, beyond its generated motion, while a
   // lock eases out (m/s): a foot held far behind catches up over more frames
   // instead of popping.
@@ -58,6 +68,14 @@ struct FootLockParams {
   // the validation split (README, "Foot lock": 2 and more let go of too
   // many stances).
   int release_lookahead_frames = 1;
+  // true: an ankle in contact while its toe is up (heel strike, or the heel
+  // last down) is held too, where its run began; false: a foot is held only
+  // from its toe's landing on. Real heels still roll forward until the toe
+  // lands, so holding them is most of what the lock changes in real motion
+  // (its FID cost there), but generated heels slide before their toes land,
+  // and without heel holds the prediction's locked transitions slide 40%
+  // more. Chosen on the validation split (README, "Ease-out and heel holds").
+  bool heel_holds = true;
   // false: every hold lasts its whole contact run (no steps), as the lock
   // did before steps existed; kept to measure what steps change.
   bool steps = true;

@@ -13,7 +13,7 @@ add_executable(renderer_tests renderer/test_body_camera.cpp renderer/test_golden
 target_link_libraries(renderer_tests PRIVATE ainb_renderer ainb_motion GTest::gtest_main)
 
 add_executable(ml_tests ml/test_vae.cpp ml/test_safetensors.cpp ml/test_mdm.cpp ml/test_predictor.cpp ml/test_torch_fk.cpp
-  ml/test_kernels.cpp ml/test_device.cpp ml/test_windows.cpp ml/test_metrics.cpp ml/test_baselines.cpp ml/test_stats.cpp ml/test_eval_cell.cpp ml/test_contact_head.cpp ml/test_stance_root.cpp
+  ml/test_kernels.cpp ml/test_device.cpp ml/test_windows.cpp ml/test_metrics.cpp ml/test_baselines.cpp ml/test_stats.cpp ml/test_eval_cell.cpp ml/test_eval_tables.cpp ml/test_contact_head.cpp ml/test_stance_root.cpp
   ml/test_distill_windows.cpp)
 find_package(Torch REQUIRED)
 target_include_directories(ml_tests SYSTEM PRIVATE ${TORCH_INCLUDE_DIRS})

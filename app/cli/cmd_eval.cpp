@@ -276,6 +276,11 @@ void AddEvalCommand(CLI::App& app, int argc, char** argv) {
                   "In-betweening: the foot lock slides a held foot at most this far (m) to meet the end context, and steps there "
                   "when it is farther (default: its own)")
       ->check(FiniteIn(0.0, 10.0));
+  cmd->add_flag("--foot-lock-fade", a->o.foot_lock_fade,
+                "The foot lock lets a foot go by fading its last correction on top of the generated motion, not by easing "
+                "it from the hold (to compare with)");
+  cmd->add_flag("--foot-lock-no-heel-holds", a->o.foot_lock_no_heel_holds,
+                "The foot lock holds a foot only from its toe's landing on, not an ankle down while its toe is up (to compare with)");
   cmd->add_flag("--foot-lock-hold", a->o.foot_lock_hold,
                 "The foot lock without steps or swing lift: every hold lasts its whole contact run (to compare with)");
   cmd->add_option_function<std::string>(

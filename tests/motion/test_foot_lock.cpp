@@ -1,6 +1,8 @@
 // motion/foot_lock.h on hand-made clips: a sliding planted foot ends still,
 // out-of-reach targets are reported, bones keep their lengths, the history
-// and the root are untouched, the job validates its spans, a foot the body
+// and the root are untouched, a heel down with its toe up is held unless
+// heel holds are off, a fading release keeps the lifting foot's generated
+// swing, the job validates its spans, a foot the body
 // moves away from steps (let go before the leg runs out), a toe skimming the
 // floor is lifted clear, a foot far from a fixed end context steps there (and
 // steps along first when the body leaves it behind), a stepping toe clears
@@ -75,8 +77,50 @@ TEST(FootLock, ASlidingPlantedFootEndsStill) {
   const FootLockResult drift = LockFeet(Drifting(0.3f), 0);
   EXPECT_GT(drift.unreachable_frames, 0);
   EXPECT_LT(AnalyzeContacts(drift.clip).stats.mean_sliding_cm_s, AnalyzeContacts(Drifting(0.3f)).stats.mean_sliding_cm_s);
-  // The rule measured on the result agrees: far less sliding.
+  // The rule measured on the result agrees: far less sliding; without heel
+  // holds a third of it is left, where the heels slide before their toes land.
   EXPECT_LT(AnalyzeContacts(r.clip).stats.mean_sliding_cm_s, 0.3f * before.stats.mean_sliding_cm_s);
+  FootLockParams toes_only;
+  toes_only.heel_holds = false;
+  EXPECT_LT(AnalyzeContacts(LockFeet(in, 0, before.contact, toes_only).clip).stats.mean_sliding_cm_s, 0.4f * before.stats.mean_sliding_cm_s);
+}
+
+TEST(FootLock, AFadingReleaseKeepsTheGeneratedSwing) {
+  // With fade_release, after a toe's run ends the correction it had on the
+  // run's last frame fades on top of the generated motion: it never grows
+  // while the foot swings away, where the default ease-out, towards the
+  // fixed hold, pulls the lifting foot back, more the faster it swings.
+  // Checked on every toe release of a sliding walk, in the frames before
+  // the next run begins.
+  const Clip in = Drifting(0.3f);
+  FootLockParams p;
+  p.steps = false;  // holds only, so every correction comes from a hold
+  p.fade_release = true;
+  const std::vector<uint8_t> flags = LockContacts(in, p);
+  const std::vector<glm::vec3> a = GlobalPositions(in), b = GlobalPositions(LockFeet(in, 0, flags, p).clip);
+  FootLockParams eased = p;
+  eased.fade_release = false;
+  const std::vector<glm::vec3> e = GlobalPositions(LockFeet(in, 0, flags, eased).clip);
+  auto eased_offset = [&](int f, int j) { return glm::length(glm::vec2(e[f * 24 + j].x - a[f * 24 + j].x, e[f * 24 + j].z - a[f * 24 + j].z)); };
+  int pulled_back = 0;
+  auto offset = [&](int f, int j) { return glm::length(glm::vec2(b[f * 24 + j].x - a[f * 24 + j].x, b[f * 24 + j].z - a[f * 24 + j].z)); };
+  int releases = 0;
+  for (int leg = 0; leg < 2; ++leg) {
+    const int toe = leg ? kRightToeSlot : kLeftToeSlot, ankle = leg ? kRightAnkleSlot : kLeftAnkleSlot, j = FootSlotJoint(toe);
+    auto down = [&](int f) { return flags[f * 4 + toe] || flags[f * 4 + ankle]; };
+    for (int f = 1; f < in.FrameCount(); ++f) {
+      if (!flags[(f - 1) * 4 + toe] || flags[f * 4 + toe] || down(f)) continue;
+      const float at_release = offset(f - 1, j);
+      if (at_release < 0.01f) continue;  // a release with (almost) nothing to fade
+      ++releases;
+      for (int g = f; g < in.FrameCount() && !down(g); ++g) {
+        EXPECT_LE(offset(g, j), at_release + 1e-3f) << "leg " << leg << ": released at frame " << f << ", frame " << g;
+        pulled_back += eased_offset(g, j) > eased_offset(f - 1, j) + 1e-2f ? 1 : 0;
+      }
+    }
+  }
+  EXPECT_GT(releases, 0);
+  EXPECT_GT(pulled_back, 0) << "the default ease-out no longer pulls a lifting foot back: update this test and the README";
 }
 
 // One standing pose (the built-in walk's first, 6 cm lower) carried over
@@ -250,6 +294,28 @@ Clip Gliding(float speed, float toe_height_m, int frames, float bend = 0.0f) {
   return Clip::Create(std::move(out));
 }
 }  // namespace
+
+TEST(FootLock, AHeelDownWithItsToeUpIsHeldUnlessHeelHoldsAreOff) {
+  // Flags that say only the ankles are down, all the way: a heel strike
+  // that never rolls onto the toe, on a standing pose (knees bent for
+  // slack) gliding at 10 cm/s.
+  const Clip in = Gliding(0.1f, 0.0f, 20, 0.4f);
+  std::vector<uint8_t> heels_down(20 * 4, 0);
+  for (int f = 0; f < 20; ++f) heels_down[f * 4 + kLeftAnkleSlot] = heels_down[f * 4 + kRightAnkleSlot] = 1;
+  FootLockParams heels;
+  heels.swing_clearance_m = 0.0f;  // nothing else edits the legs
+  FootLockParams toes_only = heels;
+  toes_only.heel_holds = false;
+  const Clip plain = LockFeet(in, 0, heels_down, toes_only).clip;
+  for (int f = 0; f < 20; ++f)
+    for (int j = 0; j < 24; ++j) ASSERT_EQ(plain.Rotation(f, j), in.Rotation(f, j)) << "frame " << f << " joint " << j;
+  const std::vector<glm::vec3> a = GlobalPositions(in), b = GlobalPositions(LockFeet(in, 0, heels_down, heels).clip);
+  for (int j : {kLeftAnkle, kRightAnkle}) {
+    auto flat = [&](const std::vector<glm::vec3>& p, int f) { return glm::vec2(p[f * 24 + j].x, p[f * 24 + j].z); };
+    EXPECT_GT(glm::length(flat(a, 19) - flat(a, 0)), 0.05f);
+    EXPECT_LT(glm::length(flat(b, 19) - flat(b, 0)), 1e-3f) << "joint " << j;
+  }
+}
 
 TEST(FootLock, AFootTheBodyMovesAwayFromStepsInsteadOfTrailing) {
   // The body glides on at 0.8 m/s while the flags keep both feet planted (a
