@@ -80,7 +80,6 @@ struct Step {
 // before the context begins, so the foot stands still across the join.
 constexpr int kEndStepSettleFrames = 2;
 
-
 // How far a toe at height toe_y moving horizontally at speed_m_s must be
 // raised to clear the floor: up to `clearance`, not at all below speed v0,
 // in full from v1 on (m/s, v0 < v1).
@@ -160,6 +159,7 @@ bool FootLockJob::Run() const {
             scratch_rotations.data() + n);
   // Whether a contact slot holds its joint on frame f: as its flag says; an
   // ankle without heel_holds only while its toe is down too.
+  static_assert(kLeftToeSlot == kLeftAnkleSlot + 1 && kRightToeSlot == kRightAnkleSlot + 1, "a toe's slot follows its ankle's");
   auto down = [&](int f, int slot) {
     const uint8_t* c = contact.data() + static_cast<size_t>(f) * kFootSlotCount;
     const bool ankle = slot == kLeftAnkleSlot || slot == kRightAnkleSlot;

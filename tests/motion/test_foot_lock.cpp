@@ -101,10 +101,13 @@ TEST(FootLock, AFadingReleaseKeepsTheGeneratedSwing) {
   FootLockParams eased = p;
   eased.fade_release = false;
   const std::vector<glm::vec3> e = GlobalPositions(LockFeet(in, 0, flags, eased).clip);
-  auto eased_offset = [&](int f, int j) { return glm::length(glm::vec2(e[f * 24 + j].x - a[f * 24 + j].x, e[f * 24 + j].z - a[f * 24 + j].z)); };
-  int pulled_back = 0;
-  auto offset = [&](int f, int j) { return glm::length(glm::vec2(b[f * 24 + j].x - a[f * 24 + j].x, b[f * 24 + j].z - a[f * 24 + j].z)); };
-  int releases = 0;
+  // How far a locked clip's joint j is from the input's on frame f, horizontally.
+  auto moved = [&](const std::vector<glm::vec3>& locked, int f, int j) {
+    return glm::length(glm::vec2(locked[f * 24 + j].x - a[f * 24 + j].x, locked[f * 24 + j].z - a[f * 24 + j].z));
+  };
+  auto offset = [&](int f, int j) { return moved(b, f, j); };
+  auto eased_offset = [&](int f, int j) { return moved(e, f, j); };
+  int releases = 0, pulled_back = 0;
   for (int leg = 0; leg < 2; ++leg) {
     const int toe = leg ? kRightToeSlot : kLeftToeSlot, ankle = leg ? kRightAnkleSlot : kLeftAnkleSlot, j = FootSlotJoint(toe);
     auto down = [&](int f) { return flags[f * 4 + toe] || flags[f * 4 + ankle]; };
