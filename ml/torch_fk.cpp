@@ -32,9 +32,9 @@ torch::Tensor RootAsPositions(const torch::Tensor& features, motion::RootEncodin
     const torch::Tensor flat = ground < 1e-6;  // heading 0, as motion::HeadingOfRotation
     const torch::Tensor sin = torch::where(flat, torch::zeros_like(fx), fx / ground.clamp_min(1e-6));
     const torch::Tensor cos = torch::where(flat, torch::ones_like(fz), fz / ground.clamp_min(1e-6));
-    const torch::Tensor lx = dx, lz = dz;
-    dx = cos * lx + sin * lz;
-    dz = -sin * lx + cos * lz;
+    const torch::Tensor x_along = cos * dx + sin * dz;
+    dz = -sin * dx + cos * dz;
+    dx = x_along;
   }
   const torch::Tensor x = dx.cumsum(-2), z = dz.cumsum(-2);
   return torch::cat({features.narrow(-1, 0, D - 3), x, features.narrow(-1, D - 2, 1), z}, -1);

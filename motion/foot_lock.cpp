@@ -40,7 +40,6 @@ struct Lock {
   // run's last frame (held minus generated), which eases out after it on
   // top of the generated motion, so a foot lifting off keeps its generated
   // swing instead of being pulled back towards where it stood.
-  bool fade = false;
   glm::vec3 release_offset{0.0f};
   glm::vec3 last_generated{0.0f};  // the joint as generated on the run's latest frame
   // A run that lasts into the fixed end frames: its target moves evenly from
@@ -60,8 +59,9 @@ struct Lock {
   // Where the joint is written on frame f, generated at `generated`, with
   // weight w (1 in the run, EaseOut after it): held horizontally at the
   // target in the run; after it eased towards the target, or with `fade`
-  // the generated motion plus the fading correction.
-  glm::vec3 Written(const glm::vec3& generated, int f, float w) const {
+  // (FootLockParams::fade_release) the generated motion plus the fading
+  // correction.
+  glm::vec3 Written(const glm::vec3& generated, int f, float w, bool fade) const {
     if (since_end < 0 || !fade) return Held(generated, Target(f), w);
     return glm::vec3(generated.x + release_offset.x * w, generated.y, generated.z + release_offset.z * w);
   }
@@ -177,7 +177,6 @@ bool FootLockJob::Run() const {
     l.step_to_end = l.to_end && params.steps && Flat(l.end_at - at) > params.end_slide_limit_m;
     l.active = true;
     l.since_end = -1;
-    l.fade = params.fade_release;
   };
   auto track = [&](Lock& l, int slot, int joint, const glm::vec3& here, int f) {
     const bool in_contact = down(f, slot);
@@ -185,17 +184,18 @@ bool FootLockJob::Run() const {
       // A new run starts where the foot is: generated, or where the lock
       // easing out of the previous run still holds it.
       if (!l.active) start_run(l, slot, joint, here, f);
-      else if (l.since_end >= 0) start_run(l, slot, joint, l.Written(here, f, EaseOut(l.since_end + 1, l.blend)), f);
+      else if (l.since_end >= 0)
+        start_run(l, slot, joint, l.Written(here, f, EaseOut(l.since_end + 1, l.blend), params.fade_release), f);
       l.last_generated = here;
     } else if (l.active) {
       if (l.since_end < 0) {
         // The run just ended: ease out, over more frames the farther the
-        // foot is from the generated motion. With `fade`, its correction on
+        // foot is from the generated motion. With fade_release, its correction on
         // its last frame fades (none where that frame is a copied history
         // frame).
         const bool ran = l.first < f;
         const int last = ran ? f - 1 : f;
-        const glm::vec3 off = !l.fade ? l.Target(f) - here
+        const glm::vec3 off = !params.fade_release ? l.Target(f) - here
                               : last < first_editable ? glm::vec3(0.0f)
                                                       : l.Target(last) - (ran ? l.last_generated : here);
         l.release_offset = glm::vec3(off.x, 0.0f, off.z);
@@ -260,9 +260,11 @@ bool FootLockJob::Run() const {
         // Where the ankle goes on `frame` (that frame's generated pose
         // pos/rot): held itself with weight w, or around the toe held with
         // weight w at the foot's generated attitude.
-        auto ankle_held_at = [&](const glm::vec3* pos, int frame, float w) { return al.Written(pos[L.ankle], frame, w); };
+        auto ankle_held_at = [&](const glm::vec3* pos, int frame, float w) {
+          return al.Written(pos[L.ankle], frame, w, params.fade_release);
+        };
         auto around_toe_at = [&](const glm::vec3* pos, const glm::quat* rot, int frame, float w) {
-          return tl.Written(pos[L.toe], frame, w) - rot[L.ankle] * toe_offset;
+          return tl.Written(pos[L.toe], frame, w, params.fade_release) - rot[L.ankle] * toe_offset;
         };
         const glm::vec3 ankle_held = ankle_held_at(in_pos, f, wa);
         // A toe run that begins while the ankle is held starts where the held
