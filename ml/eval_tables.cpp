@@ -97,6 +97,7 @@ motion::FootLockParams LockParams(const EvalOptions& o) {
   if (std::isfinite(o.foot_lock_end_slide)) p.end_slide_limit_m = static_cast<float>(o.foot_lock_end_slide);
   if (o.foot_lock_fade) p.fade_release = true;
   if (o.foot_lock_no_heel_holds) p.heel_holds = false;
+  if (o.foot_lock_heel_pivot) p.heel_pivot = true;
   if (o.foot_lock_hold) {
     p.steps = false;
     p.swing_clearance_m = 0.0f;

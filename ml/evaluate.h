@@ -61,6 +61,8 @@ struct EvalOptions {
   bool foot_lock_fade = false;
   // The foot lock without heel holds (motion::FootLockParams::heel_holds = false), to compare with.
   bool foot_lock_no_heel_holds = false;
+  // The foot lock's heel holds about a pivot (motion::FootLockParams::heel_pivot = true), to compare with.
+  bool foot_lock_heel_pivot = false;
   // The foot lock's swing clearance (m; NaN = motion::FootLockParams'; 0 = no swing lift).
   double foot_lock_clearance = NAN;
   // The foot lock's step height (m; NaN = motion::FootLockParams').

@@ -42,6 +42,7 @@ struct Lock {
   // swing instead of being pulled back towards where it stood.
   glm::vec3 release_offset{0.0f};
   glm::vec3 last_generated{0.0f};  // the joint as generated on the run's latest frame
+  glm::quat last_foot{1.0f, 0.0f, 0.0f, 0.0f};  // ... and the foot's orientation then
   // A run that lasts into the fixed end frames: its target moves evenly from
   // `at` (frame `first`) to where the fixed end holds the joint (`end_at`,
   // frame `end`), so neither context is left with a jump.
@@ -51,18 +52,32 @@ struct Lock {
   bool step_to_end = false;
   int first = 0, end = 0;
   glm::vec3 end_at{0.0f};
+  // With FootLockParams::heel_pivot (ankle locks): what is held is the floor
+  // point `pivot_height` metres below the ankle when the hold began, carried
+  // with the foot from its orientation then (`pivot_foot`), so the ankle
+  // rolls forward about it as the foot comes down from its heel strike, as a
+  // real one does. 0 = the ankle itself.
+  float pivot_height = 0.0f;
+  glm::quat pivot_foot{1.0f, 0.0f, 0.0f, 0.0f};
 
-  glm::vec3 Target(int f) const {
-    if (!to_end || step_to_end || end <= first) return at;
-    return glm::mix(at, end_at, static_cast<float>(f - first) / static_cast<float>(end - first));
+  // The hold moved by the foot's roll about its pivot since the hold began
+  // (the foot's global orientation now: `foot`; after the run, as it ended).
+  glm::vec3 Rolled(const glm::quat& foot) const {
+    if (pivot_height <= 0.0f) return at;
+    const glm::vec3 up = (since_end < 0 ? foot : last_foot) * (glm::inverse(pivot_foot) * glm::vec3(0.0f, pivot_height, 0.0f));
+    return glm::vec3(at.x + up.x, at.y, at.z + up.z);
   }
-  // Where the joint is written on frame f, generated at `generated`, with
-  // weight w (1 in the run, EaseOut after it): held horizontally at the
-  // target in the run; after it eased towards the target, or with `fade`
-  // (FootLockParams::fade_release) the generated motion plus the fading
-  // correction.
-  glm::vec3 Written(const glm::vec3& generated, int f, float w, bool fade) const {
-    if (since_end < 0 || !fade) return Held(generated, Target(f), w);
+  glm::vec3 Target(int f, const glm::quat& foot) const {
+    if (!to_end || step_to_end || end <= first) return Rolled(foot);
+    return glm::mix(Rolled(foot), end_at, static_cast<float>(f - first) / static_cast<float>(end - first));
+  }
+  // Where the joint is written on frame f, generated at `generated` with the
+  // foot at global orientation `foot`, with weight w (1 in the run, EaseOut
+  // after it): held horizontally at the target in the run; after it eased
+  // towards the target, or with `fade` (FootLockParams::fade_release) the
+  // generated motion plus the fading correction.
+  glm::vec3 Written(const glm::vec3& generated, const glm::quat& foot, int f, float w, bool fade) const {
+    if (since_end < 0 || !fade) return Held(generated, Target(f, foot), w);
     return glm::vec3(generated.x + release_offset.x * w, generated.y, generated.z + release_offset.z * w);
   }
 };
@@ -165,10 +180,15 @@ bool FootLockJob::Run() const {
     const bool ankle = slot == kLeftAnkleSlot || slot == kRightAnkleSlot;
     return c[slot] != 0 && (!ankle || params.heel_holds || c[slot + 1] != 0);
   };
-  // A run of a joint (contact slot) starts at f, held at `at`.
-  auto start_run = [&](Lock& l, int slot, int joint, const glm::vec3& at, int f) {
+  // A run of a joint (contact slot) starts at f, held at `at`, the foot at
+  // global orientation `foot` and the ankle `ankle_y` metres high (an ankle's
+  // pivot, FootLockParams::heel_pivot).
+  auto start_run = [&](Lock& l, int slot, int joint, const glm::vec3& at, int f, const glm::quat& foot, float ankle_y) {
     l.at = at;
     l.first = f;
+    const bool ankle = slot == kLeftAnkleSlot || slot == kRightAnkleSlot;
+    l.pivot_height = ankle && params.heel_pivot ? std::max(ankle_y - kRule.floor_height_m, 0.0f) : 0.0f;
+    l.pivot_foot = foot;
     int last = f;
     while (last + 1 < frame_count && down(last + 1, slot)) ++last;
     l.to_end = end_fixed < frame_count && last >= end_fixed && f < end_fixed;
@@ -178,15 +198,19 @@ bool FootLockJob::Run() const {
     l.active = true;
     l.since_end = -1;
   };
-  auto track = [&](Lock& l, int slot, int joint, const glm::vec3& here, int f) {
+  // `foot`: the foot's generated global orientation on frame f; `ankle_y`
+  // the generated ankle's height.
+  auto track = [&](Lock& l, int slot, int joint, const glm::vec3& here, int f, const glm::quat& foot, float ankle_y) {
     const bool in_contact = down(f, slot);
     if (in_contact) {
       // A new run starts where the foot is: generated, or where the lock
       // easing out of the previous run still holds it.
-      if (!l.active) start_run(l, slot, joint, here, f);
+      if (!l.active) start_run(l, slot, joint, here, f, foot, ankle_y);
       else if (l.since_end >= 0)
-        start_run(l, slot, joint, l.Written(here, f, EaseOut(l.since_end + 1, l.blend), params.fade_release), f);
+        start_run(l, slot, joint, l.Written(here, foot, f, EaseOut(l.since_end + 1, l.blend), params.fade_release), f,
+                  foot, ankle_y);
       l.last_generated = here;
+      l.last_foot = foot;
     } else if (l.active) {
       if (l.since_end < 0) {
         // The run just ended: ease out, over more frames the farther the
@@ -195,9 +219,9 @@ bool FootLockJob::Run() const {
         // frame).
         const bool ran = l.first < f;
         const int last = ran ? f - 1 : f;
-        const glm::vec3 off = !params.fade_release ? l.Target(f) - here
+        const glm::vec3 off = !params.fade_release ? l.Target(f, foot) - here
                               : last < first_editable ? glm::vec3(0.0f)
-                                                      : l.Target(last) - (ran ? l.last_generated : here);
+                                                      : l.Target(last, ran ? l.last_foot : foot) - (ran ? l.last_generated : here);
         l.release_offset = glm::vec3(off.x, 0.0f, off.z);
         l.since_end = 0;
         l.blend = travel_frames(Flat(off));
@@ -222,12 +246,14 @@ bool FootLockJob::Run() const {
         // The step lands: both joints are held where it put them, and let go
         // at once (eased) where the contacts say the foot is up.
         st.active = false;
-        start_run(ankle_lock[leg], L.ankle_slot, L.ankle, st.to, f);
-        start_run(toe_lock[leg], L.toe_slot, L.toe, st.to + in_rot[L.ankle] * s.rest_offsets_m[L.toe], f);
+        const glm::quat foot = in_rot[L.ankle];
+        const float ankle_y = in_pos[L.ankle].y;
+        start_run(ankle_lock[leg], L.ankle_slot, L.ankle, st.to, f, foot, ankle_y);
+        start_run(toe_lock[leg], L.toe_slot, L.toe, st.to + foot * s.rest_offsets_m[L.toe], f, foot, ankle_y);
       }
       if (!st.active) {
-        track(ankle_lock[leg], L.ankle_slot, L.ankle, in_pos[L.ankle], f);
-        track(toe_lock[leg], L.toe_slot, L.toe, in_pos[L.toe], f);
+        track(ankle_lock[leg], L.ankle_slot, L.ankle, in_pos[L.ankle], f, in_rot[L.ankle], in_pos[L.ankle].y);
+        track(toe_lock[leg], L.toe_slot, L.toe, in_pos[L.toe], f, in_rot[L.ankle], in_pos[L.ankle].y);
       }
       unreachable[static_cast<size_t>(f) * 2 + leg] = 0;
     }
@@ -260,13 +286,13 @@ bool FootLockJob::Run() const {
         // Where the ankle goes on `frame` (that frame's generated pose
         // pos/rot): held itself with weight w, or around the toe held with
         // weight w at the foot's generated attitude.
-        auto ankle_held_at = [&](const glm::vec3* pos, int frame, float w) {
-          return al.Written(pos[L.ankle], frame, w, params.fade_release);
+        auto ankle_held_at = [&](const glm::vec3* pos, const glm::quat* rot, int frame, float w) {
+          return al.Written(pos[L.ankle], rot[L.ankle], frame, w, params.fade_release);
         };
         auto around_toe_at = [&](const glm::vec3* pos, const glm::quat* rot, int frame, float w) {
-          return tl.Written(pos[L.toe], frame, w, params.fade_release) - rot[L.ankle] * toe_offset;
+          return tl.Written(pos[L.toe], rot[L.ankle], frame, w, params.fade_release) - rot[L.ankle] * toe_offset;
         };
-        const glm::vec3 ankle_held = ankle_held_at(in_pos, f, wa);
+        const glm::vec3 ankle_held = ankle_held_at(in_pos, in_rot, f, wa);
         // A toe run that begins while the ankle is held starts where the held
         // ankle puts the toe, so the hand-over from heel to toe does not jump.
         if (ankle_in && toe_in && tl.first == f) tl.at = ankle_held + foot * toe_offset;
@@ -295,7 +321,7 @@ bool FootLockJob::Run() const {
           const int until = std::min(f + params.release_lookahead_frames, end_fixed - 1);
           for (int g = f + 1; g <= until && down(g, slot); ++g) {
             Forward(s, root_translation_m[g], local_rotations.data() + static_cast<size_t>(g) * n, ahead_pos, ahead_rot);
-            const glm::vec3 then = toe_in ? around_toe_at(ahead_pos, ahead_rot, g, 1.0f) : ankle_held_at(ahead_pos, g, 1.0f);
+            const glm::vec3 then = toe_in ? around_toe_at(ahead_pos, ahead_rot, g, 1.0f) : ankle_held_at(ahead_pos, ahead_rot, g, 1.0f);
             if (glm::length(then - ahead_pos[L.hip]) > release_reach) return true;
           }
           return false;
@@ -348,6 +374,8 @@ bool FootLockJob::Run() const {
       if (!st.active && toe_in && ankle_in && !al.to_end) {
         al.at = target;
         al.first = f;
+        al.pivot_foot = foot;  // its pivot, if any, from here on
+        if (al.pivot_height > 0.0f) al.pivot_height = std::max(in_pos[L.ankle].y - kRule.floor_height_m, 0.0f);
       }
       // Two-bone IK hip -> knee -> ankle.
       glm::vec3 axis = target - hip;

@@ -48,8 +48,8 @@ struct FootLockParams {
   // generated motion, so the foot keeps its swing. true changes real motion
   // less and leaves fewer legs out of reach in in-betweening, but a foot
   // that glides on the floor (inertialization's) then glides on: its locked
-  // T20 sliding doubles. Chosen on the validation split (README, "Ease-out
-  // and heel holds").
+  // T20 sliding doubles. Chosen on the validation split
+  // (docs/foot_lock.md, "Ease-out and heel holds").
   bool fade_release = false;
   // The fastest the foot may travel, beyond its generated motion, while a
   // lock eases out (m/s): a foot held far behind catches up over more frames
@@ -60,12 +60,12 @@ struct FootLockParams {
   float max_reach_fraction = 0.999f;
   // A planted foot is let go when its hold is farther from the hip than this
   // fraction of the thigh + shin length, (0, 1]; 1 = only once it is out of
-  // reach (README, "Foot lock": 0.98 let go of ordinary stances).
+  // reach (docs/foot_lock.md: 0.98 let go of ordinary stances).
   float release_reach_fraction = 1.0f;
   // ... or when it will be, within this many frames while its contact run
   // lasts (>= 0): the step is then under way before the leg runs out,
   // instead of starting from a foot the leg can no longer reach. Chosen on
-  // the validation split (README, "Foot lock": 2 and more let go of too
+  // the validation split (docs/foot_lock.md: 2 and more let go of too
   // many stances).
   int release_lookahead_frames = 1;
   // true: an ankle in contact while its toe is up (heel strike, or the heel
@@ -74,8 +74,21 @@ struct FootLockParams {
   // lands, so holding them is most of what the lock changes in real motion
   // (its FID cost there), but generated heels slide before their toes land,
   // and without heel holds the prediction's locked transitions slide 40%
-  // more. Chosen on the validation split (README, "Ease-out and heel holds").
+  // more. Chosen on the validation split (docs/foot_lock.md, "Ease-out and
+  // heel holds").
   bool heel_holds = true;
+  // With heel holds, what an ankle's hold keeps still: false = the ankle
+  // joint itself; true = the floor point below the ankle where the hold
+  // began, carried with the foot, so the ankle rolls forward about it as the
+  // foot comes down from its heel strike (a real heel's roll), and the toe
+  // lands where that puts it rather than a few cm behind. true halves what
+  // the lock changes in real motion (its FID cost there), but generated feet
+  // turn more while their heels are down, and the pivot passes that on to
+  // the ankle: the locked AinB-VAE rows slide 20-40% more (still below real
+  // motion). Chosen on the validation split (docs/foot_lock.md, "Ease-out
+  // and heel holds"); `ainb convert --foot-lock --heel-pivot` for motion
+  // capture.
+  bool heel_pivot = false;
   // false: every hold lasts its whole contact run (no steps), as the lock
   // did before steps existed; kept to measure what steps change.
   bool steps = true;
@@ -89,7 +102,7 @@ struct FootLockParams {
   // most this far away horizontally (m, >= 0); farther, the foot stays held
   // and steps there instead, landing just before the end context (with
   // `steps` only): a foot does not skate across the floor to meet it.
-  // Chosen on the validation split (README, "Foot lock", "End steps" and
+  // Chosen on the validation split (docs/foot_lock.md, "End steps" and
   // "Landing frames": 10 cm before the landing frames, 5 cm with them).
   float end_slide_limit_m = 0.05f;
   // A toe not held that moves over the floor faster than the skating speed
@@ -100,7 +113,7 @@ struct FootLockParams {
   // LockFeet without contact flags finds them with motion/contacts.h's rule
   // with this horizontal speed limit (m/s) instead of the rule's 1 m/s:
   // generated feet skate faster than real planted ones ever move, and a low
-  // toe is planted, not flying. Chosen on the validation split (README).
+  // toe is planted, not flying. Chosen on the validation split (docs/foot_lock.md).
   float contact_speed_m_s = 2.0f;
   // ... and each of those runs begins after its landing: up to this many of
   // its first frames (>= 0) where the foot is still slowing down from the
@@ -108,7 +121,7 @@ struct FootLockParams {
   // planted, so the hold starts where it settles instead of short of it (a
   // real foot lands in 1-2 frames at 30 fps; one that keeps slowing longer
   // skates and is held). 0 = runs as the speed limit gives them. Chosen on
-  // the validation split (README, "Landing frames").
+  // the validation split (docs/foot_lock.md, "Landing frames").
   int landing_frames = 2;
 };
 

@@ -22,6 +22,7 @@ struct ConvertArgs {
   ClipReadArgs read;
   float fps = 0.0f;
   bool foot_lock = false;
+  bool heel_pivot = false;  // motion::FootLockParams::heel_pivot
 };
 
 // SMPL-style .npz: poses N x 72 axis-angle (Z-up world as AMASS), trans N x 3,
@@ -55,7 +56,9 @@ void RunConvert(const ConvertArgs& a) {
   motion::Clip clip = a.fps > 0.0f ? motion::Resample(in.clip, a.fps) : in.clip;
   if (a.foot_lock) {
     const float before = motion::AnalyzeContacts(clip).stats.mean_sliding_cm_s;
-    motion::FootLockResult r = motion::LockFeet(clip, 0);
+    motion::FootLockParams params;
+    params.heel_pivot = a.heel_pivot;
+    motion::FootLockResult r = motion::LockFeet(clip, 0, {}, params);
     clip = std::move(r.clip);
     std::printf("foot lock: sliding in contact %.1f -> %.1f cm/s, %d frame(s) out of the legs' reach\n", before,
                 motion::AnalyzeContacts(clip).stats.mean_sliding_cm_s, r.unreachable_frames);
@@ -77,8 +80,12 @@ void AddConvertCommand(CLI::App& app) {
   cmd->add_option("OUT", args->out, "Output file (.bvh, .glb, .npz)")->required();
   AddClipReadOptions(cmd, &args->read);
   cmd->add_option("--fps", args->fps, "Resample to this frame rate (default: keep)")->check(CLI::PositiveNumber);
-  cmd->add_flag("--foot-lock", args->foot_lock,
-                "Hold planted feet where they landed (leg IK; contacts by the height/speed rule), root kept");
+  CLI::Option* lock = cmd->add_flag("--foot-lock", args->foot_lock,
+                                    "Hold planted feet where they landed (leg IK; contacts by the height/speed rule), root kept");
+  cmd->add_flag("--heel-pivot", args->heel_pivot,
+                "With --foot-lock: hold a heel by the floor point below its ankle, the ankle rolling about it as the foot "
+                "comes down (changes motion capture less; generated feet slide a little more)")
+      ->needs(lock);
   cmd->callback([args] { RunConvert(*args); });
 }
 

@@ -281,6 +281,9 @@ void AddEvalCommand(CLI::App& app, int argc, char** argv) {
                 "it from the hold (to compare with)");
   cmd->add_flag("--foot-lock-no-heel-holds", a->o.foot_lock_no_heel_holds,
                 "The foot lock holds a foot only from its toe's landing on, not an ankle down while its toe is up (to compare with)");
+  cmd->add_flag("--foot-lock-heel-pivot", a->o.foot_lock_heel_pivot,
+                "The foot lock holds a heel by the floor point below its ankle, the ankle rolling about it as the foot comes "
+                "down, not by the ankle joint itself (to compare with)");
   cmd->add_flag("--foot-lock-hold", a->o.foot_lock_hold,
                 "The foot lock without steps or swing lift: every hold lasts its whole contact run (to compare with)");
   cmd->add_option_function<std::string>(

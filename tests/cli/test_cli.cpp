@@ -432,6 +432,19 @@ TEST(Cli, ConvertWithFootLockHoldsPlantedFeet) {
   const auto jr = nlohmann::json::parse(raw.out.substr(raw.out.find('{')));
   EXPECT_EQ(jl["frames"], jr["frames"]);
   EXPECT_GT(jr["mean_sliding_cm_s"].get<double>(), 15.0) << raw.out;
+  // --heel-pivot holds heels about the floor point below the ankle
+  // (motion/foot_lock.h; the maths is FootLock's test): a different lock,
+  // still far less sliding; without --foot-lock it is refused.
+  const CliRun pivot = Ainb("convert " + dir + "/sample_0.bvh " + dir + "/pivot.bvh --foot-lock --heel-pivot");
+  ASSERT_EQ(pivot.code, 0) << pivot.out;
+  const size_t pat = pivot.out.find(said);
+  ASSERT_NE(pat, std::string::npos) << pivot.out;
+  EXPECT_LT(std::stod(pivot.out.substr(pivot.out.find("-> ", pat) + 3)), 0.5 * before) << pivot.out;
+  EXPECT_NE(ainb::motion::ReadFileBytes(dir + "/pivot.bvh"), ainb::motion::ReadFileBytes(dir + "/locked.bvh"));
+  const CliRun alone = Ainb("convert " + dir + "/sample_0.bvh " + dir + "/never.bvh --heel-pivot");
+  EXPECT_NE(alone.code, 0) << alone.out;
+  EXPECT_NE(alone.out.find("--foot-lock"), std::string::npos) << alone.out;
+  EXPECT_FALSE(fs::exists(dir + "/never.bvh"));
 }
 
 // File names are bytes: a name that is not UTF-8 still gets its JSON report

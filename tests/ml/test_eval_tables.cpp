@@ -20,6 +20,7 @@ TEST(EvalTables, LockParamsAreTheLocksOwnUnlessAnOptionSaysOtherwise) {
   EXPECT_EQ(d.steps, lock.steps);
   EXPECT_EQ(d.fade_release, lock.fade_release);
   EXPECT_EQ(d.heel_holds, lock.heel_holds);
+  EXPECT_EQ(d.heel_pivot, lock.heel_pivot);
 
   EvalOptions o;
   o.foot_lock_speed = 1.0;
@@ -27,12 +28,14 @@ TEST(EvalTables, LockParamsAreTheLocksOwnUnlessAnOptionSaysOtherwise) {
   o.foot_lock_end_slide = 0.2;
   o.foot_lock_fade = true;
   o.foot_lock_no_heel_holds = true;
+  o.foot_lock_heel_pivot = true;
   const ainb::motion::FootLockParams p = LockParams(o);
   EXPECT_EQ(p.contact_speed_m_s, 1.0f);
   EXPECT_EQ(p.landing_frames, 0);
   EXPECT_EQ(p.end_slide_limit_m, 0.2f);
   EXPECT_EQ(p.fade_release, !lock.fade_release);
   EXPECT_FALSE(p.heel_holds);
+  EXPECT_TRUE(p.heel_pivot);
 
   EvalOptions hold;
   hold.foot_lock_hold = true;

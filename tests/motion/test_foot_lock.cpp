@@ -1,7 +1,8 @@
 // motion/foot_lock.h on hand-made clips: a sliding planted foot ends still,
 // out-of-reach targets are reported, bones keep their lengths, the history
 // and the root are untouched, a heel down with its toe up is held unless
-// heel holds are off, a fading release keeps the lifting foot's generated
+// heel holds are off (and rolls about the floor point below it with a heel
+// pivot), a fading release keeps the lifting foot's generated
 // swing, the job validates its spans, a foot the body
 // moves away from steps (let go before the leg runs out), a toe skimming the
 // floor is lifted clear, a foot far from a fixed end context steps there (and
@@ -123,7 +124,7 @@ TEST(FootLock, AFadingReleaseKeepsTheGeneratedSwing) {
     }
   }
   EXPECT_GT(releases, 0);
-  EXPECT_GT(pulled_back, 0) << "the default ease-out no longer pulls a lifting foot back: update this test and the README";
+  EXPECT_GT(pulled_back, 0) << "the default ease-out no longer pulls a lifting foot back: update this test and docs/foot_lock.md";
 }
 
 // One standing pose (the built-in walk's first, 6 cm lower) carried over
@@ -318,6 +319,50 @@ TEST(FootLock, AHeelDownWithItsToeUpIsHeldUnlessHeelHoldsAreOff) {
     EXPECT_GT(glm::length(flat(a, 19) - flat(a, 0)), 0.05f);
     EXPECT_LT(glm::length(flat(b, 19) - flat(b, 0)), 1e-3f) << "joint " << j;
   }
+}
+
+TEST(FootLock, AHeelPivotLetsTheAnkleRollAboutTheFloorPointBelowIt) {
+  // A heel strike whose foot comes down 20 degrees onto the floor about a
+  // still ankle (a standing pose, knees bent for slack): flags say the
+  // ankles are down and the toes up, all the way. The default hold keeps the
+  // ankle joint still, so it changes nothing here; with heel_pivot the floor
+  // point below the ankle on the first frame is what stays still, carried
+  // with the foot, so the ankle rolls forward about it (as a real heel's
+  // ankle does) by about h sin(20 deg) for an ankle h above the floor.
+  constexpr int kFrames = 12;
+  ClipData d = Gliding(0.0f, 0.0f, kFrames, 0.4f).Data();
+  for (int f = 0; f < kFrames; ++f)
+    for (int j : {kLeftAnkle, kRightAnkle})
+      d.local_rotations[f * 24 + j] = d.local_rotations[f * 24 + j] * glm::angleAxis(glm::radians(-20.0f) * (1.0f - f / (kFrames - 1.0f)), glm::vec3(1, 0, 0));
+  const Clip in = Clip::Create(std::move(d));
+  std::vector<uint8_t> heels_down(kFrames * 4, 0);
+  for (int f = 0; f < kFrames; ++f) heels_down[f * 4 + kLeftAnkleSlot] = heels_down[f * 4 + kRightAnkleSlot] = 1;
+  FootLockParams held;
+  held.swing_clearance_m = 0.0f;  // nothing else edits the legs
+  FootLockParams pivot = held;
+  pivot.heel_pivot = true;
+  const Clip a = LockFeet(in, 0, heels_down, held).clip, b = LockFeet(in, 0, heels_down, pivot).clip;
+  const std::vector<glm::vec3> pa = GlobalPositions(a), pb = GlobalPositions(b), p0 = GlobalPositions(in);
+  const std::vector<glm::quat> rb = GlobalRotations(b);
+  auto flat = [](const glm::vec3& v) { return glm::vec2(v.x, v.z); };
+  for (int j : {kLeftAnkle, kRightAnkle}) {
+    const float h = p0[j].y;
+    ASSERT_GT(h, 0.05f);
+    const glm::vec3 below = glm::inverse(rb[j]) * glm::vec3(0.0f, -h, 0.0f);  // in the foot's frame on frame 0
+    float rolled = 0.0f;
+    for (int f = 0; f < kFrames; ++f) {
+      EXPECT_LT(glm::length(flat(pa[f * 24 + j] - p0[f * 24 + j])), 1e-3f) << "joint " << j << " frame " << f << ": the ankle hold moved a still ankle";
+      const glm::vec3 point = pb[f * 24 + j] + rb[f * 24 + j] * below;
+      EXPECT_LT(glm::length(flat(point) - flat(pb[j] + rb[j] * below)), 1e-3f) << "joint " << j << " frame " << f << ": the pivot moved";
+      rolled = glm::length(flat(pb[f * 24 + j] - p0[f * 24 + j]));
+    }
+    EXPECT_NEAR(rolled, h * std::sin(glm::radians(20.0f)), 0.2f * h * std::sin(glm::radians(20.0f))) << "joint " << j;
+  }
+  // Bones keep their lengths.
+  const Skeleton& s = in.GetSkeleton();
+  for (int f = 0; f < kFrames; ++f)
+    for (int j : {kLeftKnee, kLeftAnkle, kRightKnee, kRightAnkle})
+      ASSERT_NEAR(Dist(pb[f * 24 + j], pb[f * 24 + s.parents[j]]), glm::length(s.rest_offsets_m[j]), 1e-4) << f;
 }
 
 TEST(FootLock, AFootTheBodyMovesAwayFromStepsInsteadOfTrailing) {
