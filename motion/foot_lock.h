@@ -7,8 +7,10 @@
 // within the contact band while planted, free to rise at lift-off), and the ankle sits where the generated foot orientation puts it
 // around the held toe (flat foot and heel-off alike: the sole keeps its
 // generated attitude); a run of the ankle before the toe lands (heel strike)
-// fixes the ankle horizontally, and the toe's run then starts where the held ankle puts
-// the toe, so the hand-over does not jump. After a run ends its lock eases out
+// fixes the ankle horizontally (with `heel_pivot`, the floor point below it,
+// the ankle rolling about that point as the foot comes down), and the toe's
+// run then starts where the held ankle puts the toe, so the hand-over does
+// not jump. After a run ends its lock eases out
 // over `blend_frames` (smoothstep), so the foot rejoins the generated motion
 // without a pop (or, with `fade_release`, the correction it made on its last
 // frame fades on top of the generated motion); a run starts where the foot
