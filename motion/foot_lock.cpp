@@ -21,6 +21,7 @@ constexpr Leg kLegs[2] = {{kLeftHip, kLeftKnee, kLeftAnkle, kLeftFoot, kLeftAnkl
                           {kRightHip, kRightKnee, kRightAnkle, kRightFoot, kRightAnkleSlot, kRightToeSlot}};
 
 float Flat(const glm::vec3& v) { return std::sqrt(v.x * v.x + v.z * v.z); }
+bool IsAnkleSlot(int slot) { return slot == kLeftAnkleSlot || slot == kRightAnkleSlot; }
 
 // A joint held horizontally at `lock` with weight w; its height stays as
 // generated (within the contact band while the rule calls it planted, and
@@ -53,18 +54,16 @@ struct Lock {
   int first = 0, end = 0;
   glm::vec3 end_at{0.0f};
   // With FootLockParams::heel_pivot (ankle locks): what is held is the floor
-  // point `pivot_height` metres below the ankle when the hold began, carried
-  // with the foot from its orientation then (`pivot_foot`), so the ankle
-  // rolls forward about it as the foot comes down from its heel strike, as a
-  // real one does. 0 = the ankle itself.
-  float pivot_height = 0.0f;
-  glm::quat pivot_foot{1.0f, 0.0f, 0.0f, 0.0f};
+  // point below the ankle when the hold began, carried with the foot, so the
+  // ankle rolls forward about it as the foot comes down from its heel
+  // strike, as a real one does. `pivot` is the ankle's offset up from that
+  // point in the foot's frame (0 = the ankle itself is held).
+  glm::vec3 pivot{0.0f};
 
   // The hold moved by the foot's roll about its pivot since the hold began
   // (the foot's global orientation now: `foot`; after the run, as it ended).
   glm::vec3 Rolled(const glm::quat& foot) const {
-    if (pivot_height <= 0.0f) return at;
-    const glm::vec3 up = (since_end < 0 ? foot : last_foot) * (glm::inverse(pivot_foot) * glm::vec3(0.0f, pivot_height, 0.0f));
+    const glm::vec3 up = (since_end < 0 ? foot : last_foot) * pivot;
     return glm::vec3(at.x + up.x, at.y, at.z + up.z);
   }
   glm::vec3 Target(int f, const glm::quat& foot) const {
@@ -177,8 +176,14 @@ bool FootLockJob::Run() const {
   static_assert(kLeftToeSlot == kLeftAnkleSlot + 1 && kRightToeSlot == kRightAnkleSlot + 1, "a toe's slot follows its ankle's");
   auto down = [&](int f, int slot) {
     const uint8_t* c = contact.data() + static_cast<size_t>(f) * kFootSlotCount;
-    const bool ankle = slot == kLeftAnkleSlot || slot == kRightAnkleSlot;
-    return c[slot] != 0 && (!ankle || params.heel_holds || c[slot + 1] != 0);
+    return c[slot] != 0 && (!IsAnkleSlot(slot) || params.heel_holds || c[slot + 1] != 0);
+  };
+  // The pivot a hold of `slot` carries (Lock::pivot), the foot at global
+  // orientation `foot` and the ankle `ankle_y` metres high: none for a toe
+  // or without heel_pivot.
+  auto pivot_of = [&](int slot, const glm::quat& foot, float ankle_y) {
+    if (!params.heel_pivot || !IsAnkleSlot(slot)) return glm::vec3(0.0f);
+    return glm::inverse(foot) * glm::vec3(0.0f, std::max(ankle_y - kRule.floor_height_m, 0.0f), 0.0f);
   };
   // A run of a joint (contact slot) starts at f, held at `at`, the foot at
   // global orientation `foot` and the ankle `ankle_y` metres high (an ankle's
@@ -186,9 +191,7 @@ bool FootLockJob::Run() const {
   auto start_run = [&](Lock& l, int slot, int joint, const glm::vec3& at, int f, const glm::quat& foot, float ankle_y) {
     l.at = at;
     l.first = f;
-    const bool ankle = slot == kLeftAnkleSlot || slot == kRightAnkleSlot;
-    l.pivot_height = ankle && params.heel_pivot ? std::max(ankle_y - kRule.floor_height_m, 0.0f) : 0.0f;
-    l.pivot_foot = foot;
+    l.pivot = pivot_of(slot, foot, ankle_y);
     int last = f;
     while (last + 1 < frame_count && down(last + 1, slot)) ++last;
     l.to_end = end_fixed < frame_count && last >= end_fixed && f < end_fixed;
@@ -374,8 +377,7 @@ bool FootLockJob::Run() const {
       if (!st.active && toe_in && ankle_in && !al.to_end) {
         al.at = target;
         al.first = f;
-        al.pivot_foot = foot;  // its pivot, if any, from here on
-        if (al.pivot_height > 0.0f) al.pivot_height = std::max(in_pos[L.ankle].y - kRule.floor_height_m, 0.0f);
+        al.pivot = pivot_of(L.ankle_slot, foot, in_pos[L.ankle].y);  // its pivot, if any, from here on
       }
       // Two-bone IK hip -> knee -> ankle.
       glm::vec3 axis = target - hip;
