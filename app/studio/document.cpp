@@ -10,6 +10,7 @@
 #include "motion/bvh.h"
 #include "motion/contact_heights.h"
 #include "motion/error.h"
+#include "motion/foot_lock.h"
 #include "motion/gltf_export.h"
 #include "motion/import.h"
 #include "motion/kinematics.h"
@@ -319,22 +320,45 @@ void StudioDocument::RebuildDisplay() {
 void StudioDocument::RebuildCompare() {
   compare_ = CompareView{};
   if (session_.compare == "none" || display_.empty() || !prediction_) return;
-  const ml::PredictedSample& s = prediction_->samples[session_.chosen_sample];
+  // From the models' own frames: the baseline's transition into the raw
+  // target, then the whole through the lock after the history as the
+  // samples went (ApplyFootLock), so both bodies get the same cleanup.
+  const ml::PredictedSample& s = raw_prediction_->samples[session_.chosen_sample];
   const int tr = ml::LastTransitionSegment(s);
   if (tr < 0) return;
-  const motion::Clip& full = *display_[session_.chosen_sample].clip;
-  const int t_first = s.segments[tr].first + prefix_frames_, t_count = s.segments[tr].count;
-  const motion::Clip before = full.Slice(0, t_first);
-  const motion::Clip after = full.Slice(t_first + t_count, full.FrameCount() - t_first - t_count);
+  const int t_first = s.segments[tr].first, t_count = s.segments[tr].count;
+  const motion::Clip before = s.clip.Slice(0, t_first);
+  const motion::Clip after = s.clip.Slice(t_first + t_count, s.clip.FrameCount() - t_first - t_count);
   const motion::Clip tr_clip = motion::MakeTransition(motion::ParseTransitionMethod(session_.compare), before, after, t_count);
+  motion::Clip made = motion::ConcatClips({&before, &tr_clip, &after}, "compare");
   compare_.method = session_.compare;
-  compare_.clip = std::make_unique<motion::Clip>(motion::ConcatClips({&before, &tr_clip, &after}, "compare"));
-  compare_.sliding = motion::AnalyzeContacts(tr_clip).stats;
+  compare_.raw_sliding = motion::AnalyzeContacts(tr_clip).stats;
+  compare_.sliding = compare_.raw_sliding;
+  if (session_.foot_lock) {
+    made = motion::LockFeet(made, s.history_frames).clip;
+    compare_.sliding = motion::AnalyzeContacts(made.Slice(t_first, t_count)).stats;
+  }
+  const motion::Clip prefix = source_->Slice(0, std::max(prefix_frames_, 1));
+  compare_.clip = std::make_unique<motion::Clip>(prefix_frames_ > 0 ? motion::ConcatClips({&prefix, &made}, "compare") : std::move(made));
   // Beside the AinB body, 1 m to the right of the history's last heading.
-  const float yaw = motion::RootHeadingRad(full, std::max(t_first - 1, 0));
+  const float yaw = motion::RootHeadingRad(*display_[session_.chosen_sample].clip, std::max(t_first + prefix_frames_ - 1, 0));
   const glm::vec3 right(-std::cos(yaw), 0.0f, std::sin(yaw));
   compare_.prepared = std::make_unique<renderer::PreparedClip>(
       renderer::PreparedClip::Make(*compare_.clip, display_[session_.chosen_sample].segments, right * 1.0f, 0.45f));
+}
+
+std::vector<TransitionSlidingRow> StudioDocument::TransitionSlidingRows() const {
+  std::vector<TransitionSlidingRow> rows;
+  if (!prediction_) return rows;
+  const bool lock = session_.foot_lock;
+  const std::string shown = lock ? " (lock)" : "";
+  rows.push_back({"AinB-VAE" + shown, prediction_->samples[session_.chosen_sample].transition_sliding});
+  if (lock) rows.push_back({"AinB-VAE raw", raw_prediction_->samples[session_.chosen_sample].transition_sliding});
+  if (compare_.prepared) {
+    rows.push_back({compare_.method + shown, compare_.sliding});
+    if (lock) rows.push_back({compare_.method + " raw", compare_.raw_sliding});
+  }
+  return rows;
 }
 
 // ------------------------------------------------------------------ exports

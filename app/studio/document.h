@@ -44,11 +44,22 @@ struct DisplaySample {
   std::unique_ptr<renderer::PreparedClip> ghost;     // translucent (show all)
 };
 
-// The chosen sample's transition remade by a baseline, drawn beside it.
+// The chosen sample's transition remade by a baseline from the models' own
+// frames, drawn beside it, through the foot lock when the samples are (the
+// same cleanup for both bodies, as `ainb eval --foot-lock` gives every
+// method its `_lock` row).
 struct CompareView {
   std::string method;  // "" = off
-  std::unique_ptr<motion::Clip> clip;
+  std::unique_ptr<motion::Clip> clip;  // as drawn
   std::unique_ptr<renderer::PreparedClip> prepared;
+  motion::SlidingStats sliding;      // its transition as drawn
+  motion::SlidingStats raw_sliding;  // ... as the baseline made it
+};
+
+// One line of the Inspect panel's transition table: whose transition, and
+// how its feet slide.
+struct TransitionSlidingRow {
+  std::string label;  // "AinB-VAE", "AinB-VAE raw", "<baseline>", "<baseline> raw"
   motion::SlidingStats sliding;
 };
 
@@ -124,6 +135,10 @@ class StudioDocument {
   // ---- display ----
   const std::vector<DisplaySample>& Display() const { return display_; }
   const CompareView& Compare() const { return compare_; }
+  // The chosen sample's last transition and the compare ghost's, as drawn,
+  // each followed by its raw figures while the foot lock is on (labels
+  // "... (lock)" then); empty without a prediction.
+  std::vector<TransitionSlidingRow> TransitionSlidingRows() const;
   // The chosen sample's clip (the source before predicting) and its view.
   const motion::Clip& Displayed() const;
   const renderer::PreparedClip& DisplayedPrepared() const;

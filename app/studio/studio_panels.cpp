@@ -240,17 +240,24 @@ void Studio::DrawInspectPanel() {
     bool lock = session.foot_lock;
     if (ImGui::Checkbox("Foot lock", &lock)) doc_.SetFootLock(lock);
     if (ImGui::IsItemHovered())
-      ImGui::SetTooltip("Hold planted feet where they landed (leg IK after the history; the root stays as generated)");
-    const ml::PredictedSample& s = doc_.Prediction().samples[session.chosen_sample];
-    const motion::SlidingStats& raw = doc_.RawPrediction().samples[session.chosen_sample].transition_sliding;
-    if (session.foot_lock)
-      ImGui::Text("AinB-VAE transition: %.1f cm/s, skating %.0f%% (raw %.1f cm/s, %.0f%%)", s.transition_sliding.mean_sliding_cm_s,
-                  100.0f * s.transition_sliding.skating_ratio, raw.mean_sliding_cm_s, 100.0f * raw.skating_ratio);
-    else
-      ImGui::Text("AinB-VAE transition (raw): %.1f cm/s, skating %.0f%%", raw.mean_sliding_cm_s, 100.0f * raw.skating_ratio);
-    if (doc_.Compare().prepared)
-      ImGui::Text("%s ghost: %.1f cm/s, skating %.0f%%", doc_.Compare().method.c_str(), doc_.Compare().sliding.mean_sliding_cm_s,
-                  100.0f * doc_.Compare().sliding.skating_ratio);
+      ImGui::SetTooltip("Hold planted feet where they landed, the compare ghost's too (leg IK after the history; the root stays as generated)");
+    // The transitions side by side: as drawn and, with the lock on, raw.
+    if (ImGui::BeginTable("transitions", 3, ImGuiTableFlags_Borders | ImGuiTableFlags_SizingFixedFit)) {
+      ImGui::TableSetupColumn("transition");
+      ImGui::TableSetupColumn("slide cm/s");
+      ImGui::TableSetupColumn("skate");
+      ImGui::TableHeadersRow();
+      for (const TransitionSlidingRow& r : doc_.TransitionSlidingRows()) {
+        ImGui::TableNextRow();
+        ImGui::TableNextColumn();
+        ImGui::TextUnformatted(r.label.c_str());
+        ImGui::TableNextColumn();
+        ImGui::Text("%.1f", r.sliding.mean_sliding_cm_s);
+        ImGui::TableNextColumn();
+        ImGui::Text("%.0f%%", 100.0f * r.sliding.skating_ratio);
+      }
+      ImGui::EndTable();
+    }
   }
   ImGui::Separator();
   ImGui::Checkbox("Contacts", &overlays_.contacts);

@@ -13,6 +13,7 @@
 #include "fake_predictor.h"
 #include "motion/error.h"
 #include "motion/kinematics.h"
+#include "motion/transitions.h"
 #include "test_support.h"
 
 using namespace ainb::studio;
@@ -134,6 +135,55 @@ TEST_F(JobsTest, SelectCompareAndFootLock) {
   EXPECT_TRUE(SameBits(BodyRotations(doc_.Prediction().samples[0].clip, 0, doc_.Prediction().samples[0].clip.FrameCount()), raw));
   doc_.SetFootLock(true);
   EXPECT_TRUE(SameBits(BodyRotations(doc_.RawPrediction().samples[0].clip, 0, doc_.RawPrediction().samples[0].clip.FrameCount()), raw));
+}
+
+// The compare ghost gets the samples' cleanup: made from the models' own
+// frames and, with the foot lock on, locked after the history as they are,
+// its raw figures beside; the Inspect panel's rows say which is which.
+TEST_F(JobsTest, TheCompareGhostGoesThroughTheFootLockAsTheSamplesDo) {
+  doc_.Set("turn", "90");
+  jobs_->StartPredict(doc_);
+  Finish();
+  doc_.Select(1);
+  doc_.SetCompare("inertialization");
+  const ainb::ml::PredictedSample& s = doc_.RawPrediction().samples[1];
+  const ainb::ml::PredictedSegment tr = s.segments[1];
+  ASSERT_EQ(tr.kind, ainb::motion::SegmentKind::kTransition);
+  const ainb::motion::Clip before = s.clip.Slice(0, tr.first);
+  const ainb::motion::Clip after = s.clip.Slice(tr.first + tr.count, s.clip.FrameCount() - tr.first - tr.count);
+  const ainb::motion::Clip made = ainb::motion::MakeTransition(ainb::motion::TransitionMethod::kInertialization, before, after, tr.count);
+  const ainb::motion::SlidingStats raw = ainb::motion::AnalyzeContacts(made).stats;
+  ASSERT_GT(raw.mean_sliding_cm_s, 5.0) << "the fake's inertialization transition should slide for this test to mean anything";
+  const int p = doc_.PrefixFrames();
+
+  // Lock on (the default): the ghost's transition is held, its history untouched.
+  ASSERT_TRUE(doc_.Session().foot_lock);
+  const ainb::motion::Clip& ghost = *doc_.Compare().clip;
+  EXPECT_DOUBLE_EQ(doc_.Compare().raw_sliding.mean_sliding_cm_s, raw.mean_sliding_cm_s);
+  EXPECT_LT(doc_.Compare().sliding.mean_sliding_cm_s, 0.5 * raw.mean_sliding_cm_s);
+  EXPECT_TRUE(SameBits(BodyRotations(ghost, p, s.history_frames), BodyRotations(s.clip, 0, s.history_frames)));
+  EXPECT_FALSE(SameBits(BodyRotations(ghost, p + tr.first, tr.count), BodyRotations(made, 0, tr.count)));
+  std::vector<TransitionSlidingRow> rows = doc_.TransitionSlidingRows();
+  ASSERT_EQ(rows.size(), 4u);
+  EXPECT_EQ(rows[0].label, "AinB-VAE (lock)");
+  EXPECT_EQ(rows[1].label, "AinB-VAE raw");
+  EXPECT_EQ(rows[2].label, "inertialization (lock)");
+  EXPECT_EQ(rows[3].label, "inertialization raw");
+  EXPECT_DOUBLE_EQ(rows[0].sliding.mean_sliding_cm_s, doc_.Prediction().samples[1].transition_sliding.mean_sliding_cm_s);
+  EXPECT_DOUBLE_EQ(rows[1].sliding.mean_sliding_cm_s, s.transition_sliding.mean_sliding_cm_s);
+  EXPECT_DOUBLE_EQ(rows[2].sliding.mean_sliding_cm_s, doc_.Compare().sliding.mean_sliding_cm_s);
+  EXPECT_DOUBLE_EQ(rows[3].sliding.mean_sliding_cm_s, raw.mean_sliding_cm_s);
+
+  // Off: the baseline's own frames, one row each.
+  doc_.SetFootLock(false);
+  EXPECT_TRUE(SameBits(BodyRotations(*doc_.Compare().clip, p + tr.first, tr.count), BodyRotations(made, 0, tr.count)));
+  EXPECT_DOUBLE_EQ(doc_.Compare().sliding.mean_sliding_cm_s, raw.mean_sliding_cm_s);
+  rows = doc_.TransitionSlidingRows();
+  ASSERT_EQ(rows.size(), 2u);
+  EXPECT_EQ(rows[0].label, "AinB-VAE");
+  EXPECT_EQ(rows[1].label, "inertialization");
+  doc_.SetCompare("none");
+  EXPECT_EQ(doc_.TransitionSlidingRows().size(), 1u);
 }
 
 TEST_F(JobsTest, RetransitionKeepsTheTargetsAndChainAddsAStage) {
