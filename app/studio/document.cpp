@@ -291,16 +291,21 @@ void StudioDocument::SetShowAll(bool on) {
   MarkDirty();
 }
 
+motion::Clip StudioDocument::WithPrefix(const motion::Clip& frames, const std::string& name) const {
+  if (prefix_frames_ <= 0) return frames;
+  const motion::Clip prefix = source_->Slice(0, prefix_frames_);
+  return motion::ConcatClips({&prefix, &frames}, name);
+}
+
 void StudioDocument::RebuildDisplay() {
   display_.clear();
   if (!prediction_) {
     playback_.Reset(source_->FrameCount(), source_->Fps());
     return;
   }
-  const motion::Clip prefix = source_->Slice(0, std::max(prefix_frames_, 1));
   for (const ml::PredictedSample& s : prediction_->samples) {
     DisplaySample d;
-    d.clip = std::make_unique<motion::Clip>(prefix_frames_ > 0 ? motion::ConcatClips({&prefix, &s.clip}, "prediction") : s.clip);
+    d.clip = std::make_unique<motion::Clip>(WithPrefix(s.clip, "prediction"));
     for (const ml::PredictedSegment& seg : s.segments) {
       const bool first_history = seg.kind == motion::SegmentKind::kHistory && seg.first == 0;
       // The source before the history window counts as history too.
@@ -338,8 +343,7 @@ void StudioDocument::RebuildCompare() {
     made = motion::LockFeet(made, s.history_frames).clip;
     compare_.sliding = motion::AnalyzeContacts(made.Slice(t_first, t_count)).stats;
   }
-  const motion::Clip prefix = source_->Slice(0, std::max(prefix_frames_, 1));
-  compare_.clip = std::make_unique<motion::Clip>(prefix_frames_ > 0 ? motion::ConcatClips({&prefix, &made}, "compare") : std::move(made));
+  compare_.clip = std::make_unique<motion::Clip>(WithPrefix(made, "compare"));
   // Beside the AinB body, 1 m to the right of the history's last heading.
   const float yaw = motion::RootHeadingRad(*display_[session_.chosen_sample].clip, std::max(t_first + prefix_frames_ - 1, 0));
   const glm::vec3 right(-std::cos(yaw), 0.0f, std::sin(yaw));

@@ -161,6 +161,9 @@ class StudioDocument {
  private:
   void RebuildDisplay();
   void RebuildCompare();
+  // The source's frames before the history window (prefix_frames_), then
+  // `frames` (a sample's, from its history on): what the display shows.
+  motion::Clip WithPrefix(const motion::Clip& frames, const std::string& name) const;
   void ApplyFootLock();  // prediction_ from raw_prediction_, then the display
   // Where the last stage is placed from: the source's history window (its
   // first and last frame), or with a chain the samples' frames up to the one
