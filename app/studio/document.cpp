@@ -291,10 +291,13 @@ void StudioDocument::SetShowAll(bool on) {
   MarkDirty();
 }
 
-motion::Clip StudioDocument::WithPrefix(const motion::Clip& frames, const std::string& name) const {
-  if (prefix_frames_ <= 0) return frames;
-  const motion::Clip prefix = source_->Slice(0, prefix_frames_);
-  return motion::ConcatClips({&prefix, &frames}, name);
+std::optional<motion::Clip> StudioDocument::Prefix() const {
+  if (prefix_frames_ <= 0) return std::nullopt;
+  return source_->Slice(0, prefix_frames_);
+}
+
+motion::Clip StudioDocument::Prefixed(const std::optional<motion::Clip>& prefix, const motion::Clip& frames, const std::string& name) {
+  return prefix ? motion::ConcatClips({&*prefix, &frames}, name) : frames;
 }
 
 void StudioDocument::RebuildDisplay() {
@@ -303,9 +306,10 @@ void StudioDocument::RebuildDisplay() {
     playback_.Reset(source_->FrameCount(), source_->Fps());
     return;
   }
+  const std::optional<motion::Clip> prefix = Prefix();
   for (const ml::PredictedSample& s : prediction_->samples) {
     DisplaySample d;
-    d.clip = std::make_unique<motion::Clip>(WithPrefix(s.clip, "prediction"));
+    d.clip = std::make_unique<motion::Clip>(Prefixed(prefix, s.clip, "prediction"));
     for (const ml::PredictedSegment& seg : s.segments) {
       const bool first_history = seg.kind == motion::SegmentKind::kHistory && seg.first == 0;
       // The source before the history window counts as history too.
@@ -343,7 +347,7 @@ void StudioDocument::RebuildCompare() {
     made = motion::LockFeet(made, s.history_frames).clip;
     compare_.sliding = motion::AnalyzeContacts(made.Slice(t_first, t_count)).stats;
   }
-  compare_.clip = std::make_unique<motion::Clip>(WithPrefix(made, "compare"));
+  compare_.clip = std::make_unique<motion::Clip>(Prefixed(Prefix(), made, "compare"));
   // Beside the AinB body, 1 m to the right of the history's last heading.
   const float yaw = motion::RootHeadingRad(*display_[session_.chosen_sample].clip, std::max(t_first + prefix_frames_ - 1, 0));
   const glm::vec3 right(-std::cos(yaw), 0.0f, std::sin(yaw));

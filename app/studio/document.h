@@ -161,9 +161,11 @@ class StudioDocument {
  private:
   void RebuildDisplay();
   void RebuildCompare();
-  // The source's frames before the history window (prefix_frames_), then
-  // `frames` (a sample's, from its history on): what the display shows.
-  motion::Clip WithPrefix(const motion::Clip& frames, const std::string& name) const;
+  // The source's frames before the history window (prefix_frames_; none
+  // when 0), and a sample's frames (from its history on) after them: what
+  // the display shows. One prefix serves every sample.
+  std::optional<motion::Clip> Prefix() const;
+  static motion::Clip Prefixed(const std::optional<motion::Clip>& prefix, const motion::Clip& frames, const std::string& name);
   void ApplyFootLock();  // prediction_ from raw_prediction_, then the display
   // Where the last stage is placed from: the source's history window (its
   // first and last frame), or with a chain the samples' frames up to the one
